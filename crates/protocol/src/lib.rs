@@ -1,0 +1,2 @@
+#![no_std]
+//! The Loopbook bench link codec.
