@@ -1,0 +1,30 @@
+//! `cargo xtask test`: the one command CI runs.
+
+use crate::{firmware, sh, web};
+
+pub fn run(_args: &[String]) -> Result<(), String> {
+    sh::run("cargo", &["fmt", "--all", "--check"])?;
+    sh::run(
+        "cargo",
+        &["clippy", "--workspace", "--all-targets", "--locked", "--", "-D", "warnings"],
+    )?;
+    sh::run("cargo", &["test", "--workspace", "--locked"])?;
+    ensure_wasm_target()?;
+    sh::run(
+        "cargo",
+        &["build", "--locked", "-p", "sim-core", "--target", "wasm32-unknown-unknown"],
+    )?;
+    web::test(&[])?;
+    firmware::test(&[])?;
+    eprintln!("xtask: all checks passed");
+    Ok(())
+}
+
+/// Adds the wasm32 target through rustup when it is missing.
+pub fn ensure_wasm_target() -> Result<(), String> {
+    let installed = sh::output("rustup", &["target", "list", "--installed"])?;
+    if installed.lines().any(|l| l.trim() == "wasm32-unknown-unknown") {
+        return Ok(());
+    }
+    sh::run("rustup", &["target", "add", "wasm32-unknown-unknown"])
+}
