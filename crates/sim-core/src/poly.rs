@@ -175,11 +175,11 @@ mod tests {
     fn roots_of_known_polynomials() {
         // (s+1)(s+2)(s^2+2s+5): roots -1, -2, -1±2j (analytic).
         let p = mul(&mul(&[1.0, 1.0], &[1.0, 2.0]), &[1.0, 2.0, 5.0]);
-        let mut r = roots(&p).unwrap();
-        r.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
-        let expect = [(-2.0, 0.0), (-1.0, -2.0), (-1.0, 0.0), (-1.0, 2.0)];
-        for (got, (re, im)) in r.iter().zip(expect) {
-            assert!((got.re - re).abs() < 1e-12 && (got.im - im).abs() < 1e-12, "{got}");
+        let r = roots(&p).unwrap();
+        assert_eq!(r.len(), 4);
+        for (re, im) in [(-2.0, 0.0), (-1.0, -2.0), (-1.0, 0.0), (-1.0, 2.0)] {
+            let want = Complex64::new(re, im);
+            assert!(r.iter().any(|z| (z - want).norm() < 1e-12), "{want} not in {r:?}");
         }
         // s^2 (s+3): exact zeros at the origin.
         let r = roots(&[1.0, 3.0, 0.0, 0.0]).unwrap();

@@ -16,9 +16,22 @@ pub fn run(program: &str, args: &[&str]) -> Result<(), String> {
 
 /// Runs a command in `dir`, echoing it, and fails if it exits non-zero.
 pub fn run_in(dir: &std::path::Path, program: &str, args: &[&str]) -> Result<(), String> {
-    eprintln!("+ {program} {}", args.join(" "));
+    run_env(dir, program, args, &[])
+}
+
+/// Runs a command in `dir` with extra environment variables, echoing it, and fails if it exits
+/// non-zero.
+pub fn run_env(
+    dir: &std::path::Path,
+    program: &str,
+    args: &[&str],
+    env: &[(&str, &str)],
+) -> Result<(), String> {
+    let shown: Vec<String> = env.iter().map(|(k, v)| format!("{k}={v} ")).collect();
+    eprintln!("+ {}{program} {}", shown.concat(), args.join(" "));
     let status = Command::new(program)
         .args(args)
+        .envs(env.iter().copied())
         .current_dir(dir)
         .status()
         .map_err(|e| format!("could not start `{program}`: {e}"))?;
