@@ -1,0 +1,200 @@
+//! The `figure` and `exercise` blocks: TOML body → validated spec → placeholder HTML.
+
+use super::LabError;
+use super::html::escape;
+use super::markdown::{LabState, Source, render};
+use crate::{ExerciseSpec, FigureSpec, Param, Scalar};
+use serde::de::DeserializeOwned;
+use std::path::Path;
+
+/// Characters that a TOML basic string (`"…"`, `"""…"""`) makes out of `\t`, `\b`, `\f`, `\r`:
+/// finding one in prose means a LaTeX command (`\tau`, `\beta`, `\frac`, `\rho`) was eaten.
+const ESCAPE_ACCIDENTS: [(char, &str); 4] = [
+    ('\t', "\\t (as in \\tau, \\theta)"),
+    ('\u{8}', "\\b (as in \\beta)"),
+    ('\u{c}', "\\f (as in \\frac)"),
+    ('\r', "\\r (as in \\rho)"),
+];
+
+fn parse_toml<T: DeserializeOwned>(
+    body: &str,
+    body_line: usize,
+    file: &Path,
+    what: &str,
+) -> Result<T, LabError> {
+    toml::from_str(body).map_err(|e| {
+        let line = e.span().map(|s| body_line + super::markdown::line_of(body, s.start) - 1);
+        let mut message = format!("{what} block: {}", e.message().trim());
+        if message.contains("escape") {
+            message.push_str(
+                ". A backslash inside \"…\" or \"\"\"…\"\"\" starts a TOML escape: write text \
+                 containing LaTeX as a literal string between ''' quotes",
+            );
+        }
+        LabError { file: file.to_path_buf(), line: line.or(Some(body_line)), message }
+    })
+}
+
+/// 1-based file line of the line in `body` that assigns `key` (falls back to the body start).
+fn key_line(body: &str, key: &str, body_line: usize) -> usize {
+    body.lines()
+        .position(|l| {
+            l.trim_start().strip_prefix(key).is_some_and(|r| r.trim_start().starts_with('='))
+        })
+        .map_or(body_line, |i| body_line + i)
+}
+
+fn check_escapes(
+    text: &str,
+    field: &str,
+    block: &str,
+    line: usize,
+    file: &Path,
+) -> Result<(), LabError> {
+    for (c, seq) in ESCAPE_ACCIDENTS {
+        if text.contains(c) {
+            return Err(LabError {
+                file: file.to_path_buf(),
+                line: Some(line),
+                message: format!(
+                    "{block}: `{field}` contains the control character made by the TOML escape \
+                     {seq}: a LaTeX command was read as an escape. Write the text as a literal \
+                     string between ''' quotes"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The block being rendered, for messages and nested Markdown.
+struct Ctx<'a> {
+    body: &'a str,
+    body_line: usize,
+    file: &'a Path,
+    params: &'a [Param],
+    /// "figure `id`" or "exercise `id`".
+    block: String,
+}
+
+/// Renders a piece of Markdown that lives in a block field (caption, prompt, hint, solution).
+fn field_html(
+    ctx: &Ctx<'_>,
+    text: &str,
+    field: &str,
+    state: &mut LabState,
+) -> Result<String, LabError> {
+    let line = key_line(ctx.body, field, ctx.body_line);
+    check_escapes(text, field, &ctx.block, line, ctx.file)?;
+    let src = Source {
+        file: ctx.file,
+        first_line: line,
+        blocks: false,
+        what: format!("the `{field}` of {}", ctx.block),
+    };
+    render(text, &src, ctx.params, state).map(|(html, _)| html)
+}
+
+/// Checks a figure against the lab's parameters: sliders without a default need a parameter
+/// of the same name, and a slider must cover that parameter's whole variant range.
+fn check_sliders(f: &FigureSpec, params: &[Param]) -> Result<(), String> {
+    for s in &f.sliders {
+        let p = params.iter().find(|p| p.name == s.name);
+        match (p, &s.default) {
+            (None, None) => {
+                return Err(format!(
+                    "slider `{}` has no `default` and the lab has no parameter `{}` to start from",
+                    s.name, s.name
+                ));
+            }
+            (Some(p), None) => {
+                let (lo, hi) = p.variant.map_or((p.default, p.default), |[lo, hi]| (lo, hi));
+                if lo < s.min || hi > s.max {
+                    return Err(format!(
+                        "slider `{}` spans [{}, {}] but parameter `{}` can be anywhere in \
+                         [{lo}, {hi}] for some student: widen the slider",
+                        s.name, s.min, s.max, p.name
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+pub(crate) fn render_block(
+    figure: bool,
+    body: &str,
+    fence_line: usize,
+    body_line: usize,
+    file: &Path,
+    params: &[Param],
+    state: &mut LabState,
+) -> Result<String, LabError> {
+    let at_fence =
+        |message: String| LabError { file: file.to_path_buf(), line: Some(fence_line), message };
+    if figure {
+        let spec: FigureSpec = parse_toml(body, body_line, file, "figure")?;
+        spec.validate().map_err(|e| at_fence(e.0))?;
+        check_sliders(&spec, params).map_err(|m| at_fence(format!("figure `{}`: {m}", spec.id)))?;
+        let id = format!("fig-{}", spec.id);
+        if !state.ids.insert(id.clone()) {
+            return Err(at_fence(format!("the id `{}` is used twice in this lab", spec.id)));
+        }
+        let ctx = Ctx { body, body_line, file, params, block: format!("figure `{}`", spec.id) };
+        check_escapes(&spec.title, "title", &ctx.block, key_line(body, "title", body_line), file)?;
+        let caption = if spec.caption.trim().is_empty() {
+            String::new()
+        } else {
+            field_html(&ctx, &spec.caption, "caption", state)?
+        };
+        let html = format!(
+            "<figure class=\"lb-figure\" id=\"{}\" data-kind=\"{}\" data-spec=\"{}\">\
+             <figcaption><span class=\"lb-figure-title\">{}</span>{}</figcaption></figure>\n",
+            escape(&id),
+            spec.kind,
+            escape(&spec.to_json()),
+            escape(&spec.title),
+            caption
+        );
+        state.figures.push(spec);
+        Ok(html)
+    } else {
+        let spec: ExerciseSpec = parse_toml(body, body_line, file, "exercise")?;
+        spec.validate().map_err(|e| at_fence(e.0))?;
+        let id = format!("ex-{}", spec.id);
+        if !state.ids.insert(id.clone()) {
+            return Err(at_fence(format!("the id `{}` is used twice in this lab", spec.id)));
+        }
+        let ctx = Ctx { body, body_line, file, params, block: format!("exercise `{}`", spec.id) };
+        let block = &ctx.block;
+        for c in &spec.checks {
+            check_escapes(&c.label, "checks.label", block, fence_line, file)?;
+            for b in [&c.min, &c.max].into_iter().flatten() {
+                if let Scalar::Number(x) = b
+                    && !x.is_finite()
+                {
+                    return Err(at_fence(format!("{block}: check bounds must be finite")));
+                }
+            }
+        }
+        let prompt = field_html(&ctx, &spec.prompt, "prompt", state)?;
+        let hint = if spec.hint.trim().is_empty() {
+            String::new()
+        } else {
+            let h = field_html(&ctx, &spec.hint, "hint", state)?;
+            format!("<div class=\"lb-exercise-hint\" hidden>{h}</div>")
+        };
+        let solution = field_html(&ctx, &spec.solution, "solution", state)?;
+        let html = format!(
+            "<section class=\"lb-exercise\" id=\"{}\" data-spec=\"{}\">\
+             <div class=\"lb-exercise-prompt\">{prompt}</div>{hint}\
+             <div class=\"lb-exercise-solution\" hidden>{solution}</div></section>\n",
+            escape(&id),
+            escape(&spec.to_json()),
+        );
+        state.exercises.push(spec);
+        Ok(html)
+    }
+}

@@ -1,0 +1,222 @@
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
+
+use super::*;
+use std::fs;
+
+/// A throw-away lab folder under the target directory's temp area.
+struct TempLab {
+    dir: PathBuf,
+}
+
+impl TempLab {
+    fn new(name: &str, manifest: &str, sections: &[(&str, &str)]) -> TempLab {
+        let base = std::env::temp_dir().join(format!("loopbook-labs-test-{}", std::process::id()));
+        let dir = base.join(name);
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        fs::write(dir.join("lab.toml"), manifest).unwrap();
+        for (file, text) in sections {
+            fs::write(dir.join(file), text).unwrap();
+        }
+        TempLab { dir }
+    }
+}
+
+impl Drop for TempLab {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.dir);
+    }
+}
+
+const MANIFEST: &str = r#"
+title = "Test lab"
+summary = "A lab for the renderer's tests."
+sections = ["01.md"]
+
+[[params]]
+name = "K"
+default = 2.42
+unit = "rad/s/V"
+label = "gain"
+variant = [2.0, 2.9]
+step = 0.01
+
+[[params]]
+name = "tau"
+default = 0.0705
+unit = "s"
+"#;
+
+fn render_one(name: &str, section: &str) -> Result<RenderedLab, LabError> {
+    let lab = TempLab::new(name, MANIFEST, &[("01.md", section)]);
+    render_lab(&lab.dir)
+}
+
+#[test]
+fn renders_text_math_params_figures_and_exercises() {
+    let md = r#"# Step response
+
+The gain is {{K}} rad/s/V and $\tau = RJ/(RB + K_t K_b)$.
+
+$$y(t) = K\left(1 - e^{-t/\tau}\right)$$
+
+```figure
+id = "step"
+kind = "step"
+title = "A <step> & \"quotes\""
+plant = "K/(tau*s + 1)"
+markers = ["final", "tau"]
+input = { final = 7 }
+sliders = [ { name = "K", min = 0.5, max = 5, step = 0.01 } ]
+```
+
+```exercise
+id = "final"
+prompt = "What is the final value for a 7 V step, with $K$ = {{K}}?"
+answer = "7*K"
+unit = "rad/s"
+hint = "Multiply."
+solution = '''
+$y_\infty = 7 K$, with $\tau$ irrelevant.
+'''
+```
+"#;
+    let lab = render_one("ok", md).unwrap();
+    assert_eq!(lab.slug(), "ok");
+    assert_eq!(lab.figures.len(), 1);
+    assert_eq!(lab.exercises.len(), 1);
+    let sec = &lab.sections[0];
+    assert_eq!(sec.title, "Step response");
+    let h = &sec.html;
+    assert!(h.contains("<h1 id=\"h-step-response\">"), "{h}");
+    assert!(h.contains("<span class=\"lb-param\" data-param=\"K\">2.42</span>"), "{h}");
+    assert!(h.contains("<math"), "{h}");
+    assert!(h.contains("display=\"block\""), "{h}");
+    assert!(h.contains("<figure class=\"lb-figure\" id=\"fig-step\" data-kind=\"step\""), "{h}");
+    assert!(h.contains("<section class=\"lb-exercise\" id=\"ex-final\""), "{h}");
+    assert!(h.contains("<div class=\"lb-exercise-hint\" hidden><p>Multiply.</p>"), "{h}");
+    // The title is escaped in the caption and inside the JSON attribute.
+    assert!(h.contains("A &lt;step&gt; &amp; &quot;quotes&quot;"), "{h}");
+    assert!(!h.contains("<step>"));
+    assert!(!h.contains("style="), "{h}");
+    assert!(!h.contains("<script"), "{h}");
+
+    // The data-spec attribute decodes back to the same spec.
+    let start = h.find("data-spec=\"").unwrap() + "data-spec=\"".len();
+    let end = start + h[start..].find('"').unwrap();
+    let json = h[start..end]
+        .replace("&quot;", "\"")
+        .replace("&#39;", "'")
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&amp;", "&");
+    let spec = FigureSpec::from_json(&json).unwrap();
+    assert_eq!(spec, lab.figures[0]);
+
+    let article = lab.article_html();
+    assert!(article.starts_with("<article class=\"lb-lab\" id=\"lab-ok\" data-lab=\"ok\""));
+    assert!(article.contains("data-params=\"[{&quot;name&quot;:&quot;K&quot;"), "{article}");
+    assert!(article.contains("<td>2 to 2.9</td>"), "{article}");
+}
+
+#[test]
+fn raw_html_is_shown_as_text() {
+    let lab = render_one("raw", "Hello <script>alert(1)</script> <b style=\"x\">b</b>\n").unwrap();
+    let h = &lab.sections[0].html;
+    assert!(!h.contains("<script"), "{h}");
+    assert!(!h.contains("<b style"), "{h}");
+    assert!(h.contains("&lt;script&gt;"), "{h}");
+}
+
+#[test]
+fn errors_name_the_file_and_line() {
+    let md = "# T\n\ntext\n\n```figure\nid = \"f\"\nkind = \"step\"\ntitle = \"t\"\nplant = \"1/s\"\nmarker = [\"final\"]\n```\n";
+    let e = render_one("unknown-field", md).unwrap_err();
+    assert!(e.file.ends_with("01.md"), "{e}");
+    assert_eq!(e.line, Some(10), "{e}");
+    assert!(e.message.contains("unknown field `marker`"), "{e}");
+    assert!(e.to_string().contains("01.md:10: "), "{e}");
+}
+
+#[test]
+fn kind_field_mismatch_points_at_the_fence() {
+    let md = "intro\n\n```figure\nid = \"f\"\nkind = \"bode\"\ntitle = \"t\"\nplant = \"1/s\"\ncontroller = \"Kp\"\n```\n";
+    let e = render_one("mismatch", md).unwrap_err();
+    assert_eq!(e.line, Some(3), "{e}");
+    assert!(e.message.contains("`controller` is not used by kind `bode`"), "{e}");
+}
+
+#[test]
+fn latex_eaten_by_toml_escapes_is_caught() {
+    // "\tau" inside a basic string becomes a tab followed by "au".
+    let md = "```exercise\nid = \"e\"\nprompt = \"p\"\nanswer = \"tau\"\nsolution = \"the answer is $\\tau$\"\n```\n";
+    let e = render_one("escape", md).unwrap_err();
+    assert_eq!(e.line, Some(5), "{e}");
+    assert!(e.message.contains("literal string"), "{e}");
+    let md2 = "```exercise\nid = \"e\"\nprompt = \"p\"\nanswer = \"tau\"\nsolution = \"$\\omega$\"\n```\n";
+    let e2 = render_one("escape2", md2).unwrap_err();
+    assert!(e2.message.contains("''' quotes"), "{e2}");
+}
+
+#[test]
+fn latex_errors_are_located() {
+    let e = render_one("latex", "one\n\ntwo $\\notacommand x$ three\n").unwrap_err();
+    assert_eq!(e.line, Some(3), "{e}");
+    assert!(e.message.contains("LaTeX"), "{e}");
+}
+
+#[test]
+fn unknown_param_reference_is_an_error() {
+    let e = render_one("param", "first\n\nthe value {{Kx}}\n").unwrap_err();
+    assert_eq!(e.line, Some(3));
+    assert!(e.message.contains("names no parameter"), "{e}");
+    assert!(e.message.contains("K, tau"), "{e}");
+}
+
+#[test]
+fn sliders_must_cover_the_variant_range() {
+    let md = "```figure\nid = \"f\"\nkind = \"step\"\ntitle = \"t\"\nplant = \"K/s\"\nsliders = [ { name = \"K\", min = 2.1, max = 5, step = 0.01 } ]\n```\n";
+    let e = render_one("slider-range", md).unwrap_err();
+    assert!(e.message.contains("widen the slider"), "{e}");
+    let md2 = "```figure\nid = \"f\"\nkind = \"step\"\ntitle = \"t\"\nplant = \"Q/s\"\nsliders = [ { name = \"Q\", min = 0, max = 5, step = 0.01 } ]\n```\n";
+    let e2 = render_one("slider-nodefault", md2).unwrap_err();
+    assert!(e2.message.contains("no `default`"), "{e2}");
+}
+
+#[test]
+fn duplicate_ids_and_nested_blocks_are_errors() {
+    let fig = "```figure\nid = \"f\"\nkind = \"pzmap\"\ntitle = \"t\"\nplant = \"1/s\"\n```\n";
+    let e = render_one("dup", &format!("{fig}\n{fig}")).unwrap_err();
+    assert!(e.message.contains("used twice"), "{e}");
+    let nested = "```exercise\nid = \"e\"\nprompt = '''\n~~~figure\nid = \"x\"\n~~~\n'''\nanswer = \"1\"\nsolution = \"s\"\n```\n";
+    let e2 = render_one("nested", nested).unwrap_err();
+    assert!(e2.message.contains("cannot appear inside"), "{e2}");
+}
+
+#[test]
+fn images_and_script_links_are_refused() {
+    assert!(render_one("img", "![x](https://example.org/a.png)\n").is_err());
+    assert!(render_one("js", "[x](javascript:alert(1))\n").is_err());
+    assert!(render_one("link", "[x](https://example.org/) and [y](#h-a)\n").is_ok());
+}
+
+#[test]
+fn unclosed_block_is_reported() {
+    let e = render_one("unclosed", "text\n\n```figure\nid = \"f\"\n").unwrap_err();
+    assert!(e.message.contains("never closed") || e.message.contains("figure block"), "{e}");
+}
+
+#[test]
+fn manifest_errors_have_lines() {
+    let lab = TempLab::new("bad-manifest", "title = \"x\"\nsections = [\"a.md\"]\nfoo = 1\n", &[]);
+    let e = render_lab(&lab.dir).unwrap_err();
+    assert!(e.file.ends_with("lab.toml"));
+    assert_eq!(e.line, Some(3), "{e}");
+    let lab2 = TempLab::new(
+        "bad-variant",
+        "title = \"x\"\nsections = [\"a.md\"]\n[[params]]\nname = \"K\"\ndefault = 9\nvariant = [1, 2]\n",
+        &[("a.md", "x")],
+    );
+    let e2 = render_lab(&lab2.dir).unwrap_err();
+    assert!(e2.message.contains("outside its variant range"), "{e2}");
+}
