@@ -8,7 +8,7 @@
 
 mod connect;
 mod convert;
-mod discrete;
+pub(crate) mod discrete;
 mod ss;
 mod tf;
 mod zpk;

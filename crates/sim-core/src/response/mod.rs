@@ -1,1 +1,12 @@
-//! Responses.
+//! Responses: time ([`step`], [`impulse`], [`initial`], [`lsim`]), step metrics ([`stepinfo`]) and
+//! frequency ([`freqresp`], [`bode`], [`margin`], [`bandwidth`]).
+//!
+//! Computation never plots: every function returns data.
+
+mod freq;
+mod stepinfo;
+mod time;
+
+pub use freq::{Bode, Margins, bandwidth, bode, freqresp, logspace, margin, phase_deg};
+pub use stepinfo::{StepInfo, StepInfoOptions, stepinfo, stepinfo_data};
+pub use time::{Hold, Simulator, TimeResponse, TimeSpec, auto_time, impulse, initial, lsim, step};

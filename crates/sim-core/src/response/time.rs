@@ -1,0 +1,532 @@
+//! Exact time responses through the matrix exponential. No Euler, no ODE stepping: the sampled
+//! response equals the continuous one at every sample time (up to rounding), whatever the
+//! stiffness, because each step applies `e^{A·dt}` exactly.
+
+use nalgebra::DVector;
+
+use crate::analysis;
+use crate::error::{Result, SimError};
+use crate::lti::discrete::{Sampled, sample};
+use crate::lti::{Domain, StateSpace, TransferFunction};
+
+/// How the input behaves between samples in [`lsim`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Hold {
+    /// Piecewise linear between samples (first-order hold): scipy's and MATLAB's default.
+    #[default]
+    Foh,
+    /// Piecewise constant (zero-order hold).
+    Zoh,
+}
+
+/// Which time vector a response uses.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum TimeSpec {
+    /// Chosen from the model's poles (see [`auto_time`]).
+    #[default]
+    Auto,
+    /// From 0 to `t_final`, with a step chosen from the poles.
+    Final(f64),
+    /// `0, dt, 2·dt, …` up to `t_final`: `round(t_final/dt) + 1` points.
+    Uniform {
+        /// Final time in s.
+        t_final: f64,
+        /// Step in s.
+        dt: f64,
+    },
+}
+
+/// A simulated response.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TimeResponse {
+    /// Sample times in s.
+    pub t: Vec<f64>,
+    /// Output at each sample time.
+    pub y: Vec<f64>,
+    /// Things a student should know, e.g. that an unstable response was cut off.
+    pub warnings: Vec<String>,
+}
+
+/// Largest number of samples a response may have (guards memory in the browser).
+pub const MAX_SAMPLES: usize = 20_000_000;
+
+/// A model sampled once for a fixed step: the cache behind repeated simulations (a figure that
+/// re-simulates on every slider move with the same model keeps one of these).
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    n: usize,
+    /// Row-major Ad.
+    ad: Vec<f64>,
+    bd0: Vec<f64>,
+    bd1: Vec<f64>,
+    c: Vec<f64>,
+    d: f64,
+    dt: f64,
+}
+
+impl Simulator {
+    /// Samples `sys` with step `dt` and the given hold. Discrete models ignore `hold` and need
+    /// `dt` equal to their sample time.
+    pub fn new(sys: &StateSpace, dt: f64, hold: Hold) -> Result<Self> {
+        check_dt(dt)?;
+        let n = sys.order();
+        let sampled = match sys.domain {
+            Domain::Continuous => sample(sys, dt, hold == Hold::Foh)?,
+            Domain::Discrete { ts } => {
+                if (ts - dt).abs() > 1e-9 * ts {
+                    return Err(SimError::InvalidArgument(format!(
+                        "this discrete system has sample time {ts} s, so its input must be sampled every {ts} s, not every {dt} s"
+                    )));
+                }
+                Sampled { ad: sys.a.clone(), bd0: sys.b.clone(), bd1: DVector::zeros(n) }
+            }
+        };
+        let ad = sampled.ad.transpose().as_slice().to_vec(); // row-major
+        Ok(Simulator {
+            n,
+            ad,
+            bd0: sampled.bd0.as_slice().to_vec(),
+            bd1: sampled.bd1.as_slice().to_vec(),
+            c: sys.c.iter().copied().collect(),
+            d: sys.d,
+            dt,
+        })
+    }
+
+    /// The step this simulator was built for.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Number of states.
+    pub fn order(&self) -> usize {
+        self.n
+    }
+
+    /// Runs the recurrence over the input samples `u` from state `x0` (zeros when `None`),
+    /// writing `y[k] = C·x[k] + D·u[k]` into `y` (cleared first).
+    pub fn run_into(&self, u: &[f64], x0: Option<&[f64]>, y: &mut Vec<f64>) -> Result<()> {
+        let mut x = vec![0.0; self.n];
+        if let Some(x0) = x0 {
+            if x0.len() != self.n {
+                return Err(SimError::InvalidArgument(format!(
+                    "the initial state has {} entries but the model has {} states",
+                    x0.len(),
+                    self.n
+                )));
+            }
+            x.copy_from_slice(x0);
+        }
+        y.clear();
+        y.reserve(u.len());
+        match self.n {
+            0 => y.extend(u.iter().map(|&v| self.d * v)),
+            1 => self.run_fixed::<1>(u, &x, y),
+            2 => self.run_fixed::<2>(u, &x, y),
+            3 => self.run_fixed::<3>(u, &x, y),
+            4 => self.run_fixed::<4>(u, &x, y),
+            _ => self.run_dyn(u, x, y),
+        }
+        Ok(())
+    }
+
+    /// As [`run_into`](Self::run_into), returning a new vector.
+    pub fn run(&self, u: &[f64], x0: Option<&[f64]>) -> Result<Vec<f64>> {
+        let mut y = Vec::new();
+        self.run_into(u, x0, &mut y)?;
+        Ok(y)
+    }
+
+    /// The recurrence with the state in fixed-size arrays, so the compiler keeps it in
+    /// registers and unrolls the small products: this is the hot loop of every figure.
+    fn run_fixed<const N: usize>(&self, u: &[f64], x0: &[f64], y: &mut Vec<f64>) {
+        let mut ad = [[0.0; N]; N];
+        for (row, src) in ad.iter_mut().zip(self.ad.chunks_exact(N)) {
+            row.copy_from_slice(src);
+        }
+        let arr = |v: &[f64]| {
+            let mut a = [0.0; N];
+            a.iter_mut().zip(v).for_each(|(d, s)| *d = *s);
+            a
+        };
+        let (b0, b1, c, mut x) = (arr(&self.bd0), arr(&self.bd1), arr(&self.c), arr(x0));
+        let d = self.d;
+        let mut uk = match u.first() {
+            Some(&v) => v,
+            None => return,
+        };
+        for &un in u.iter().skip(1) {
+            y.push(dot(&c, &x) + d * uk);
+            let mut xn = [0.0; N];
+            for ((xi, row), (p, q)) in xn.iter_mut().zip(ad.iter()).zip(b0.iter().zip(b1.iter())) {
+                *xi = dot(row, &x) + p * uk + q * un;
+            }
+            x = xn;
+            uk = un;
+        }
+        y.push(dot(&c, &x) + d * uk);
+    }
+
+    fn run_dyn(&self, u: &[f64], mut x: Vec<f64>, y: &mut Vec<f64>) {
+        let n = self.n;
+        let mut xn = vec![0.0; n];
+        let mut uk = match u.first() {
+            Some(&v) => v,
+            None => return,
+        };
+        for &un in u.iter().skip(1) {
+            y.push(dot(&self.c, &x) + self.d * uk);
+            for ((xi, row), (p, q)) in
+                xn.iter_mut().zip(self.ad.chunks_exact(n)).zip(self.bd0.iter().zip(&self.bd1))
+            {
+                *xi = dot(row, &x) + p * uk + q * un;
+            }
+            std::mem::swap(&mut x, &mut xn);
+            uk = un;
+        }
+        y.push(dot(&self.c, &x) + self.d * uk);
+    }
+}
+
+#[inline(always)]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| p * q).sum()
+}
+
+fn check_dt(dt: f64) -> Result<()> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::InvalidArgument(format!("the time step must be a positive number of seconds, not {dt}")))
+    }
+}
+
+/// Builds `0, dt, …` for a spec, with warnings for automatic choices that had to be bounded.
+fn grid(g: &TransferFunction, spec: &TimeSpec) -> Result<(Vec<f64>, Vec<String>)> {
+    let (t_final, dt, warnings) = match *spec {
+        TimeSpec::Uniform { t_final, dt } => {
+            check_dt(dt)?;
+            if let Some(ts) = g.domain().ts()
+                && (ts - dt).abs() > 1e-9 * ts
+            {
+                return Err(SimError::InvalidArgument(format!(
+                    "this discrete system has sample time {ts} s; use dt = {ts}"
+                )));
+            }
+            (t_final, dt, Vec::new())
+        }
+        TimeSpec::Final(t_final) => {
+            let (_, dt, w) = auto_time(g)?;
+            let dt = match g.domain() {
+                Domain::Discrete { ts } => ts,
+                Domain::Continuous => dt.min(t_final / 100.0).max(t_final / 100_000.0),
+            };
+            (t_final, dt, w)
+        }
+        TimeSpec::Auto => auto_time(g)?,
+    };
+    if !(t_final.is_finite() && t_final >= 0.0) {
+        return Err(SimError::InvalidArgument(format!(
+            "the final time must be a non-negative number of seconds, not {t_final}"
+        )));
+    }
+    let steps = (t_final / dt).round();
+    if steps + 1.0 > MAX_SAMPLES as f64 {
+        return Err(SimError::InvalidArgument(format!(
+            "{t_final} s in steps of {dt} s is {steps} samples, more than the limit of {MAX_SAMPLES}; use a larger dt"
+        )));
+    }
+    let n = steps as usize + 1;
+    Ok(((0..n).map(|k| k as f64 * dt).collect(), warnings))
+}
+
+/// The automatic time vector: about seven times the slowest stable time constant (enough for a
+/// 2 % settling band), with a step that resolves the fastest mode and at most a few thousand
+/// samples. Unstable or marginal systems get a bounded window and a warning. Returns
+/// `(t_final, dt, warnings)`.
+pub fn auto_time(g: &TransferFunction) -> Result<(f64, f64, Vec<String>)> {
+    const POINTS_MIN: f64 = 500.0;
+    const POINTS_MAX: f64 = 5000.0;
+    let mut warnings = Vec::new();
+    let ts = g.domain().ts();
+    // Poles as continuous-time rates (discrete poles mapped through ln(z)/Ts).
+    let rates: Vec<num_complex::Complex64> = analysis::poles(g)?
+        .into_iter()
+        .filter(|p| p.norm() > 0.0 || ts.is_none())
+        .map(|p| match ts {
+            Some(ts) => p.ln() / ts,
+            None => p,
+        })
+        .collect();
+    let scale = rates.iter().map(|p| p.norm()).fold(0.0, f64::max).max(1e-300);
+    let marginal_tol = 1e-9 * scale.max(1.0);
+    let mut slow = f64::INFINITY; // slowest decay rate of stable modes
+    let mut fast: f64 = 0.0; // fastest dynamics (rad/s)
+    let mut grow: f64 = 0.0; // fastest growth rate
+    let mut osc_marginal: f64 = 0.0; // slowest undamped oscillation
+    let mut integrator = false;
+    for p in &rates {
+        fast = fast.max(p.norm());
+        if p.re < -marginal_tol {
+            slow = slow.min(-p.re);
+        } else if p.re > marginal_tol {
+            grow = grow.max(p.re);
+        } else if p.im.abs() > marginal_tol {
+            osc_marginal = if osc_marginal == 0.0 { p.im.abs() } else { osc_marginal.min(p.im.abs()) };
+        } else {
+            integrator = true;
+        }
+    }
+    let mut t_final = if slow.is_finite() { 7.0 / slow } else { 10.0 };
+    if osc_marginal > 0.0 {
+        t_final = t_final.max(10.0 * 2.0 * std::f64::consts::PI / osc_marginal);
+        warnings.push("the system is marginally stable (poles on the imaginary axis): the oscillation never dies out, so the plot shows ten periods".into());
+    }
+    if integrator {
+        warnings.push("the system has an integrator: its response grows without bound, so the plot shows a fixed window".into());
+    }
+    if grow > 0.0 {
+        // Enough to see the growth clearly (about e^6 ≈ 400×), never astronomically long.
+        t_final = t_final.min(6.0 / grow);
+        warnings.push(format!(
+            "the system is unstable (a pole with real part {grow:.4}): the response grows without bound, so it is shown only up to {t_final:.4} s"
+        ));
+    }
+    // Bound the window: never more than a million of the fastest time constants, and never
+    // beyond a day (3e15 s windows are a known bug elsewhere).
+    if fast > 0.0 {
+        t_final = t_final.min(1e6 / fast);
+    }
+    t_final = t_final.clamp(1e-9, 86_400.0);
+    let dt = match ts {
+        Some(ts) => {
+            let n = (t_final / ts).ceil().clamp(10.0, 100_000.0);
+            t_final = n * ts;
+            ts
+        }
+        None => {
+            let want = if fast > 0.0 { t_final * fast / 0.5 } else { POINTS_MIN };
+            let points = want.clamp(POINTS_MIN, POINTS_MAX);
+            t_final / points
+        }
+    };
+    Ok((t_final, dt, warnings))
+}
+
+fn realise(g: &TransferFunction, response: &'static str) -> Result<StateSpace> {
+    g.require_proper(response)?;
+    Ok(g.to_ss()?.balanced())
+}
+
+/// The unit step response from rest.
+pub fn step(g: &TransferFunction, spec: &TimeSpec) -> Result<TimeResponse> {
+    let sys = realise(g, "step response")?;
+    let (t, warnings) = grid(g, spec)?;
+    let dt = dt_of(&t, g);
+    let u = vec![1.0; t.len()];
+    let y = Simulator::new(&sys, dt, Hold::Zoh)?.run(&u, None)?;
+    Ok(TimeResponse { t, y, warnings })
+}
+
+/// The impulse response from rest. Continuous time: `y(t) = C·e^{At}·B` (the `D·δ(t)` term is
+/// left out, as in MATLAB and python-control). Discrete time: the response to a unit-area pulse
+/// (`u[0] = 1/Ts`), as python-control defines it.
+pub fn impulse(g: &TransferFunction, spec: &TimeSpec) -> Result<TimeResponse> {
+    let sys = realise(g, "impulse response")?;
+    let (t, warnings) = grid(g, spec)?;
+    let dt = dt_of(&t, g);
+    let sim = Simulator::new(&sys, dt, Hold::Zoh)?;
+    let y = match g.domain() {
+        Domain::Continuous => {
+            let x0: Vec<f64> = sys.b.iter().copied().collect();
+            let mut y = sim.run(&vec![0.0; t.len()], Some(&x0))?;
+            // The output is C x; the feedthrough acts only at t = 0 as an impulse.
+            let _ = &mut y;
+            y
+        }
+        Domain::Discrete { ts } => {
+            let mut u = vec![0.0; t.len()];
+            if let Some(first) = u.first_mut() {
+                *first = 1.0 / ts;
+            }
+            sim.run(&u, None)?
+        }
+    };
+    Ok(TimeResponse { t, y, warnings })
+}
+
+/// The free response from the initial state `x0` of the model's controllable canonical
+/// realisation (the same realisation `scipy.signal.tf2ss` builds).
+pub fn initial(g: &TransferFunction, x0: &[f64], spec: &TimeSpec) -> Result<TimeResponse> {
+    g.require_proper("initial-condition response")?;
+    let sys = g.to_ss()?;
+    let (t, warnings) = grid(g, spec)?;
+    let dt = dt_of(&t, g);
+    let y = Simulator::new(&sys, dt, Hold::Zoh)?.run(&vec![0.0; t.len()], Some(x0))?;
+    Ok(TimeResponse { t, y, warnings })
+}
+
+fn dt_of(t: &[f64], g: &TransferFunction) -> f64 {
+    match (t.get(1), g.domain().ts()) {
+        (Some(&t1), _) => t1,
+        (None, Some(ts)) => ts,
+        (None, None) => 1.0,
+    }
+}
+
+/// The response to an arbitrary input `u` sampled at evenly spaced times `t` (the first time
+/// may be non-zero; the model starts at rest there).
+pub fn lsim(g: &TransferFunction, t: &[f64], u: &[f64], hold: Hold) -> Result<TimeResponse> {
+    let sys = realise(g, "simulated response")?;
+    if t.len() != u.len() {
+        return Err(SimError::InvalidArgument(format!(
+            "the time and input columns differ in length ({} and {})",
+            t.len(),
+            u.len()
+        )));
+    }
+    if t.is_empty() {
+        return Err(SimError::InvalidArgument("the input has no samples".into()));
+    }
+    if let Some((i, v)) = t.iter().chain(u.iter()).enumerate().find(|(_, v)| !v.is_finite()) {
+        let (col, row) = if i < t.len() { ("t", i) } else { ("u", i - t.len()) };
+        return Err(SimError::NonFinite { what: format!("{col} in data row {}", row + 1), value: format!("{v}") });
+    }
+    let dt = uniform_step(t)?;
+    let dt = match (dt, g.domain().ts()) {
+        (Some(dt), _) => dt,
+        (None, Some(ts)) => ts,
+        (None, None) => 1.0,
+    };
+    let y = Simulator::new(&sys, dt, hold)?.run(u, None)?;
+    Ok(TimeResponse { t: t.to_vec(), y, warnings: Vec::new() })
+}
+
+/// The step of an evenly spaced time vector (`None` for a single sample).
+pub(crate) fn uniform_step(t: &[f64]) -> Result<Option<f64>> {
+    let (Some(&t0), Some(&t1)) = (t.first(), t.get(1)) else {
+        return Ok(None);
+    };
+    let n = t.len() - 1;
+    let tn = t.last().copied().unwrap_or(t0);
+    let dt = (tn - t0) / n as f64;
+    if !(dt > 0.0) {
+        return Err(SimError::InvalidArgument(
+            "the time column must increase from row to row".into(),
+        ));
+    }
+    // Each step must match the first one; the mean step (more precise for printed decimals)
+    // is what the simulation uses.
+    let first = t1 - t0;
+    let tol = 1e-6 * first.abs() + 4.0 * f64::EPSILON * tn.abs().max(t0.abs());
+    for (k, pair) in t.windows(2).enumerate() {
+        if let [a, b] = *pair
+            && ((b - a) - first).abs() > tol
+        {
+            return Err(SimError::UnevenTime { row: k + 2, actual: b - a, expected: first });
+        }
+    }
+    Ok(Some(dt))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    use super::*;
+    use crate::lti::tf;
+
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol * (1.0 + b.abs())
+    }
+
+    #[test]
+    fn step_of_first_order_is_analytic() {
+        // 1/(s+1): y = 1 - e^-t.
+        let g = tf(&[1.0], &[1.0, 1.0]).unwrap();
+        let r = step(&g, &TimeSpec::Uniform { t_final: 5.0, dt: 0.05 }).unwrap();
+        assert_eq!(r.t.len(), 101);
+        for (t, y) in r.t.iter().zip(&r.y) {
+            assert!(close(*y, 1.0 - (-t).exp(), 1e-13), "t={t} y={y}");
+        }
+    }
+
+    #[test]
+    fn repeated_pole_and_integrators_are_analytic() {
+        // 1/(s+1)^2: y = 1 - (1+t) e^-t; 1/s: y = t; 1/s^2: y = t^2/2.
+        let g = tf(&[1.0], &[1.0, 2.0, 1.0]).unwrap();
+        let r = step(&g, &TimeSpec::Uniform { t_final: 8.0, dt: 0.1 }).unwrap();
+        for (t, y) in r.t.iter().zip(&r.y) {
+            assert!(close(*y, 1.0 - (1.0 + t) * (-t).exp(), 1e-12));
+        }
+        let r = step(&tf(&[1.0], &[1.0, 0.0]).unwrap(), &TimeSpec::Uniform { t_final: 3.0, dt: 0.5 }).unwrap();
+        for (t, y) in r.t.iter().zip(&r.y) {
+            assert!(close(*y, *t, 1e-13));
+        }
+        let r = step(&tf(&[1.0], &[1.0, 0.0, 0.0]).unwrap(), &TimeSpec::Uniform { t_final: 3.0, dt: 0.5 }).unwrap();
+        for (t, y) in r.t.iter().zip(&r.y) {
+            assert!(close(*y, t * t / 2.0, 1e-13));
+        }
+    }
+
+    #[test]
+    fn triple_pole_impulse_is_analytic() {
+        // 1/(s+1)^3: impulse response t^2 e^-t / 2.
+        let g = tf(&[1.0], &[1.0, 3.0, 3.0, 1.0]).unwrap();
+        let r = impulse(&g, &TimeSpec::Uniform { t_final: 10.0, dt: 0.1 }).unwrap();
+        for (t, y) in r.t.iter().zip(&r.y) {
+            assert!((y - t * t * (-t).exp() / 2.0).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn stiff_plant_is_exact() {
+        // Poles at -3e4 and -1e-2 (ratio 3e6): G = 300/((s+3e4)(s+1e-2)); the step response is
+        // analytic: y = K(1 + (p2 e^{p1 t} - p1 e^{p2 t})/(p1 - p2)) with K = 300/(3e4·1e-2).
+        let (a, b) = (3e4, 1e-2);
+        let g = tf(&[300.0], &[1.0, a + b, a * b]).unwrap();
+        let r = step(&g, &TimeSpec::Uniform { t_final: 500.0, dt: 0.5 }).unwrap();
+        let k = 300.0 / (a * b);
+        let (p1, p2) = (-a, -b);
+        for (t, y) in r.t.iter().zip(&r.y) {
+            let exact = k * (1.0 + (p2 * (p1 * t).exp() - p1 * (p2 * t).exp()) / (p1 - p2));
+            assert!(close(*y, exact, 1e-9), "t={t}: {y} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn foh_is_exact_for_a_ramp() {
+        // 1/(s+1) driven by u = t: y = t - 1 + e^-t (exact under first-order hold).
+        let g = tf(&[1.0], &[1.0, 1.0]).unwrap();
+        let t: Vec<f64> = (0..=40).map(|k| k as f64 * 0.25).collect();
+        let r = lsim(&g, &t, &t, Hold::Foh).unwrap();
+        for (t, y) in r.t.iter().zip(&r.y) {
+            assert!(close(*y, t - 1.0 + (-t).exp(), 1e-12));
+        }
+    }
+
+    #[test]
+    fn uneven_time_is_reported_with_its_row() {
+        let g = tf(&[1.0], &[1.0, 1.0]).unwrap();
+        let err = lsim(&g, &[0.0, 0.1, 0.2, 0.35], &[1.0; 4], Hold::Foh).unwrap_err();
+        assert!(matches!(err, SimError::UnevenTime { row: 4, .. }), "{err}");
+    }
+
+    #[test]
+    fn improper_model_is_an_error() {
+        let g = tf(&[1.0, 0.0, 0.0], &[1.0, 1.0]).unwrap();
+        assert!(matches!(step(&g, &TimeSpec::Auto), Err(SimError::Improper { .. })));
+    }
+
+    #[test]
+    fn auto_time_is_bounded_for_marginal_loops() {
+        // python-control #384: the automatic window of a marginally stable loop ran to 3e15 s.
+        let g = tf(&[1.0], &[1.0, 0.0, 1.0]).unwrap();
+        let (t_final, _, w) = auto_time(&g).unwrap();
+        assert!(t_final > 30.0 && t_final < 100.0, "{t_final}");
+        assert!(!w.is_empty());
+        let (t_final, _, w) = auto_time(&tf(&[1.0], &[1.0, -2.0]).unwrap()).unwrap();
+        assert!(t_final <= 3.0 && !w.is_empty());
+        let (t_final, _, _) = auto_time(&tf(&[1.0], &[0.5, 1.0]).unwrap()).unwrap();
+        assert!(close(t_final, 3.5, 1e-12));
+    }
+}
