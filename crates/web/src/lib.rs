@@ -14,11 +14,13 @@ mod panic;
 #[wasm_bindgen]
 pub fn start() -> Result<(), JsError> {
     panic::install();
-    let document = web_sys::window()
-        .and_then(|w| w.document())
-        .ok_or_else(|| JsError::new("no document"))?;
+    let document =
+        web_sys::window().and_then(|w| w.document()).ok_or_else(|| JsError::new("no document"))?;
     if let Some(el) = document.get_element_by_id("lb-version") {
         el.set_text_content(Some(&format!("v{}", env!("CARGO_PKG_VERSION"))));
+    }
+    if let Some(body) = document.body() {
+        body.set_attribute("data-ready", "true").map_err(|_| JsError::new("no body"))?;
     }
     Ok(())
 }

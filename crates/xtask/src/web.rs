@@ -24,8 +24,8 @@ const WASM_FEATURES: &[&str] = &[
     "--enable-mutable-globals",
     "--enable-nontrapping-float-to-int",
     "--enable-sign-ext",
-    "--enable-reference-types",
     "--enable-multivalue",
+    "--enable-reference-types",
 ];
 
 struct BuildOptions {
@@ -90,7 +90,8 @@ fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
 /// Compiles `crates/web` for wasm32 and returns the path of the `.wasm` file.
 fn build_wasm() -> Result<PathBuf, String> {
     crate::test::ensure_wasm_target()?;
-    // Keep the `target_features` section for wasm-bindgen; wasm-opt strips what is left.
+    // Keep the `target_features` section so that wasm-bindgen sees the wasm features in use;
+    // wasm-opt strips the rest.
     sh::run_env(
         &sh::root(),
         "cargo",
@@ -108,11 +109,7 @@ fn build_wasm() -> Result<PathBuf, String> {
         &[("CARGO_PROFILE_WASM_RELEASE_STRIP", "debuginfo")],
     )?;
     let wasm = target_dir().join(WASM_TARGET).join(WASM_PROFILE).join("loopbook_web.wasm");
-    if wasm.is_file() {
-        Ok(wasm)
-    } else {
-        Err(format!("cargo did not produce {}", wasm.display()))
-    }
+    if wasm.is_file() { Ok(wasm) } else { Err(format!("cargo did not produce {}", wasm.display())) }
 }
 
 /// Cargo's target folder, honouring `CARGO_TARGET_DIR`.
@@ -133,10 +130,10 @@ fn locked_version(package: &str) -> Result<String, String> {
     let wanted = format!("name = \"{package}\"");
     let mut lines = lock.lines();
     while let Some(line) = lines.next() {
-        if line.trim() == wanted {
-            if let Some(v) = lines.next().and_then(|l| l.trim().strip_prefix("version = ")) {
-                return Ok(v.trim_matches('"').to_string());
-            }
+        if line.trim() == wanted
+            && let Some(v) = lines.next().and_then(|l| l.trim().strip_prefix("version = "))
+        {
+            return Ok(v.trim_matches('"').to_string());
         }
     }
     Err(format!("`{package}` is not in Cargo.lock"))
@@ -160,14 +157,16 @@ fn tool_version(program: &str) -> Option<String> {
 /// missing or at another version. Returns the program to run.
 pub fn ensure_wasm_bindgen() -> Result<String, String> {
     let version = locked_version("wasm-bindgen")?;
-    let candidates = [cargo_bin("wasm-bindgen").to_string_lossy().into_owned(), "wasm-bindgen".into()];
+    let candidates =
+        [cargo_bin("wasm-bindgen").to_string_lossy().into_owned(), "wasm-bindgen".into()];
     for c in &candidates {
         if tool_version(c).as_deref() == Some(version.as_str()) {
             return Ok(c.clone());
         }
     }
     eprintln!("xtask: installing wasm-bindgen-cli {version} (a few minutes, once)");
-    let locked = sh::run("cargo", &["install", "wasm-bindgen-cli", "--version", &version, "--locked"]);
+    let locked =
+        sh::run("cargo", &["install", "wasm-bindgen-cli", "--version", &version, "--locked"]);
     if locked.is_err() {
         sh::run("cargo", &["install", "wasm-bindgen-cli", "--version", &version, "--force"])?;
     }
@@ -183,11 +182,11 @@ pub fn ensure_wasm_bindgen() -> Result<String, String> {
 
 /// `wasm-opt -Oz` in place, when binaryen is (or can be made) available.
 fn optimise_wasm(wasm: &Path) -> Result<(), String> {
-    if !sh::have("wasm-opt") {
-        if let Err(e) = sh::apt_install(&["binaryen"]) {
-            eprintln!("xtask: wasm-opt is not available ({e}); the wasm is shipped unoptimised");
-            return Ok(());
-        }
+    if !sh::have("wasm-opt")
+        && let Err(e) = sh::apt_install(&["binaryen"])
+    {
+        eprintln!("xtask: wasm-opt is not available ({e}); the wasm is shipped unoptimised");
+        return Ok(());
     }
     let tmp = wasm.with_extension("opt.wasm");
     let mut args = vec!["-Oz", "--strip-debug", "--strip-producers"];
@@ -196,7 +195,146 @@ fn optimise_wasm(wasm: &Path) -> Result<(), String> {
     let t = path_str(&tmp)?;
     args.extend_from_slice(&[w, "-o", t]);
     sh::run("wasm-opt", &args)?;
-    std::fs::rename(&tmp, wasm).map_err(|e| format!("could not replace {}: {e}", wasm.display()))
+    let mut bytes =
+        std::fs::read(&tmp).map_err(|e| format!("could not read {}: {e}", tmp.display()))?;
+    if repair_table_exports(&mut bytes)? {
+        eprintln!("xtask: repaired the externref table export that this wasm-opt mis-wrote");
+    }
+    std::fs::write(wasm, &bytes).map_err(|e| format!("could not write {}: {e}", wasm.display()))?;
+    std::fs::remove_file(&tmp).map_err(|e| format!("could not remove {}: {e}", tmp.display()))
+}
+
+/// A reader over the bytes of a wasm module, just enough to walk its sections.
+struct WasmReader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl WasmReader<'_> {
+    fn byte(&mut self) -> Result<u8, String> {
+        let b = *self.bytes.get(self.pos).ok_or("the wasm file ends early")?;
+        self.pos += 1;
+        Ok(b)
+    }
+
+    fn leb(&mut self) -> Result<u64, String> {
+        let mut value = 0u64;
+        for shift in (0..64).step_by(7) {
+            let b = self.byte()?;
+            value |= u64::from(b & 0x7f) << shift;
+            if b & 0x80 == 0 {
+                return Ok(value);
+            }
+        }
+        Err("a LEB128 number in the wasm file is too long".into())
+    }
+
+    fn skip(&mut self, n: u64) -> Result<(), String> {
+        let n = usize::try_from(n).map_err(|_| "a length in the wasm file is too large")?;
+        self.pos = self
+            .pos
+            .checked_add(n)
+            .filter(|&p| p <= self.bytes.len())
+            .ok_or("the wasm file ends early")?;
+        Ok(())
+    }
+
+    fn limits(&mut self) -> Result<(), String> {
+        let flags = self.byte()?;
+        self.leb()?;
+        if flags & 1 != 0 {
+            self.leb()?;
+        }
+        Ok(())
+    }
+}
+
+/// Debian's binaryen 108 writes the export of wasm-bindgen's externref table
+/// (`__wbindgen_externrefs`) as an export of table 0, the function table, and the page then
+/// fails with "function-typed object must be null". This finds that export and points it back
+/// at the externref table. Returns whether anything was changed.
+fn repair_table_exports(bytes: &mut [u8]) -> Result<bool, String> {
+    const EXTERNREF: u8 = 0x6f;
+    if bytes.get(..4) != Some(b"\0asm".as_slice()) {
+        return Err("not a wasm file".into());
+    }
+    let mut tables: Vec<u8> = Vec::new();
+    let mut patch: Option<(usize, u64)> = None;
+    let mut r = WasmReader { bytes, pos: 8 };
+    while r.pos < r.bytes.len() {
+        let id = r.byte()?;
+        let len = r.leb()?;
+        let start = r.pos;
+        match id {
+            2 => {
+                for _ in 0..r.leb()? {
+                    let m = r.leb()?;
+                    r.skip(m)?;
+                    let f = r.leb()?;
+                    r.skip(f)?;
+                    match r.byte()? {
+                        0x00 => {
+                            r.leb()?;
+                        }
+                        0x01 => {
+                            tables.push(r.byte()?);
+                            r.limits()?;
+                        }
+                        0x02 => r.limits()?,
+                        0x03 => {
+                            r.byte()?;
+                            r.byte()?;
+                        }
+                        0x04 => {
+                            r.byte()?;
+                            r.leb()?;
+                        }
+                        k => return Err(format!("unknown import kind {k} in the wasm file")),
+                    }
+                }
+            }
+            4 => {
+                for _ in 0..r.leb()? {
+                    tables.push(r.byte()?);
+                    r.limits()?;
+                }
+            }
+            7 => {
+                for _ in 0..r.leb()? {
+                    let n = r.leb()?;
+                    let name_start = r.pos;
+                    r.skip(n)?;
+                    let name = r.bytes.get(name_start..r.pos).unwrap_or_default();
+                    let kind = r.byte()?;
+                    let at = r.pos;
+                    let index = r.leb()?;
+                    if kind == 0x01 && name == b"__wbindgen_externrefs" {
+                        patch = Some((at, index));
+                    }
+                }
+            }
+            _ => {}
+        }
+        r.pos = start;
+        r.skip(len)?;
+    }
+    let Some((at, index)) = patch else { return Ok(false) };
+    let current = usize::try_from(index).ok().and_then(|i| tables.get(i)).copied();
+    if current == Some(EXTERNREF) {
+        return Ok(false);
+    }
+    let externref: Vec<usize> =
+        tables.iter().enumerate().filter(|(_, t)| **t == EXTERNREF).map(|(i, _)| i).collect();
+    match (externref.as_slice(), u8::try_from(index)) {
+        ([only], Ok(i)) if i < 0x80 && *only < 0x80 => {
+            let slot = bytes.get_mut(at).ok_or("the wasm file ends early")?;
+            *slot = u8::try_from(*only).map_err(|_| "table index too large")?;
+            Ok(true)
+        }
+        _ => Err("the externref table export is wrong and cannot be repaired; \
+                  rerun with --no-wasm-opt"
+            .into()),
+    }
 }
 
 /// Empties `out`, refusing to delete a folder that a build did not write.
@@ -209,7 +347,8 @@ fn prepare_out_dir(out: &Path) -> Result<(), String> {
                 out.display()
             ));
         }
-        std::fs::remove_dir_all(out).map_err(|e| format!("could not empty {}: {e}", out.display()))?;
+        std::fs::remove_dir_all(out)
+            .map_err(|e| format!("could not empty {}: {e}", out.display()))?;
     }
     std::fs::create_dir_all(out).map_err(|e| format!("could not create {}: {e}", out.display()))
 }
@@ -217,7 +356,8 @@ fn prepare_out_dir(out: &Path) -> Result<(), String> {
 /// Copies the static shell. Files whose names start with `_` are templates used by the page
 /// renderer and are not copied.
 fn copy_www(www: &Path, out: &Path) -> Result<(), String> {
-    let entries = std::fs::read_dir(www).map_err(|e| format!("could not read {}: {e}", www.display()))?;
+    let entries =
+        std::fs::read_dir(www).map_err(|e| format!("could not read {}: {e}", www.display()))?;
     for entry in entries {
         let entry = entry.map_err(|e| e.to_string())?;
         let name = entry.file_name();
@@ -376,7 +516,13 @@ fn handle(stream: TcpStream, root: &Path) -> std::io::Result<()> {
     let target = parts.next().unwrap_or("/");
     let mut stream = stream;
     if method != "GET" && method != "HEAD" {
-        return respond(&mut stream, "405 Method Not Allowed", "text/plain", b"GET or HEAD only\n", true);
+        return respond(
+            &mut stream,
+            "405 Method Not Allowed",
+            "text/plain",
+            b"GET or HEAD only\n",
+            true,
+        );
     }
     let head_only = method == "HEAD";
     match resolve(root, target) {
@@ -480,7 +626,11 @@ fn run_node(args: &[String], dist: &str) -> Result<(), String> {
         .env("LOOPBOOK_DIST", dist)
         .status()
         .map_err(|e| format!("could not start node: {e}"))?;
-    if status.success() { Ok(()) } else { Err(format!("node {} failed ({status})", args.join(" "))) }
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("node {} failed ({status})", args.join(" ")))
+    }
 }
 
 /// `cargo xtask bench-web`: slider-to-frame latency on a step + Bode page at 2 000 points in
@@ -549,6 +699,35 @@ mod tests {
         assert!(wasm.ends_with("\0asm"));
         assert!(get("/nothing").starts_with("HTTP/1.1 404"));
         assert!(get("/").contains("<p>home</p>"));
+    }
+
+    /// A module with a function table, an externref table, and the externref table's export
+    /// pointing at `index` (hand-assembled from the wasm binary format).
+    fn module(index: u8) -> Vec<u8> {
+        let mut m = b"\0asm\x01\0\0\0".to_vec();
+        m.extend_from_slice(&[4, 7, 2, 0x70, 0, 1, 0x6f, 0, 4]);
+        let name = b"__wbindgen_externrefs";
+        let mut export = vec![1, name.len() as u8];
+        export.extend_from_slice(name);
+        export.extend_from_slice(&[1, index]);
+        m.push(7);
+        m.push(export.len() as u8);
+        m.extend_from_slice(&export);
+        m
+    }
+
+    #[test]
+    fn table_export_repair_points_at_the_externref_table() {
+        let mut broken = module(0);
+        assert!(repair_table_exports(&mut broken).unwrap());
+        assert_eq!(broken, module(1));
+        let mut fine = module(1);
+        assert!(!repair_table_exports(&mut fine).unwrap());
+        assert_eq!(fine, module(1));
+        assert!(repair_table_exports(&mut b"not wasm".to_vec()).is_err());
+        let mut truncated = module(0);
+        truncated.truncate(20);
+        assert!(repair_table_exports(&mut truncated).is_err());
     }
 
     #[test]
