@@ -135,8 +135,8 @@ pub fn eigenvalues(mut m: DMatrix<f64>, what: &'static str) -> Result<Vec<Comple
             value: "NaN or infinite".into(),
         });
     }
-    if m.nrows() == 1 {
-        return Ok(vec![Complex64::new(m[(0, 0)], 0.0)]);
+    if let (1, Some(&v)) = (m.nrows(), m.get((0, 0))) {
+        return Ok(vec![Complex64::new(v, 0.0)]);
     }
     nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
     let max_iter = 100 * m.nrows().max(10);

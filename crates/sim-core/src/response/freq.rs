@@ -114,10 +114,7 @@ pub fn phase_deg(g: &TransferFunction, w: &[f64]) -> Result<Vec<f64>> {
     }
     phi0 += std::f64::consts::FRAC_PI_2 * (n_diff - n_int);
     // The anchor: type and sign of the low-frequency gain.
-    let dc_sign = {
-        let reduced: Vec<f64> = low_frequency_sign(g)?;
-        reduced.first().copied().unwrap_or(1.0)
-    };
+    let dc_sign = low_frequency_sign(g)?;
     let anchor = -std::f64::consts::FRAC_PI_2 * (n_int - n_diff)
         + if dc_sign < 0.0 { -std::f64::consts::PI } else { 0.0 };
     let tau = 2.0 * std::f64::consts::PI;
@@ -141,7 +138,7 @@ pub fn phase_deg(g: &TransferFunction, w: &[f64]) -> Result<Vec<f64>> {
 
 /// The sign of the low-frequency asymptote `k·s^m`: the ratio of the lowest non-zero
 /// coefficients (continuous), or of the deflated polynomials at z = 1 (discrete).
-fn low_frequency_sign(g: &TransferFunction) -> Result<Vec<f64>> {
+fn low_frequency_sign(g: &TransferFunction) -> Result<f64> {
     let sign = match g.domain() {
         Domain::Continuous => {
             let last_nz = |p: &[f64]| p.iter().rev().find(|c| **c != 0.0).copied().unwrap_or(1.0);
@@ -152,16 +149,15 @@ fn low_frequency_sign(g: &TransferFunction) -> Result<Vec<f64>> {
             // giving ±∞ for integrators, whose sign is still right).
             let d = analysis::dcgain(g)?;
             if d == 0.0 {
-                // Differentiators: the sign of the numerator's lowest surviving term.
-                let n1: Vec<f64> = g.num().to_vec();
+                // Differentiators: the sign of the gain with the (z − 1) factors left out.
                 let zpk = g.to_zpk()?;
-                let _ = n1;
+                let one = Complex64::new(1.0, 0.0);
                 let mut k = zpk.gain;
                 for z in zpk.zeros.iter().filter(|z| (*z - 1.0).norm() != 0.0) {
-                    k *= (Complex64::new(1.0, 0.0) - z).re;
+                    k *= (one - z).re;
                 }
                 for p in zpk.poles.iter().filter(|p| (*p - 1.0).norm() != 0.0) {
-                    k /= (Complex64::new(1.0, 0.0) - p).re;
+                    k /= (one - p).re;
                 }
                 k.signum()
             } else {
@@ -169,7 +165,7 @@ fn low_frequency_sign(g: &TransferFunction) -> Result<Vec<f64>> {
             }
         }
     };
-    Ok(vec![sign])
+    Ok(sign)
 }
 
 /// Gain and phase margins with their crossover frequencies.
@@ -190,13 +186,7 @@ pub struct Margins {
 
 /// Stability margins of the loop transfer function `L`.
 pub fn margin(l: &TransferFunction) -> Result<Margins> {
-    let (num, den, to_w): (Vec<f64>, Vec<f64>, Box<dyn Fn(f64) -> f64>) = match l.domain() {
-        Domain::Continuous => (l.num().to_vec(), l.den().to_vec(), Box::new(|v| v)),
-        Domain::Discrete { ts } => {
-            let (n, d) = w_plane(l);
-            (n, d, Box::new(move |v: f64| 2.0 * v.atan() / ts))
-        }
-    };
+    let Boundary { num, den, to_w } = Boundary::of(l);
     let (nr, ni) = split_jw(&num);
     let (dr, di) = split_jw(&den);
     let eval_w = |v: f64| {
@@ -208,7 +198,7 @@ pub fn margin(l: &TransferFunction) -> Result<Margins> {
     let mut gm: Option<(f64, f64)> = None; // (gain margin, frequency)
     for v in positive_real_roots(&im_poly)? {
         let h = eval_w(v);
-        if !(h.re <= 0.0) || h.norm() == 0.0 || !h.norm().is_finite() {
+        if h.re > 0.0 || h.re.is_nan() || h.norm() == 0.0 || !h.norm().is_finite() {
             continue;
         }
         let g = 1.0 / h.norm();
@@ -247,13 +237,7 @@ pub fn bandwidth(g: &TransferFunction) -> Result<Option<f64>> {
         return Ok(None);
     }
     let target = dc.abs() * 10f64.powf(-3.0 / 20.0);
-    let (num, den, to_w): (Vec<f64>, Vec<f64>, Box<dyn Fn(f64) -> f64>) = match g.domain() {
-        Domain::Continuous => (g.num().to_vec(), g.den().to_vec(), Box::new(|v| v)),
-        Domain::Discrete { ts } => {
-            let (n, d) = w_plane(g);
-            (n, d, Box::new(move |v: f64| 2.0 * v.atan() / ts))
-        }
-    };
+    let Boundary { num, den, to_w } = Boundary::of(g);
     let (nr, ni) = split_jw(&num);
     let (dr, di) = split_jw(&den);
     let p = poly::sub(
@@ -264,19 +248,40 @@ pub fn bandwidth(g: &TransferFunction) -> Result<Option<f64>> {
     Ok(roots.into_iter().reduce(f64::min).map(to_w))
 }
 
+/// A model on the imaginary axis: continuous models as they are, discrete ones mapped to the
+/// w-plane, with the map from the axis variable back to ω in rad/s.
+struct Boundary {
+    num: Vec<f64>,
+    den: Vec<f64>,
+    to_w: Box<dyn Fn(f64) -> f64>,
+}
+
+impl Boundary {
+    fn of(g: &TransferFunction) -> Self {
+        match g.domain() {
+            Domain::Continuous => {
+                Boundary { num: g.num().to_vec(), den: g.den().to_vec(), to_w: Box::new(|v| v) }
+            }
+            Domain::Discrete { ts } => {
+                let (num, den) = w_plane(g);
+                Boundary { num, den, to_w: Box::new(move |v: f64| 2.0 * v.atan() / ts) }
+            }
+        }
+    }
+}
+
 /// Splits `p(jω)` into real and imaginary polynomials in ω (descending powers).
 fn split_jw(p: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let n = p.len();
     let mut re = vec![0.0; n];
     let mut im = vec![0.0; n];
-    for (i, &c) in p.iter().enumerate() {
-        let power = n - 1 - i;
+    for (i, ((&c, r), m)) in p.iter().zip(re.iter_mut()).zip(im.iter_mut()).enumerate() {
         // j^power cycles through 1, j, −1, −j.
-        match power % 4 {
-            0 => re[i] += c,
-            1 => im[i] += c,
-            2 => re[i] -= c,
-            _ => im[i] -= c,
+        match (n - 1 - i) % 4 {
+            0 => *r = c,
+            1 => *m = c,
+            2 => *r = -c,
+            _ => *m = -c,
         }
     }
     (poly::trim(&re), poly::trim(&im))

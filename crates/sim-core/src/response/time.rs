@@ -338,11 +338,9 @@ pub fn impulse(g: &TransferFunction, spec: &TimeSpec) -> Result<TimeResponse> {
     let sim = Simulator::new(&sys, dt, Hold::Zoh)?;
     let y = match g.domain() {
         Domain::Continuous => {
+            // x(0⁺) = B, then free decay; the output is C·x.
             let x0: Vec<f64> = sys.b.iter().copied().collect();
-            let mut y = sim.run(&vec![0.0; t.len()], Some(&x0))?;
-            // The output is C x; the feedthrough acts only at t = 0 as an impulse.
-            let _ = &mut y;
-            y
+            sim.run(&vec![0.0; t.len()], Some(&x0))?
         }
         Domain::Discrete { ts } => {
             let mut u = vec![0.0; t.len()];
@@ -410,7 +408,7 @@ pub(crate) fn uniform_step(t: &[f64]) -> Result<Option<f64>> {
     let n = t.len() - 1;
     let tn = t.last().copied().unwrap_or(t0);
     let dt = (tn - t0) / n as f64;
-    if !(dt > 0.0) {
+    if dt.is_nan() || dt <= 0.0 {
         return Err(SimError::InvalidArgument(
             "the time column must increase from row to row".into(),
         ));
