@@ -58,7 +58,9 @@ pub fn wn_from_ts(ts: f64, zeta: f64) -> Result<f64> {
 /// `τs² + (1 + K·kp)s + K·ki`, so `kp = (2ζωnτ − 1)/K` and `ki = ωn²τ/K`.
 pub fn pi_first_order(k: f64, tau: f64, zeta: f64, wn: f64) -> Result<(f64, f64)> {
     if !(k.is_finite() && k != 0.0) {
-        return Err(SimError::InvalidArgument(format!("the plant gain K must be a non-zero number, not {k}")));
+        return Err(SimError::InvalidArgument(format!(
+            "the plant gain K must be a non-zero number, not {k}"
+        )));
     }
     let tau = positive("the time constant τ", tau)?;
     let wn = positive("ωn", wn)?;
@@ -73,7 +75,9 @@ pub fn pi_first_order(k: f64, tau: f64, zeta: f64, wn: f64) -> Result<(f64, f64)
 /// (the ball-and-beam design).
 pub fn pd_double_integrator(b: f64, zeta: f64, wn: f64) -> Result<(f64, f64)> {
     if !(b.is_finite() && b != 0.0) {
-        return Err(SimError::InvalidArgument(format!("the plant gain b must be a non-zero number, not {b}")));
+        return Err(SimError::InvalidArgument(format!(
+            "the plant gain b must be a non-zero number, not {b}"
+        )));
     }
     let wn = positive("ωn", wn)?;
     if !(zeta.is_finite() && zeta > 0.0) {
@@ -102,7 +106,12 @@ mod tests {
     fn pi_design_places_the_poles() {
         let (k, tau, zeta, wn) = (2.42, 0.0705, 0.6, 20.0);
         let (kp, ki) = pi_first_order(k, tau, zeta, wn).unwrap();
-        let cl = feedback(&pid(kp, ki, 0.0, 0.0).unwrap().mul(&tf(&[k], &[tau, 1.0]).unwrap()).unwrap(), &tf(&[1.0], &[1.0]).unwrap(), -1.0).unwrap();
+        let cl = feedback(
+            &pid(kp, ki, 0.0, 0.0).unwrap().mul(&tf(&[k], &[tau, 1.0]).unwrap()).unwrap(),
+            &tf(&[1.0], &[1.0]).unwrap(),
+            -1.0,
+        )
+        .unwrap();
         for d in damp(&cl).unwrap() {
             assert!((d.wn - wn).abs() < 1e-9 && (d.zeta - zeta).abs() < 1e-9, "{d:?}");
         }

@@ -62,7 +62,9 @@ pub struct Pid {
 impl Pid {
     /// Checks the configuration and builds a controller at rest.
     pub fn new(cfg: PidConfig) -> Result<Self> {
-        for (name, v) in [("kp", cfg.kp), ("ki", cfg.ki), ("kd", cfg.kd), ("tf", cfg.tf), ("ts", cfg.ts)] {
+        for (name, v) in
+            [("kp", cfg.kp), ("ki", cfg.ki), ("kd", cfg.kd), ("tf", cfg.tf), ("ts", cfg.ts)]
+        {
             crate::error::finite(name, v)?;
         }
         if cfg.ts <= 0.0 {
@@ -174,7 +176,15 @@ mod tests {
 
     #[test]
     fn anti_windup_stops_integrating_into_the_limit() {
-        let mut c = Pid::new(PidConfig { kp: 1.0, ki: 100.0, ts: 0.01, u_min: -1.0, u_max: 1.0, ..Default::default() }).unwrap();
+        let mut c = Pid::new(PidConfig {
+            kp: 1.0,
+            ki: 100.0,
+            ts: 0.01,
+            u_min: -1.0,
+            u_max: 1.0,
+            ..Default::default()
+        })
+        .unwrap();
         for _ in 0..1000 {
             assert!(c.update(5.0, 0.0) <= 1.0);
         }

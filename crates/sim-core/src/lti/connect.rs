@@ -25,10 +25,8 @@ pub fn feedback(g: &TransferFunction, h: &TransferFunction, sign: f64) -> Result
     }
     let domain = g.domain().join(h.domain())?;
     let num = poly::mul(g.num(), h.den());
-    let den = poly::sub(
-        &poly::mul(g.den(), h.den()),
-        &poly::scale(&poly::mul(g.num(), h.num()), sign),
-    );
+    let den =
+        poly::sub(&poly::mul(g.den(), h.den()), &poly::scale(&poly::mul(g.num(), h.num()), sign));
     if poly::is_zero(&den) {
         return Err(SimError::SingularFeedback);
     }

@@ -42,7 +42,12 @@ impl TransferFunction {
     pub fn to_zpk(&self) -> Result<Zpk> {
         let zeros = if poly::is_zero(self.num()) { Vec::new() } else { poly::roots(self.num())? };
         let poles = poly::roots(self.den())?;
-        Ok(Zpk { zeros, poles, gain: self.num().first().copied().unwrap_or(0.0), domain: self.domain() })
+        Ok(Zpk {
+            zeros,
+            poles,
+            gain: self.num().first().copied().unwrap_or(0.0),
+            domain: self.domain(),
+        })
     }
 }
 
@@ -56,10 +61,8 @@ impl StateSpace {
         let num = poly::add(&num_a, &poly::scale(&den, self.d - 1.0));
         // Values within rounding of zero in the leading position come from cancellation.
         let scale = num.iter().chain(den.iter()).fold(0.0_f64, |m, v| m.max(v.abs()));
-        let num: Vec<f64> = num
-            .iter()
-            .map(|&v| if v.abs() <= 1e-14 * scale { 0.0 } else { v })
-            .collect();
+        let num: Vec<f64> =
+            num.iter().map(|&v| if v.abs() <= 1e-14 * scale { 0.0 } else { v }).collect();
         TransferFunction::new(num, den, self.domain)
     }
 }

@@ -28,7 +28,10 @@ const MAX_EXP_NORM: f64 = 1e12;
 pub(crate) fn expm(m: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let norm = m.column_iter().map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
     if !norm.is_finite() {
-        return Err(SimError::NonFinite { what: "the model matrices".into(), value: "NaN or infinite".into() });
+        return Err(SimError::NonFinite {
+            what: "the model matrices".into(),
+            value: "NaN or infinite".into(),
+        });
     }
     if norm > MAX_EXP_NORM {
         return Err(SimError::InvalidArgument(format!(
@@ -118,9 +121,7 @@ pub fn c2d(g: &TransferFunction, ts: f64, method: Discretization) -> Result<Tran
             let eye = DMatrix::<f64>::identity(n, n);
             let ima = &eye - &sys.a * (0.5 * ts);
             let lu = ima.clone().lu();
-            let ad = lu
-                .solve(&(&eye + &sys.a * (0.5 * ts)))
-                .ok_or_else(|| singular_tustin(ts))?;
+            let ad = lu.solve(&(&eye + &sys.a * (0.5 * ts))).ok_or_else(|| singular_tustin(ts))?;
             let bd = lu.solve(&(&sys.b * ts)).ok_or_else(|| singular_tustin(ts))?;
             let cd = ima
                 .transpose()

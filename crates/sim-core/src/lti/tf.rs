@@ -175,16 +175,18 @@ impl TransferFunction {
     /// `1 / self`.
     pub fn inv(&self) -> Result<Self> {
         if poly::is_zero(&self.num) {
-            return Err(SimError::InvalidArgument(
-                "cannot invert a zero transfer function".into(),
-            ));
+            return Err(SimError::InvalidArgument("cannot invert a zero transfer function".into()));
         }
         self.with(self.den.clone(), self.num.clone(), self.domain)
     }
 
     /// `-self`.
     pub fn neg(&self) -> Self {
-        TransferFunction { num: poly::scale(&self.num, -1.0), den: self.den.clone(), domain: self.domain }
+        TransferFunction {
+            num: poly::scale(&self.num, -1.0),
+            den: self.den.clone(),
+            domain: self.domain,
+        }
     }
 
     /// `k · self`.
@@ -201,11 +203,7 @@ impl TransferFunction {
             )));
         }
         let base = if n < 0 { self.inv()? } else { self.clone() };
-        let mut out = TransferFunction {
-            num: vec![1.0],
-            den: vec![1.0],
-            domain: self.domain,
-        };
+        let mut out = TransferFunction { num: vec![1.0], den: vec![1.0], domain: self.domain };
         for _ in 0..n.unsigned_abs() {
             out = out.mul(&base)?;
         }

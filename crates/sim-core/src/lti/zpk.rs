@@ -42,8 +42,14 @@ impl Zpk {
                     });
                 }
                 if r.im != 0.0 {
-                    let pair = list.iter().filter(|q| (**q - r.conj()).norm() <= 1e-9 * r.norm().max(1.0)).count();
-                    let same = list.iter().filter(|q| (**q - *r).norm() <= 1e-9 * r.norm().max(1.0)).count();
+                    let pair = list
+                        .iter()
+                        .filter(|q| (**q - r.conj()).norm() <= 1e-9 * r.norm().max(1.0))
+                        .count();
+                    let same = list
+                        .iter()
+                        .filter(|q| (**q - *r).norm() <= 1e-9 * r.norm().max(1.0))
+                        .count();
                     if pair < same {
                         return Err(SimError::InvalidArgument(format!(
                             "the complex {what} {} has no conjugate partner: add {} too so the model has real coefficients",

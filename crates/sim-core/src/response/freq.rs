@@ -119,8 +119,7 @@ pub fn phase_deg(g: &TransferFunction, w: &[f64]) -> Result<Vec<f64>> {
         + if dc_sign < 0.0 { -std::f64::consts::PI } else { 0.0 };
     let tau = 2.0 * std::f64::consts::PI;
     let shift = tau * ((anchor - phi0) / tau).round();
-    Ok(w
-        .iter()
+    Ok(w.iter()
         .map(|&wk| {
             let x = boundary(wk);
             let branch = factor_sum(x) + shift;

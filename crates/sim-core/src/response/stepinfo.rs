@@ -125,18 +125,21 @@ pub fn stepinfo_data(t: &[f64], y: &[f64], opts: &StepInfoOptions) -> Result<Ste
         )));
     }
     if t.len() < 2 {
-        return Err(SimError::InvalidArgument(
-            "stepinfo needs at least two samples".into(),
-        ));
+        return Err(SimError::InvalidArgument("stepinfo needs at least two samples".into()));
     }
     if let Some((i, v)) = t.iter().chain(y.iter()).enumerate().find(|(_, v)| !v.is_finite()) {
         let (col, row) = if i < t.len() { ("t", i) } else { ("y", i - t.len()) };
-        return Err(SimError::NonFinite { what: format!("{col} in data row {}", row + 1), value: format!("{v}") });
+        return Err(SimError::NonFinite {
+            what: format!("{col} in data row {}", row + 1),
+            value: format!("{v}"),
+        });
     }
     if t.windows(2).any(|w| matches!(*w, [a, b] if b <= a)) {
         // Evenly spaced data gets the precise message; otherwise a general one.
         uniform_step(t)?;
-        return Err(SimError::InvalidArgument("the time column must increase from row to row".into()));
+        return Err(SimError::InvalidArgument(
+            "the time column must increase from row to row".into(),
+        ));
     }
     let y_final = opts.y_final.or_else(|| y.last().copied()).unwrap_or(0.0);
     let y_init = opts.y_init.or_else(|| y.first().copied()).unwrap_or(0.0);
@@ -147,9 +150,11 @@ fn metrics(t: &[f64], y: &[f64], y_final: f64, y_init: f64, opts: &StepInfoOptio
     let mut info = StepInfo { steady_state: Some(y_final), ..StepInfo::default() };
     // Peak: largest |y| (first occurrence).
     if let Some((k, v)) =
-        y.iter().map(|v| v.abs()).enumerate().fold(None, |best: Option<(usize, f64)>, (k, v)| match best {
-            Some((_, b)) if b >= v => best,
-            _ => Some((k, v)),
+        y.iter().map(|v| v.abs()).enumerate().fold(None, |best: Option<(usize, f64)>, (k, v)| {
+            match best {
+                Some((_, b)) if b >= v => best,
+                _ => Some((k, v)),
+            }
         })
     {
         info.peak = Some(v);
@@ -248,7 +253,8 @@ mod tests {
     #[test]
     fn unstable_and_integrating_models_have_no_metrics() {
         // python-control #564 returned numbers for 1/(s(s+1)); here they do not exist.
-        let i = stepinfo(&tf(&[1.0], &[1.0, 1.0, 0.0]).unwrap(), &StepInfoOptions::default()).unwrap();
+        let i =
+            stepinfo(&tf(&[1.0], &[1.0, 1.0, 0.0]).unwrap(), &StepInfoOptions::default()).unwrap();
         assert_eq!(i, StepInfo::default());
         let i = stepinfo(&tf(&[1.0], &[1.0, -1.0]).unwrap(), &StepInfoOptions::default()).unwrap();
         assert_eq!(i.settling_time, None);
@@ -260,7 +266,9 @@ mod tests {
         let tau = 0.1;
         let t: Vec<f64> = (0..=2000).map(|k| k as f64 * 1e-3).collect();
         let y: Vec<f64> = t.iter().map(|t| 2.0 + 7.0 * (1.0 - (-t / tau).exp())).collect();
-        let i = stepinfo_data(&t, &y, &StepInfoOptions { y_final: Some(9.0), ..Default::default() }).unwrap();
+        let i =
+            stepinfo_data(&t, &y, &StepInfoOptions { y_final: Some(9.0), ..Default::default() })
+                .unwrap();
         assert!((i.rise_time.unwrap() - tau * 9f64.ln()).abs() < 1e-5, "{i:?}");
         assert!((i.settling_time.unwrap() - tau * 50f64.ln()).abs() < 1e-5);
         assert_eq!(i.overshoot, Some(0.0));
@@ -270,7 +278,9 @@ mod tests {
     fn never_settling_data_says_so() {
         let t: Vec<f64> = (0..100).map(|k| k as f64 * 0.1).collect();
         let y: Vec<f64> = t.iter().map(|t| (3.0 * t).sin()).collect();
-        let i = stepinfo_data(&t, &y, &StepInfoOptions { y_final: Some(0.5), ..Default::default() }).unwrap();
+        let i =
+            stepinfo_data(&t, &y, &StepInfoOptions { y_final: Some(0.5), ..Default::default() })
+                .unwrap();
         assert_eq!(i.settling_time, None);
     }
 }

@@ -197,7 +197,9 @@ fn check_dt(dt: f64) -> Result<()> {
     if dt.is_finite() && dt > 0.0 {
         Ok(())
     } else {
-        Err(SimError::InvalidArgument(format!("the time step must be a positive number of seconds, not {dt}")))
+        Err(SimError::InvalidArgument(format!(
+            "the time step must be a positive number of seconds, not {dt}"
+        )))
     }
 }
 
@@ -272,7 +274,8 @@ pub fn auto_time(g: &TransferFunction) -> Result<(f64, f64, Vec<String>)> {
         } else if p.re > marginal_tol {
             grow = grow.max(p.re);
         } else if p.im.abs() > marginal_tol {
-            osc_marginal = if osc_marginal == 0.0 { p.im.abs() } else { osc_marginal.min(p.im.abs()) };
+            osc_marginal =
+                if osc_marginal == 0.0 { p.im.abs() } else { osc_marginal.min(p.im.abs()) };
         } else {
             integrator = true;
         }
@@ -388,7 +391,10 @@ pub fn lsim(g: &TransferFunction, t: &[f64], u: &[f64], hold: Hold) -> Result<Ti
     }
     if let Some((i, v)) = t.iter().chain(u.iter()).enumerate().find(|(_, v)| !v.is_finite()) {
         let (col, row) = if i < t.len() { ("t", i) } else { ("u", i - t.len()) };
-        return Err(SimError::NonFinite { what: format!("{col} in data row {}", row + 1), value: format!("{v}") });
+        return Err(SimError::NonFinite {
+            what: format!("{col} in data row {}", row + 1),
+            value: format!("{v}"),
+        });
     }
     let dt = uniform_step(t)?;
     let dt = match (dt, g.domain().ts()) {
@@ -456,11 +462,17 @@ mod tests {
         for (t, y) in r.t.iter().zip(&r.y) {
             assert!(close(*y, 1.0 - (1.0 + t) * (-t).exp(), 1e-12));
         }
-        let r = step(&tf(&[1.0], &[1.0, 0.0]).unwrap(), &TimeSpec::Uniform { t_final: 3.0, dt: 0.5 }).unwrap();
+        let r =
+            step(&tf(&[1.0], &[1.0, 0.0]).unwrap(), &TimeSpec::Uniform { t_final: 3.0, dt: 0.5 })
+                .unwrap();
         for (t, y) in r.t.iter().zip(&r.y) {
             assert!(close(*y, *t, 1e-13));
         }
-        let r = step(&tf(&[1.0], &[1.0, 0.0, 0.0]).unwrap(), &TimeSpec::Uniform { t_final: 3.0, dt: 0.5 }).unwrap();
+        let r = step(
+            &tf(&[1.0], &[1.0, 0.0, 0.0]).unwrap(),
+            &TimeSpec::Uniform { t_final: 3.0, dt: 0.5 },
+        )
+        .unwrap();
         for (t, y) in r.t.iter().zip(&r.y) {
             assert!(close(*y, t * t / 2.0, 1e-13));
         }
