@@ -159,7 +159,9 @@ impl Simulator {
             y.push(dot(&c, &x) + d * uk);
             let mut xn = [0.0; N];
             for ((xi, row), (p, q)) in xn.iter_mut().zip(ad.iter()).zip(b0.iter().zip(b1.iter())) {
-                *xi = dot(row, &x) + p * uk + q * un;
+                // The input terms do not depend on the state, so they are summed first and the
+                // state products join last: the loop-carried chain is one product and adds.
+                *xi = (p * uk + q * un) + dot(row, &x);
             }
             x = xn;
             uk = un;
@@ -188,9 +190,11 @@ impl Simulator {
     }
 }
 
+/// `a·b`. Starting from the first product instead of `0.0` keeps one addition off the
+/// recurrence's critical path (`0.0 + x` cannot be folded away in IEEE arithmetic).
 #[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(p, q)| p * q).sum()
+    a.iter().zip(b).map(|(p, q)| p * q).reduce(|x, y| x + y).unwrap_or(0.0)
 }
 
 fn check_dt(dt: f64) -> Result<()> {
