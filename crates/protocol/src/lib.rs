@@ -20,6 +20,7 @@
 //!   `encode_vec` (feature `alloc`) returns a `Vec`.
 //! - [`Decoder`] is the streaming receiver: push bytes in any chunking, get [`Frame`]s or typed
 //!   [`FrameError`]s; every error and every sequence gap is counted in [`Stats`].
+//! - [`CountTracker`] unwraps raw counts and µs timestamps into position and velocity.
 //!
 //! The codec is structural: it checks framing, CRC, version, type, length and enum codes. The
 //! device's semantic checks (finite values, ranges, state) are in the firmware; the host can
@@ -54,6 +55,7 @@ extern crate alloc;
 pub mod codes;
 mod command;
 mod decoder;
+mod derive;
 mod event;
 mod frame;
 mod message;
@@ -62,6 +64,7 @@ mod wire;
 pub use codes::PROTOCOL_VERSION;
 pub use command::{Command, LoopKind, Mode, Params, RateConfig, Signal, SignalKind};
 pub use decoder::{Decoder, Frame, Frames, SeqCheck, Stats};
+pub use derive::{CountTracker, Derived};
 pub use event::{
     Ack, BATCH_HEADER_LEN, BatchFlags, Board, DeviceHello, DisarmReason, Event, FirmwareVersion,
     MAX_BATCH, Nack, NackReason, RateSet, SAMPLE_LEN, Sample, SampleBatch, Status,
