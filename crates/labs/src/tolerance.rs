@@ -93,11 +93,16 @@ impl FromStr for Tolerance {
     }
 }
 
+/// A fraction as a percentage without binary noise (0.07 → 7, not 7.000000000000001).
+fn percent_of(r: f64) -> f64 {
+    (r * 100.0 * 1e9).round() / 1e9
+}
+
 impl fmt::Display for Tolerance {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match (self.relative, self.absolute) {
-            (Some(r), Some(a)) => write!(f, "{}% or {}", r * 100.0, a),
-            (Some(r), None) => write!(f, "{}%", r * 100.0),
+            (Some(r), Some(a)) => write!(f, "{}% or {}", percent_of(r), a),
+            (Some(r), None) => write!(f, "{}%", percent_of(r)),
             (None, Some(a)) => write!(f, "{a}"),
             (None, None) => f.write_str("0"),
         }
@@ -167,5 +172,8 @@ mod tests {
         assert_eq!(json, "\"5% or 0.5\"");
         assert_eq!(serde_json::from_str::<Tolerance>(&json).unwrap(), t);
         assert_eq!(serde_json::from_str::<Tolerance>("0.25").unwrap(), Tolerance::absolute(0.25));
+        for pct in ["7%", "0.1%", "0.3%", "12.5%"] {
+            assert_eq!(pct.parse::<Tolerance>().unwrap().to_string(), pct);
+        }
     }
 }
