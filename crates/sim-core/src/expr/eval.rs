@@ -1,0 +1,948 @@
+//! Syntax tree → value. Numbers mix with systems (`2*G`, `G + 1`); a number combined with a
+//! discrete system takes its sample time.
+
+use std::collections::BTreeMap;
+
+use num_complex::Complex64;
+
+use super::ast::{BinOp, Expr, ExprKind, Program, Stmt};
+use super::names::{self, CONSTANTS, FUNCTIONS, FunctionDoc};
+use super::{Env, ExprError, MAX_ORDER, parse};
+use crate::analysis;
+use crate::control::{self, design};
+use crate::lti::{self, Discretization, Domain, TransferFunction, Zpk};
+use crate::response::{self, StepInfo, StepInfoOptions};
+
+/// What an expression evaluates to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// A real number (a query such as `overshoot(G)`, or plain arithmetic).
+    Number(f64),
+    /// A transfer function.
+    System(TransferFunction),
+}
+
+impl Value {
+    /// The value as a system: a number becomes a continuous-time static gain.
+    pub fn to_system(&self) -> crate::Result<TransferFunction> {
+        match self {
+            Value::Number(k) => TransferFunction::gain(*k, Domain::Continuous),
+            Value::System(g) => Ok(g.clone()),
+        }
+    }
+
+    /// The number, if the value is one.
+    pub fn as_number(&self) -> Option<f64> {
+        match self {
+            Value::Number(v) => Some(*v),
+            Value::System(_) => None,
+        }
+    }
+}
+
+/// Parses and evaluates `src`, with the parameters in `env`.
+pub fn eval(src: &str, env: &Env) -> crate::Result<Value> {
+    let program = parse(src)?;
+    eval_program(&program, env)
+}
+
+/// Evaluates a parsed program (parse once, evaluate for every slider move).
+pub fn eval_program(program: &Program, env: &Env) -> crate::Result<Value> {
+    let mut ev = Evaluator { env, locals: BTreeMap::new() };
+    let mut last: Option<(Val, usize)> = None;
+    for stmt in &program.stmts {
+        match stmt {
+            Stmt::Assign { name, col, value } => {
+                let v = ev.expr(value)?;
+                ev.assign(name, *col, &v)?;
+                last = Some((v, value.start));
+            }
+            Stmt::Expr(e) => last = Some((ev.expr(e)?, e.start)),
+        }
+    }
+    match last {
+        Some((Val::Num(v), _)) => Ok(Value::Number(v)),
+        Some((Val::Sys(g), _)) => Ok(Value::System(g)),
+        Some((Val::Cplx(z), col)) => Err(ExprError::at(
+            format!(
+                "the result is the complex number {}: a system or a real number is expected (complex poles and zeros go inside zpk, e.g. zpk([], [{0} {}], 1))",
+                fmt_c(z),
+                fmt_c(z.conj())
+            ),
+            col,
+        )
+        .into()),
+        Some((Val::List(_), col)) => Err(ExprError::at(
+            "the result is a list: wrap it in tf or zpk, e.g. tf([1], [1 2 1])",
+            col,
+        )
+        .into()),
+        Some((Val::Str(_), col)) => Err(ExprError::at(
+            "the result is text: a system or a number is expected",
+            col,
+        )
+        .into()),
+        None => Err(ExprError::at("the expression is empty: type a system, e.g. 1/(s+1)", 0).into()),
+    }
+}
+
+/// Values inside an evaluation (lists, complex numbers and text exist only as arguments).
+#[derive(Debug, Clone, PartialEq)]
+enum Val {
+    Num(f64),
+    Cplx(Complex64),
+    Sys(TransferFunction),
+    List(Vec<Complex64>),
+    Str(String),
+}
+
+impl Val {
+    fn kind(&self) -> &'static str {
+        match self {
+            Val::Num(_) => "a number",
+            Val::Cplx(_) => "a complex number",
+            Val::Sys(_) => "a system",
+            Val::List(_) => "a list [...]",
+            Val::Str(_) => "text in quotes",
+        }
+    }
+}
+
+fn complex(z: Complex64) -> Val {
+    if z.im == 0.0 { Val::Num(z.re) } else { Val::Cplx(z) }
+}
+
+fn fmt_c(z: Complex64) -> String {
+    if z.im < 0.0 { format!("{}-{}i", z.re, -z.im) } else { format!("{}+{}i", z.re, z.im) }
+}
+
+type R<T> = Result<T, ExprError>;
+
+fn sim<T>(r: crate::Result<T>, col: usize) -> R<T> {
+    r.map_err(|e| ExprError::from_sim(e, col))
+}
+
+fn order(g: &TransferFunction) -> usize {
+    g.num_order().max(g.den_order())
+}
+
+fn check_order(total: usize, col: usize) -> R<()> {
+    if total > MAX_ORDER {
+        Err(ExprError::at(
+            format!("this would build a model of order {total}; the limit is {MAX_ORDER}"),
+            col,
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+fn finite(v: f64, col: usize, what: &str) -> R<Val> {
+    if v.is_finite() {
+        Ok(Val::Num(v))
+    } else {
+        Err(ExprError::at(
+            format!("{what} is not a finite number (it overflows or divides by zero)"),
+            col,
+        ))
+    }
+}
+
+fn finite_c(z: Complex64, col: usize) -> R<Val> {
+    if z.re.is_finite() && z.im.is_finite() {
+        Ok(complex(z))
+    } else {
+        Err(ExprError::at("the result of this operation is not a finite number", col))
+    }
+}
+
+struct Evaluator<'a> {
+    env: &'a Env,
+    locals: BTreeMap<String, Val>,
+}
+
+/// An evaluated argument and where it was typed.
+struct Arg {
+    val: Val,
+    col: usize,
+}
+
+/// A system argument: a number stays a gain until it meets a system, so that it takes that
+/// system's domain.
+#[derive(Debug, Clone)]
+enum SysArg {
+    Gain(f64),
+    Sys(TransferFunction),
+}
+
+impl SysArg {
+    fn domain(&self) -> Option<Domain> {
+        match self {
+            SysArg::Gain(_) => None,
+            SysArg::Sys(g) => Some(g.domain()),
+        }
+    }
+
+    fn order(&self) -> usize {
+        match self {
+            SysArg::Gain(_) => 0,
+            SysArg::Sys(g) => order(g),
+        }
+    }
+
+    fn into_tf(self, domain: Option<Domain>, col: usize) -> R<TransferFunction> {
+        match self {
+            SysArg::Sys(g) => Ok(g),
+            SysArg::Gain(k) => {
+                sim(TransferFunction::gain(k, domain.unwrap_or(Domain::Continuous)), col)
+            }
+        }
+    }
+}
+
+/// Two operands in one domain.
+fn pair(a: SysArg, b: SysArg, col: usize) -> R<(TransferFunction, TransferFunction)> {
+    let d = a.domain().or(b.domain());
+    Ok((a.into_tf(d, col)?, b.into_tf(d, col)?))
+}
+
+struct Call {
+    doc: &'static FunctionDoc,
+    args: Vec<Arg>,
+    col: usize,
+}
+
+impl Call {
+    fn arg(&self, i: usize) -> Option<&Arg> {
+        self.args.get(i)
+    }
+
+    fn param(&self, i: usize) -> &'static str {
+        self.doc.params.get(i).or(self.doc.params.last()).copied().unwrap_or("x")
+    }
+
+    fn type_error(&self, i: usize, expected: &str) -> ExprError {
+        let (kind, col) = self.arg(i).map_or(("missing", self.col), |a| (a.val.kind(), a.col));
+        ExprError::at(
+            format!(
+                "`{}` (argument {} of {}) must be {expected}, but it is {kind}; {} takes {}, e.g. {}",
+                self.param(i),
+                i + 1,
+                self.doc.name,
+                self.doc.name,
+                self.doc.signature(),
+                self.doc.example
+            ),
+            col,
+        )
+    }
+
+    fn num(&self, i: usize) -> R<f64> {
+        match self.arg(i).map(|a| &a.val) {
+            Some(Val::Num(v)) => Ok(*v),
+            _ => Err(self.type_error(i, "a number")),
+        }
+    }
+
+    fn opt_num(&self, i: usize, default: f64) -> R<f64> {
+        if self.args.len() > i { self.num(i) } else { Ok(default) }
+    }
+
+    fn sys(&self, i: usize) -> R<SysArg> {
+        match self.arg(i).map(|a| &a.val) {
+            Some(Val::Num(v)) => Ok(SysArg::Gain(*v)),
+            Some(Val::Sys(g)) => Ok(SysArg::Sys(g.clone())),
+            _ => Err(self.type_error(i, "a system (or a number, for a gain)")),
+        }
+    }
+
+    /// A system on its own (a number is a continuous-time gain).
+    fn system(&self, i: usize) -> R<TransferFunction> {
+        self.sys(i)?.into_tf(None, self.col)
+    }
+
+    fn roots(&self, i: usize) -> R<Vec<Complex64>> {
+        match self.arg(i).map(|a| &a.val) {
+            Some(Val::List(v)) => {
+                if v.len() > MAX_ORDER {
+                    return Err(ExprError::at(
+                        format!("this list has {} entries; the limit is {MAX_ORDER}", v.len()),
+                        self.arg(i).map_or(self.col, |a| a.col),
+                    ));
+                }
+                Ok(v.clone())
+            }
+            Some(Val::Num(v)) => Ok(vec![Complex64::new(*v, 0.0)]),
+            Some(Val::Cplx(z)) => Ok(vec![*z]),
+            _ => Err(self.type_error(i, "a list of numbers such as [-1 -2]")),
+        }
+    }
+
+    fn coefficients(&self, i: usize) -> R<Vec<f64>> {
+        let col = self.arg(i).map_or(self.col, |a| a.col);
+        let v = self.roots(i)?;
+        if v.len() > MAX_ORDER + 1 {
+            return Err(ExprError::at(
+                format!("this list has {} coefficients; the limit is {}", v.len(), MAX_ORDER + 1),
+                col,
+            ));
+        }
+        if let Some(z) = v.iter().find(|z| z.im != 0.0) {
+            return Err(ExprError::at(
+                format!(
+                    "coefficients must be real, but {} is complex; complex poles and zeros go in zpk, e.g. zpk([], [-2+4i -2-4i], 20)",
+                    fmt_c(*z)
+                ),
+                col,
+            ));
+        }
+        Ok(v.iter().map(|z| z.re).collect())
+    }
+
+    fn text(&self, i: usize) -> R<String> {
+        match self.arg(i).map(|a| &a.val) {
+            Some(Val::Str(s)) => Ok(s.clone()),
+            _ => Err(self.type_error(i, "text in quotes such as 'zoh'")),
+        }
+    }
+}
+
+impl Evaluator<'_> {
+    fn known_names(&self) -> Vec<&str> {
+        let mut v: Vec<&str> = FUNCTIONS.iter().map(|d| d.name).collect();
+        v.extend(CONSTANTS.iter().copied());
+        v.extend(self.env.keys().map(String::as_str));
+        v.extend(self.locals.keys().map(String::as_str));
+        v
+    }
+
+    fn unknown(&self, name: &str, col: usize, as_function: bool) -> ExprError {
+        let what = if as_function { "unknown function" } else { "unknown name" };
+        let mut msg = format!("{what} `{name}`");
+        if let Some(hint) = names::known_hint(name) {
+            msg.push_str(": ");
+            msg.push_str(hint);
+        } else {
+            let names = if as_function {
+                FUNCTIONS.iter().map(|d| d.name).collect()
+            } else {
+                self.known_names()
+            };
+            match names::closest(name, names) {
+                Some(best) => msg.push_str(&format!("; did you mean `{best}`?")),
+                None if as_function => {
+                    msg.push_str("; see the list of functions in the expression-language reference")
+                }
+                None => msg.push_str(&format!(
+                    "; define it first, e.g. {name} = 2; ... (names are case-sensitive)"
+                )),
+            }
+        }
+        ExprError::at(msg, col)
+    }
+
+    fn lookup(&self, name: &str, col: usize) -> R<Val> {
+        if let Some(v) = self.locals.get(name) {
+            return Ok(v.clone());
+        }
+        match name {
+            "s" => return Ok(Val::Sys(TransferFunction::s())),
+            "pi" => return Ok(Val::Num(std::f64::consts::PI)),
+            _ => {}
+        }
+        if let Some(&v) = self.env.get(name) {
+            if !v.is_finite() {
+                return Err(ExprError::at(
+                    format!("the parameter `{name}` is {v}, not a finite number"),
+                    col,
+                ));
+            }
+            return Ok(Val::Num(v));
+        }
+        if let Some(doc) = names::lookup(name) {
+            return Err(ExprError::at(
+                format!("`{name}` is a function: call it with arguments, e.g. {}", doc.example),
+                col,
+            ));
+        }
+        Err(self.unknown(name, col, false))
+    }
+
+    fn assign(&mut self, name: &str, col: usize, v: &Val) -> R<()> {
+        if name == "s" {
+            // MATLAB's `s = tf('s')` is harmless: it gives s its usual meaning.
+            if *v == Val::Sys(TransferFunction::s()) {
+                return Ok(());
+            }
+            return Err(ExprError::at(
+                "`s` is the Laplace variable and cannot be given another value; choose another name, e.g. G",
+                col,
+            ));
+        }
+        if name == "pi" {
+            return Err(ExprError::at("`pi` is the constant 3.14159…; choose another name", col));
+        }
+        if names::lookup(name).is_some() {
+            return Err(ExprError::at(
+                format!("`{name}` is the name of a function; choose another name, e.g. G"),
+                col,
+            ));
+        }
+        self.locals.insert(name.to_owned(), v.clone());
+        Ok(())
+    }
+
+    fn expr(&mut self, e: &Expr) -> R<Val> {
+        match &e.kind {
+            ExprKind::Num(v) => Ok(Val::Num(*v)),
+            ExprKind::Imag(v) => Ok(complex(Complex64::new(0.0, *v))),
+            ExprKind::Str(s) => Ok(Val::Str(s.clone())),
+            ExprKind::Var(n) => self.lookup(n, e.col),
+            ExprKind::Neg(a) => {
+                let v = self.expr(a)?;
+                neg(v, e.col)
+            }
+            ExprKind::Bin(op, a, b) => {
+                let x = self.expr(a)?;
+                let y = self.expr(b)?;
+                binop(*op, x, y, e.col, a.start, b.start)
+            }
+            ExprKind::Call(name, args) => self.call(name, args, e.col),
+            ExprKind::List(items) => {
+                let mut out = Vec::with_capacity(items.len());
+                for it in items {
+                    match self.expr(it)? {
+                        Val::Num(v) => out.push(Complex64::new(v, 0.0)),
+                        Val::Cplx(z) => out.push(z),
+                        other => {
+                            return Err(ExprError::at(
+                                format!(
+                                    "entries of a list must be numbers, but this one is {}; e.g. tf([K], [tau 1])",
+                                    other.kind()
+                                ),
+                                it.start,
+                            ));
+                        }
+                    }
+                }
+                Ok(Val::List(out))
+            }
+        }
+    }
+
+    fn call(&mut self, name: &str, args: &[Expr], col: usize) -> R<Val> {
+        let Some(doc) = names::lookup(name) else {
+            if let Some(v) = self.locals.get(name) {
+                return Err(ExprError::at(
+                    format!(
+                        "`{name}` is {}, not a function: to multiply, write {name}*(...)",
+                        v.kind()
+                    ),
+                    col,
+                ));
+            }
+            if self.env.contains_key(name) {
+                return Err(ExprError::at(
+                    format!(
+                        "`{name}` is a parameter, not a function: to multiply, write {name}*(...)"
+                    ),
+                    col,
+                ));
+            }
+            if name == "s" {
+                return Err(ExprError::at(
+                    "`s` is the Laplace variable, not a function: to multiply, write s*(...)",
+                    col,
+                ));
+            }
+            return Err(self.unknown(name, col, true));
+        };
+        let n = args.len();
+        if n < doc.required || n > doc.max_args() {
+            let takes = match (doc.required, doc.max_args()) {
+                (a, b) if a == b => format!("{a} argument{}", if a == 1 { "" } else { "s" }),
+                (a, usize::MAX) => {
+                    format!("at least {a} argument{}", if a == 1 { "" } else { "s" })
+                }
+                (a, b) => format!("{a} to {b} arguments"),
+            };
+            return Err(ExprError::at(
+                format!(
+                    "{name} takes {takes}, {}, but was given {n}; e.g. {}",
+                    doc.signature(),
+                    doc.example
+                ),
+                col,
+            ));
+        }
+        let mut vals = Vec::with_capacity(n);
+        for a in args {
+            vals.push(Arg { val: self.expr(a)?, col: a.start });
+        }
+        let c = Call { doc, args: vals, col };
+        builtin(&c)
+    }
+}
+
+fn neg(v: Val, col: usize) -> R<Val> {
+    match v {
+        Val::Num(x) => Ok(Val::Num(-x)),
+        Val::Cplx(z) => Ok(complex(-z)),
+        Val::Sys(g) => Ok(Val::Sys(g.neg())),
+        other => Err(ExprError::at(format!("cannot negate {}", other.kind()), col)),
+    }
+}
+
+fn operand_error(op: BinOp, v: &Val, col: usize) -> ExprError {
+    let hint = match v {
+        Val::List(_) => "; a list [...] is only an argument of tf or zpk, e.g. tf([1], [1 2])",
+        Val::Str(_) => "; text in quotes is only the c2d method, e.g. c2d(G, 0.01, 'tustin')",
+        Val::Cplx(_) => "; complex poles and zeros go in zpk, e.g. zpk([], [-2+4i -2-4i], 20)",
+        _ => "",
+    };
+    ExprError::at(format!("`{}` cannot be applied to {}{hint}", op.symbol(), v.kind()), col)
+}
+
+fn binop(op: BinOp, x: Val, y: Val, col: usize, xcol: usize, ycol: usize) -> R<Val> {
+    match (x, y) {
+        (Val::Num(a), Val::Num(b)) => num_op(op, a, b, col),
+        (Val::Num(a), Val::Cplx(b)) => cplx_op(op, Complex64::new(a, 0.0), b, col),
+        (Val::Cplx(a), Val::Num(b)) => cplx_op(op, a, Complex64::new(b, 0.0), col),
+        (Val::Cplx(a), Val::Cplx(b)) => cplx_op(op, a, b, col),
+        (Val::Sys(g), Val::Num(k)) => sys_op(op, SysArg::Sys(g), SysArg::Gain(k), col, ycol),
+        (Val::Num(k), Val::Sys(g)) => sys_op(op, SysArg::Gain(k), SysArg::Sys(g), col, ycol),
+        (Val::Sys(g), Val::Sys(h)) => sys_op(op, SysArg::Sys(g), SysArg::Sys(h), col, ycol),
+        (x, y) => {
+            // Blame a list or text first, then the complex number next to a system.
+            let odd = |v: &Val| matches!(v, Val::List(_) | Val::Str(_));
+            if odd(&x) || (!odd(&y) && matches!(x, Val::Cplx(_))) {
+                Err(operand_error(op, &x, xcol))
+            } else {
+                Err(operand_error(op, &y, ycol))
+            }
+        }
+    }
+}
+
+fn num_op(op: BinOp, a: f64, b: f64, col: usize) -> R<Val> {
+    match op {
+        BinOp::Add => finite(a + b, col, "the sum"),
+        BinOp::Sub => finite(a - b, col, "the difference"),
+        BinOp::Mul => finite(a * b, col, "the product"),
+        BinOp::Div => {
+            if b == 0.0 {
+                return Err(ExprError::at("division by zero", col));
+            }
+            finite(a / b, col, "the quotient")
+        }
+        BinOp::Pow => {
+            if a < 0.0 && b.fract() != 0.0 {
+                return Err(ExprError::at(
+                    format!("a negative number to a fractional power is not real: ({a})^{b}"),
+                    col,
+                ));
+            }
+            if a == 0.0 && b < 0.0 {
+                return Err(ExprError::at("0 to a negative power is infinite", col));
+            }
+            finite(a.powf(b), col, "the power")
+        }
+    }
+}
+
+fn cplx_op(op: BinOp, a: Complex64, b: Complex64, col: usize) -> R<Val> {
+    let r = match op {
+        BinOp::Add => a + b,
+        BinOp::Sub => a - b,
+        BinOp::Mul => a * b,
+        BinOp::Div => {
+            if b.norm() == 0.0 {
+                return Err(ExprError::at("division by zero", col));
+            }
+            a / b
+        }
+        BinOp::Pow => {
+            if b.im == 0.0 && b.re.fract() == 0.0 && b.re.abs() <= 1024.0 {
+                if a.norm() == 0.0 && b.re < 0.0 {
+                    return Err(ExprError::at("0 to a negative power is infinite", col));
+                }
+                #[allow(clippy::cast_possible_truncation)]
+                a.powi(b.re as i32)
+            } else {
+                return Err(ExprError::at(
+                    "a complex number can only be raised to a whole-number power",
+                    col,
+                ));
+            }
+        }
+    };
+    finite_c(r, col)
+}
+
+fn sys_op(op: BinOp, a: SysArg, b: SysArg, col: usize, exp_col: usize) -> R<Val> {
+    if op == BinOp::Pow {
+        let SysArg::Sys(g) = a else {
+            return Err(ExprError::at(
+                "the exponent must be a number, not a system: e.g. s^2 or (s+1)^-1",
+                exp_col,
+            ));
+        };
+        let SysArg::Gain(n) = b else {
+            return Err(ExprError::at(
+                "the exponent must be a number, not a system: e.g. s^2 or (s+1)^-1",
+                exp_col,
+            ));
+        };
+        if n.fract() != 0.0 {
+            return Err(ExprError::at(
+                format!(
+                    "the power of a system must be a whole number, e.g. s^2 or (s+1)^-1; {n} is not (a fractional power of s is not a rational transfer function)"
+                ),
+                exp_col,
+            ));
+        }
+        if n.abs() > 64.0 {
+            return Err(ExprError::at(
+                format!("the power {n} is too large: use a power between -64 and 64"),
+                exp_col,
+            ));
+        }
+        #[allow(clippy::cast_possible_truncation)]
+        let n = n as i32;
+        check_order(order(&g).saturating_mul(n.unsigned_abs() as usize), col)?;
+        return sim(g.powi(n), col).map(Val::Sys);
+    }
+    check_order(a.order() + b.order(), col)?;
+    let (g, h) = pair(a, b, col)?;
+    let r = match op {
+        BinOp::Add => g.add(&h),
+        BinOp::Sub => g.sub(&h),
+        BinOp::Mul => g.mul(&h),
+        BinOp::Div => {
+            if h.num().iter().all(|c| *c == 0.0) {
+                return Err(ExprError::at("division by zero: the divisor is 0", col));
+            }
+            g.div(&h)
+        }
+        BinOp::Pow => return Err(ExprError::at("unreachable power", col)),
+    };
+    sim(r, col).map(Val::Sys)
+}
+
+/// Why a step-response metric does not exist, in words.
+fn step_reason(g: &TransferFunction, what: &str, col: usize) -> ExprError {
+    let reduced = g.minreal(1e-9).unwrap_or_else(|_| g.clone());
+    let stable = analysis::is_stable(&reduced).unwrap_or(false);
+    let dc = analysis::dcgain(&reduced).unwrap_or(f64::NAN);
+    let msg = if !stable {
+        format!(
+            "the {what} does not exist: the system is not stable, so its step response never settles to a final value"
+        )
+    } else if dc == 0.0 {
+        format!(
+            "the {what} is not defined: the DC gain is 0, so the step response returns to where it started"
+        )
+    } else {
+        match what {
+            "rise time" => "the rise time does not exist: the step response never reaches 90 % of its final value".to_owned(),
+            "settling time" => "the settling time does not exist: the step response does not stay within 2 % of its final value".to_owned(),
+            _ => format!("the {what} could not be determined from the step response"),
+        }
+    };
+    ExprError::at(msg, col)
+}
+
+fn step_metric(c: &Call, what: &str, pick: fn(&StepInfo) -> Option<f64>) -> R<Val> {
+    let g = c.system(0)?;
+    let info = sim(response::stepinfo(&g, &StepInfoOptions::default()), c.col)?;
+    match pick(&info) {
+        Some(v) => finite(v, c.col, &format!("the {what}")),
+        None => Err(step_reason(&g, what, c.col)),
+    }
+}
+
+fn margin_metric(c: &Call, pick: fn(&response::Margins) -> Option<f64>, none: &str) -> R<Val> {
+    let g = c.system(0)?;
+    let m = sim(response::margin(&g), c.col)?;
+    match pick(&m) {
+        Some(v) => finite(v, c.col, "the margin"),
+        None => Err(ExprError::at(none, c.col)),
+    }
+}
+
+fn boundary(g: &TransferFunction) -> &'static str {
+    if g.domain().is_continuous() { "s = 0" } else { "z = 1" }
+}
+
+fn freq_arg(c: &Call, i: usize) -> R<f64> {
+    let w = c.num(i)?;
+    if w < 0.0 {
+        return Err(ExprError::at(
+            format!("the frequency must be a non-negative number of rad/s, not {w}"),
+            c.arg(i).map_or(c.col, |a| a.col),
+        ));
+    }
+    Ok(w)
+}
+
+fn real_fn(c: &Call, f: fn(f64) -> f64, ok: fn(f64) -> bool, domain: &str) -> R<Val> {
+    let x = c.num(0)?;
+    if !ok(x) {
+        return Err(ExprError::at(
+            format!("{}({x}) is not defined: {} needs {domain}", c.doc.name, c.doc.name),
+            c.arg(0).map_or(c.col, |a| a.col),
+        ));
+    }
+    finite(f(x), c.col, &format!("{}({x})", c.doc.name))
+}
+
+fn builtin(c: &Call) -> R<Val> {
+    let col = c.col;
+    let sys = |r: crate::Result<TransferFunction>| sim(r, col).map(Val::Sys);
+    match c.doc.name {
+        "tf" => {
+            if let Some(Arg { val: Val::Str(v), .. }) = c.arg(0) {
+                return match (v.as_str(), c.args.len()) {
+                    ("s", 1) => Ok(Val::Sys(TransferFunction::s())),
+                    ("z", 2) => sys(TransferFunction::z(c.num(1)?)),
+                    ("z", _) => Err(ExprError::at(
+                        "tf('z') needs a sample time, e.g. z = tf('z', 0.01)",
+                        col,
+                    )),
+                    ("s", _) => Err(ExprError::at(
+                        "tf('s') takes no other argument: write s = tf('s') or just use s",
+                        col,
+                    )),
+                    (other, _) => Err(ExprError::at(
+                        format!(
+                            "tf('{other}') is not defined: tf takes 's', or 'z' with a sample time, or two coefficient lists, e.g. tf([1], [1 2])"
+                        ),
+                        col,
+                    )),
+                };
+            }
+            if c.args.len() == 1 {
+                return match c.arg(0).map(|a| &a.val) {
+                    Some(Val::Num(k)) => sys(TransferFunction::gain(*k, Domain::Continuous)),
+                    Some(Val::Sys(g)) => Ok(Val::Sys(g.clone())),
+                    _ => Err(ExprError::at(
+                        "tf takes a numerator and a denominator list, e.g. tf([2.42], [0.0705 1]), or tf('s')",
+                        col,
+                    )),
+                };
+            }
+            let num = c.coefficients(0)?;
+            let den = c.coefficients(1)?;
+            let domain = if c.args.len() > 2 {
+                sim(Domain::discrete(c.num(2)?), col)?
+            } else {
+                Domain::Continuous
+            };
+            sys(TransferFunction::new(num, den, domain))
+        }
+        "zpk" => {
+            let z = c.roots(0)?;
+            let p = c.roots(1)?;
+            let k = c.num(2)?;
+            let domain = if c.args.len() > 3 {
+                sim(Domain::discrete(c.num(3)?), col)?
+            } else {
+                Domain::Continuous
+            };
+            sys(Zpk::new(z, p, k, domain).and_then(|m| m.to_tf()))
+        }
+        "feedback" => {
+            let g = c.sys(0)?;
+            let h = if c.args.len() > 1 { c.sys(1)? } else { SysArg::Gain(1.0) };
+            let sign = c.opt_num(2, -1.0)?;
+            check_order(g.order() + h.order(), col)?;
+            let (g, h) = pair(g, h, col)?;
+            sys(lti::feedback(&g, &h, sign))
+        }
+        "series" | "parallel" => {
+            let (g, h) = (c.sys(0)?, c.sys(1)?);
+            check_order(g.order() + h.order(), col)?;
+            let (g, h) = pair(g, h, col)?;
+            sys(if c.doc.name == "series" { lti::series(&g, &h) } else { lti::parallel(&g, &h) })
+        }
+        "pid" => sys(control::pid(c.num(0)?, c.num(1)?, c.opt_num(2, 0.0)?, c.opt_num(3, 0.0)?)),
+        "c2d" => {
+            let g = c.system(0)?;
+            let ts = c.num(1)?;
+            let method = if c.args.len() > 2 {
+                let m = c.text(2)?;
+                match m.to_ascii_lowercase().as_str() {
+                    "zoh" => Discretization::Zoh,
+                    "tustin" | "bilinear" => Discretization::Tustin,
+                    _ => {
+                        return Err(ExprError::at(
+                            format!("the c2d method must be 'zoh' or 'tustin', not '{m}'"),
+                            c.arg(2).map_or(col, |a| a.col),
+                        ));
+                    }
+                }
+            } else {
+                Discretization::Zoh
+            };
+            sys(lti::c2d(&g, ts, method))
+        }
+        "minreal" => {
+            let g = c.system(0)?;
+            let tol = c.opt_num(1, f64::EPSILON.sqrt())?;
+            sys(g.minreal(tol))
+        }
+        "sqrt" => real_fn(c, f64::sqrt, |x| x >= 0.0, "a number ≥ 0"),
+        "exp" => real_fn(c, f64::exp, |_| true, "a number"),
+        "ln" | "log" => real_fn(c, f64::ln, |x| x > 0.0, "a number > 0"),
+        "log10" => real_fn(c, f64::log10, |x| x > 0.0, "a number > 0"),
+        "abs" => match c.arg(0).map(|a| &a.val) {
+            Some(Val::Cplx(z)) => finite(z.norm(), col, "abs"),
+            _ => real_fn(c, f64::abs, |_| true, "a number"),
+        },
+        "sin" => real_fn(c, f64::sin, |_| true, "a number"),
+        "cos" => real_fn(c, f64::cos, |_| true, "a number"),
+        "tan" => real_fn(c, f64::tan, |_| true, "a number"),
+        "asin" => real_fn(c, f64::asin, |x| (-1.0..=1.0).contains(&x), "a number between -1 and 1"),
+        "acos" => real_fn(c, f64::acos, |x| (-1.0..=1.0).contains(&x), "a number between -1 and 1"),
+        "atan" => real_fn(c, f64::atan, |_| true, "a number"),
+        "atan2" => finite(c.num(0)?.atan2(c.num(1)?), col, "atan2"),
+        "min" | "max" => {
+            let mut best = c.num(0)?;
+            for i in 1..c.args.len() {
+                let v = c.num(i)?;
+                best = if c.doc.name == "min" { best.min(v) } else { best.max(v) };
+            }
+            Ok(Val::Num(best))
+        }
+        "dcgain" => {
+            let g = c.system(0)?;
+            let v = sim(analysis::dcgain(&g), col)?;
+            if v.is_finite() {
+                Ok(Val::Num(v))
+            } else {
+                Err(ExprError::at(
+                    format!(
+                        "the DC gain is infinite: the system has an integrator (a pole at {}), so its step response grows without bound",
+                        boundary(&g)
+                    ),
+                    col,
+                ))
+            }
+        }
+        "bandwidth" => {
+            let g = c.system(0)?;
+            match sim(response::bandwidth(&g), col)? {
+                Some(w) => finite(w, col, "the bandwidth"),
+                None => {
+                    let dc = sim(analysis::dcgain(&g), col)?;
+                    let why = if !dc.is_finite() {
+                        format!(
+                            "the DC gain is infinite (a pole at {}), so there is no gain to fall 3 dB below",
+                            boundary(&g)
+                        )
+                    } else if dc == 0.0 {
+                        "the DC gain is 0, so there is no gain to fall 3 dB below".to_owned()
+                    } else {
+                        "the gain never falls 3 dB below its DC gain".to_owned()
+                    };
+                    Err(ExprError::at(format!("the bandwidth does not exist: {why}"), col))
+                }
+            }
+        }
+        "rise_time" => step_metric(c, "rise time", |i| i.rise_time),
+        "settling_time" => step_metric(c, "settling time", |i| i.settling_time),
+        "overshoot" => step_metric(c, "overshoot", |i| i.overshoot),
+        "peak_time" => step_metric(c, "peak time", |i| i.peak_time),
+        "peak" => step_metric(c, "peak", |i| i.peak),
+        "gain_margin_db" => margin_metric(
+            c,
+            |m| m.gain_margin_db,
+            "the gain margin is infinite: the phase of L never crosses -180°, so no increase of the gain makes this loop unstable",
+        ),
+        "wpc" => margin_metric(
+            c,
+            |m| m.w_phase_crossover,
+            "there is no phase-crossover frequency: the phase of L never crosses -180°",
+        ),
+        "phase_margin_deg" => margin_metric(
+            c,
+            |m| m.phase_margin_deg,
+            "the phase margin does not exist: the gain |L| never crosses 1 (0 dB)",
+        ),
+        "wgc" => margin_metric(
+            c,
+            |m| m.w_gain_crossover,
+            "there is no gain-crossover frequency: the gain |L| never crosses 1 (0 dB)",
+        ),
+        "mag_at" | "mag_db_at" | "phase_at" => {
+            let g = c.system(0)?;
+            let w = freq_arg(c, 1)?;
+            let h = g.freq_point(w);
+            let m = h.norm();
+            if !m.is_finite() {
+                return Err(ExprError::at(
+                    format!(
+                        "the gain is infinite at w = {w} rad/s: the system has a pole exactly on the stability boundary there"
+                    ),
+                    col,
+                ));
+            }
+            match c.doc.name {
+                "mag_at" => Ok(Val::Num(m)),
+                "mag_db_at" => {
+                    if m == 0.0 {
+                        Err(ExprError::at(
+                            format!(
+                                "the gain is 0 at w = {w} rad/s, so its value in dB is minus infinity"
+                            ),
+                            col,
+                        ))
+                    } else {
+                        Ok(Val::Num(20.0 * m.log10()))
+                    }
+                }
+                _ => {
+                    if m == 0.0 {
+                        return Err(ExprError::at(
+                            format!(
+                                "the phase is not defined at w = {w} rad/s: the gain is 0 there (a zero on the stability boundary)"
+                            ),
+                            col,
+                        ));
+                    }
+                    let p = sim(response::phase_deg(&g, &[w]), col)?;
+                    match p.first() {
+                        Some(v) => finite(*v, col, "the phase"),
+                        None => Err(ExprError::at("the phase could not be computed", col)),
+                    }
+                }
+            }
+        }
+        "pole_real_max" => {
+            let g = c.system(0)?;
+            let p = sim(analysis::poles(&g), col)?;
+            match p.iter().map(|z| z.re).reduce(f64::max) {
+                Some(v) => Ok(Val::Num(v)),
+                None => Err(ExprError::at(
+                    "the system has no poles (it is a static gain), so pole_real_max is not defined",
+                    col,
+                )),
+            }
+        }
+        "zeta_from_os" => sim(design::zeta_from_os(c.num(0)?), col).map(Val::Num),
+        "wn_from_tp" => sim(design::wn_from_tp(c.num(0)?, c.num(1)?), col).map(Val::Num),
+        "wn_from_ts" => sim(design::wn_from_ts(c.num(0)?, c.num(1)?), col).map(Val::Num),
+        "pi_kp" | "pi_ki" => {
+            let (kp, ki) =
+                sim(design::pi_first_order(c.num(0)?, c.num(1)?, c.num(2)?, c.num(3)?), col)?;
+            Ok(Val::Num(if c.doc.name == "pi_kp" { kp } else { ki }))
+        }
+        "pd_kp" | "pd_kd" => {
+            let (kp, kd) = sim(design::pd_double_integrator(c.num(0)?, c.num(1)?, c.num(2)?), col)?;
+            Ok(Val::Num(if c.doc.name == "pd_kp" { kp } else { kd }))
+        }
+        other => {
+            Err(ExprError::at(format!("the function `{other}` is listed but not implemented"), col))
+        }
+    }
+}
