@@ -9,10 +9,24 @@ pub fn run(_args: &[String]) -> Result<(), String> {
         &["clippy", "--workspace", "--all-targets", "--locked", "--", "-D", "warnings"],
     )?;
     sh::run("cargo", &["test", "--workspace", "--locked"])?;
+    // The lab renderer is behind a feature that only the build and the tests enable.
+    sh::run("cargo", &["test", "--locked", "-p", "loopbook-labs", "--features", "render"])?;
     ensure_wasm_target()?;
+    // The pure crates must keep building for the browser.
     sh::run(
         "cargo",
-        &["build", "--locked", "-p", "sim-core", "--target", "wasm32-unknown-unknown"],
+        &[
+            "build",
+            "--locked",
+            "-p",
+            "sim-core",
+            "-p",
+            "loopbook-labs",
+            "-p",
+            "loopbook-protocol",
+            "--target",
+            "wasm32-unknown-unknown",
+        ],
     )?;
     web::test(&[])?;
     firmware::test(&[])?;
