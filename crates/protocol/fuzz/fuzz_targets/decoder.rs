@@ -4,9 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use loopbook_protocol::{
-    Command, Decoder, Event, MAX_WIRE, Message, decode_frame, encode,
-};
+use loopbook_protocol::{Command, Decoder, Event, MAX_WIRE, Message, decode_frame, encode};
 
 fn reencode<M: Message>(m: &M, seq: u16) -> Vec<u8> {
     let mut buf = [0_u8; MAX_WIRE];
@@ -59,5 +57,8 @@ fuzz_target!(|data: &[u8]| {
     let mut tail = vec![0];
     tail.extend(reencode(&Command::Heartbeat { nonce: 0xDEAD_BEEF }, 1));
     let last = dec.push(&tail).last().expect("the valid frame completes");
-    assert_eq!(last.expect("the valid frame decodes").message, Command::Heartbeat { nonce: 0xDEAD_BEEF });
+    assert_eq!(
+        last.expect("the valid frame decodes").message,
+        Command::Heartbeat { nonce: 0xDEAD_BEEF }
+    );
 });
