@@ -29,7 +29,7 @@ uint8_t g_a_mask, g_b_mask;
 
 // Quadrature decoding of all four edges: index = previous state << 2 | new state, state = A << 1 | B.
 // A leading B counts up.
-const int8_t kQuad[16] = {0, 1, -1, 0, -1, 0, 0, 1, 1, 0, 0, -1, 0, -1, 1, 0};
+const int8_t kQuad[16] = {0, -1, 1, 0, 1, 0, 0, -1, -1, 0, 0, 1, 0, 1, -1, 0};
 
 void encoder_isr() {
   const uint8_t s = static_cast<uint8_t>(((*g_a_in & g_a_mask) ? 2 : 0) | ((*g_b_in & g_b_mask) ? 1 : 0));
@@ -62,7 +62,7 @@ class HBridgeBoard : public loopbook::Board {
       return;
     }
     const float mag = v > 0.0f ? v : -v;
-    long duty = static_cast<long>(mag / LOOPBOOK_SUPPLY_V * 255.0f + 0.5f);
+    long duty = static_cast<long>(mag * (255.0f / LOOPBOOK_SUPPLY_V) + 0.5f);
     if (duty > 255) duty = 255;
     digitalWrite(LOOPBOOK_PIN_IN1, v > 0.0f ? HIGH : LOW);
     digitalWrite(LOOPBOOK_PIN_IN2, v > 0.0f ? LOW : HIGH);

@@ -59,10 +59,13 @@
 // 500 ms heartbeat watchdog.
 #define LOOPBOOK_MKR_PING_MS 100
 
-// Loop rates each board offers (bits of docs/protocol.md section 4: 50, 100, 200, 250, 500,
-// 1000 Hz). Measured on the simulated Uno by the firmware-in-the-loop test; see firmware/README.md.
+// Loop rates each board offers (bits of docs/protocol.md section 4: bit 0 = 50 Hz, then 100, 200,
+// 250, 500, 1000 Hz). The 16 MHz AVR runs a velocity PI tick in about 0.4 ms, 0.65 ms with the
+// sample batch it encodes every few ticks (measured on the simulated Uno, see firmware/README.md),
+// so it sustains 1 kHz. On the MKR every tick reads the encoder and sets the duty over the
+// carrier's I2C bus (about 1 ms at 100 kHz), so it stops at 500 Hz.
 #define LOOPBOOK_RATES_AVR 0x3F
-#define LOOPBOOK_RATES_MKR 0x3F
+#define LOOPBOOK_RATES_MKR 0x1F
 #define LOOPBOOK_MAX_BATCH 12
 
 #endif

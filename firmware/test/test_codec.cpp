@@ -52,6 +52,14 @@ TEST(crc_check_value) {
   const char* s = "123456789";
   CHECK_EQ(crc16(reinterpret_cast<const uint8_t*>(s), 9), 0x29B1);
   CHECK_EQ(crc16(nullptr, 0), 0xFFFF);
+  // The table-driven update equals the bitwise definition for every register and byte value
+  // that matters (every byte from a spread of registers).
+  bool same = true;
+  for (uint32_t c = 0; c < 0x10000; c += 257)
+    for (uint32_t b = 0; b < 256; ++b)
+      same &= crc16_update(static_cast<uint16_t>(c), static_cast<uint8_t>(b)) ==
+              crc16_update_bitwise(static_cast<uint16_t>(c), static_cast<uint8_t>(b));
+  CHECK(same);
 }
 
 TEST(cobs_published_examples) {

@@ -5,96 +5,71 @@
 
 namespace loopbook {
 
-FrameWriter::FrameWriter(uint8_t* out, size_t cap) : FrameWriter(out, cap, 0, cap) {}
+size_t encode_frame_ring(uint8_t* ring, size_t ring_size, size_t start, size_t cap, uint8_t version,
+                         uint8_t type, uint16_t seq, const uint8_t* body, size_t body_len) {
+  if (ring_size == 0 || ring_size > 0xFFFF || start >= ring_size || body_len > proto::kMaxBody) return 0;
+  if (cap > ring_size) cap = ring_size;
+  // The decoded frame, header | body | crc, is visited as three pieces; the state lives in locals
+  // (this runs for every frame the device sends, on an 8-bit CPU).
+  const uint8_t hdr[4] = {version, type, static_cast<uint8_t>(seq), static_cast<uint8_t>(seq >> 8)};
+  uint16_t crc = kCrcInit;
+  for (uint8_t i = 0; i < 4; ++i) crc = crc16_update(crc, hdr[i]);
+  for (size_t i = 0; i < body_len; ++i) crc = crc16_update(crc, body[i]);
+  const uint8_t tail[2] = {static_cast<uint8_t>(crc), static_cast<uint8_t>(crc >> 8)};
 
-FrameWriter::FrameWriter(uint8_t* ring, size_t ring_size, size_t start, size_t cap)
-    : out_(ring), size_(ring_size), start_(start), cap_(cap < ring_size ? cap : ring_size), w_(0), code_pos_(0),
-      code_(1), open_(false), overflow_(false), crc_(kCrcInit) {}
-
-void FrameWriter::patch(size_t at, uint8_t b) {
-  if (at >= cap_) {
-    overflow_ = true;
-    return;
+  const uint16_t size = static_cast<uint16_t>(ring_size);
+  uint16_t left = static_cast<uint16_t>(cap);
+  uint16_t w = static_cast<uint16_t>(start);
+  if (left < 2) return 0;
+  uint16_t code_pos = w;  // the first group is opened eagerly: an empty input encodes as 0x01
+  if (++w >= size) w = 0;
+  --left;
+  uint8_t code = 1;
+  bool open = true;
+  const uint8_t* piece[3] = {hdr, body, tail};
+  const uint16_t piece_len[3] = {4, static_cast<uint16_t>(body_len), 2};
+  for (uint8_t k = 0; k < 3; ++k) {
+    const uint8_t* p = piece[k];
+    for (uint16_t n = piece_len[k]; n > 0; --n) {
+      const uint8_t b = *p++;
+      if (!open) {  // a group closed at 254 bytes: open the next one only now that data follows
+        if (left == 0) return 0;
+        --left;
+        code_pos = w;
+        if (++w >= size) w = 0;
+        code = 1;
+        open = true;
+      }
+      if (left == 0) return 0;
+      --left;
+      if (b == 0) {
+        ring[code_pos] = code;  // close the group; its code byte stands for this zero
+        code_pos = w;           // after a zero a group always follows, even if it stays empty
+        code = 1;
+      } else {
+        ring[w] = b;
+        if (++code == 0xFF) {
+          ring[code_pos] = 0xFF;
+          open = false;
+        }
+      }
+      if (++w >= size) w = 0;
+    }
   }
-  size_t i = start_ + at;
-  if (i >= size_) i -= size_;
-  out_[i] = b;
-}
-
-void FrameWriter::raw(uint8_t b) {
-  patch(w_, b);
-  ++w_;
-}
-
-// COBS with lazy groups: a group closed by reaching 254 data bytes (code 0xFF) is only followed
-// by a new group if more data comes, so the encoded length is n + 1 for n <= 254 (section 2).
-void FrameWriter::encode(uint8_t b) {
-  if (!open_) {
-    code_pos_ = w_;
-    raw(0);  // placeholder for the code byte
-    code_ = 1;
-    open_ = true;
-  }
-  if (b == 0) {
-    patch(code_pos_, code_);
-    // After a zero a group always follows, even if it stays empty.
-    code_pos_ = w_;
-    raw(0);
-    code_ = 1;
-    return;
-  }
-  raw(b);
-  ++code_;
-  if (code_ == 0xFF) {
-    patch(code_pos_, code_);
-    open_ = false;
-  }
-}
-
-void FrameWriter::begin(uint8_t version, uint8_t type, uint16_t seq) {
-  w_ = 0;
-  overflow_ = false;
-  crc_ = kCrcInit;
-  // The first group is opened eagerly: an empty input encodes as 0x01.
-  code_pos_ = 0;
-  raw(0);
-  code_ = 1;
-  open_ = true;
-  put(version);
-  put(type);
-  put(static_cast<uint8_t>(seq));
-  put(static_cast<uint8_t>(seq >> 8));
-}
-
-void FrameWriter::put(uint8_t b) {
-  crc_ = crc16_update(crc_, b);
-  encode(b);
-}
-
-void FrameWriter::put_bytes(const uint8_t* p, size_t n) {
-  for (size_t i = 0; i < n; ++i) put(p[i]);
-}
-
-size_t FrameWriter::finish() {
-  const uint16_t crc = crc_;
-  encode(static_cast<uint8_t>(crc));
-  encode(static_cast<uint8_t>(crc >> 8));
-  if (open_) patch(code_pos_, code_);
-  open_ = false;
-  raw(0);
-  return overflow_ ? 0 : w_;
+  if (left == 0) return 0;
+  if (open) ring[code_pos] = code;
+  ring[w] = 0;  // the delimiter
+  return cap - left + 1;
 }
 
 size_t encode_frame(uint8_t version, uint8_t type, uint16_t seq, const uint8_t* body, size_t body_len,
                     uint8_t* out, size_t cap) {
-  FrameWriter w(out, cap);
-  w.begin(version, type, seq);
-  w.put_bytes(body, body_len);
-  return w.finish();
+  if (cap == 0) return 0;
+  return encode_frame_ring(out, cap, 0, cap, version, type, seq, body, body_len);
 }
 
 size_t cobs_encode(const uint8_t* in, size_t n, uint8_t* out, size_t cap) {
-  // The same lazy-group algorithm as FrameWriter::encode, without CRC and delimiter.
+  // The same lazy-group algorithm as encode_frame_ring, without CRC and delimiter.
   size_t w = 0, code_pos = 0;
   uint8_t code = 1;
   bool open = true;

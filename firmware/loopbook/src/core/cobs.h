@@ -1,7 +1,6 @@
 // Framing of docs/protocol.md section 2: COBS(header | body | crc16_le) | 0x00.
 //
-// FrameWriter builds a complete wire frame (COBS bytes and the delimiter) in one pass, computing
-// the CRC as it goes. FrameReader is the streaming receiver of section 2.4: it decodes COBS byte
+// encode_frame*() build a complete wire frame (COBS bytes and the delimiter). FrameReader is the streaming receiver of section 2.4: it decodes COBS byte
 // by byte, keeps only the first `capacity` decoded bytes (a device only needs its largest command),
 // and classifies each frame at its delimiter exactly as the checks 0-4 of section 2.4 do. It never
 // reads or writes outside its buffers, whatever bytes arrive.
@@ -13,35 +12,14 @@
 
 namespace loopbook {
 
-class FrameWriter {
- public:
-  // Writes into out[0..cap). Call begin(), put() for every header and body byte, then finish().
-  FrameWriter(uint8_t* out, size_t cap);
-  // Writes into a ring buffer: byte i of the frame goes to ring[(start + i) mod ring_size], for
-  // i < cap (cap <= ring_size, start < ring_size).
-  FrameWriter(uint8_t* ring, size_t ring_size, size_t start, size_t cap);
-  void begin(uint8_t version, uint8_t type, uint16_t seq);
-  void put(uint8_t b);
-  void put_bytes(const uint8_t* p, size_t n);
-  // Appends the CRC, closes the last COBS group and writes the 0x00 delimiter. Returns the wire
-  // length, or 0 if the buffer was too small (nothing usable was written).
-  size_t finish();
-
- private:
-  void raw(uint8_t b);
-  void patch(size_t at, uint8_t b);
-  void encode(uint8_t b);
-  uint8_t* out_;
-  size_t size_;
-  size_t start_;
-  size_t cap_;
-  size_t w_;
-  size_t code_pos_;
-  uint8_t code_;
-  bool open_;
-  bool overflow_;
-  uint16_t crc_;
-};
+// Encodes one complete frame, COBS(header | body | crc16_le) | 0x00, into a ring buffer: wire
+// byte i goes to ring[(start + i) mod ring_size], for i < cap (start < ring_size,
+// cap <= ring_size). Returns the wire length, or 0 if it does not fit in cap bytes (then the
+// bytes written are meaningless and must not be committed). COBS groups are opened lazily: a group
+// closed by reaching 254 data bytes is only followed by a new one if more data comes, so the
+// encoded length is n + 1 for n <= 254 (section 2).
+size_t encode_frame_ring(uint8_t* ring, size_t ring_size, size_t start, size_t cap, uint8_t version,
+                         uint8_t type, uint16_t seq, const uint8_t* body, size_t body_len);
 
 // Encodes one complete frame; returns the wire length (with the delimiter) or 0 if cap is too small.
 size_t encode_frame(uint8_t version, uint8_t type, uint16_t seq, const uint8_t* body, size_t body_len,

@@ -17,8 +17,8 @@ static const uint8_t kTextMax = 64;  // longest text line (section 10)
 Device::Device(const DeviceConfig& cfg, Board& board)
     : cfg_(cfg), board_(board), reader_(rx_buf_, sizeof rx_buf_), has_host_seq_(false), host_seq_(0),
       text_first_(0), text_len_(0), text_ok_(true), armed_(false), nonce_(0), disarm_reason_(kDisarmNone), loop_(kLoopOpen),
-      vel_reset_(true), zero_offset_(0), v_applied_(0.0f), rate_hz_(kDefaultRateHz), ts_us_(5000),
-      started_(false), last_now_us_(0), uptime_us_(0), last_status_us_(0), batch_size_(kDefaultBatch),
+      vel_reset_(true), zero_offset_(0), rad_per_count_(kTwoPi / cfg.counts_per_rev), v_applied_(0.0f), rate_hz_(kDefaultRateHz), ts_us_(5000),
+      started_(false), last_now_us_(0), uptime_ms_(0), uptime_rem_us_(0), last_status_us_(0), batch_size_(kDefaultBatch),
       divider_(0), divider_count_(0), batch_n_(0), batch_flags_(0), batch_seq_(0), dropped_(false),
       sample_end_(0), tx_head_(0), tx_len_(0), tx_pushed_(0), tx_popped_(0), tx_seq_(0), watchdog_trips_(0), stall_trips_(0),
       rx_frames_(0), rx_crc_(0), rx_framing_(0), rx_oversize_(0), rx_seq_gaps_(0), nacks_sent_(0),
@@ -35,6 +35,7 @@ Device::Device(const DeviceConfig& cfg, Board& board)
 void Device::begin() {
   board_.drive(0.0f, false);
   v_applied_ = 0.0f;
+  rad_per_count_ = kTwoPi / cfg_.counts_per_rev;
   wd_.set_timeout_us(static_cast<uint32_t>(params_.heartbeat_timeout_ms) * 1000u);
   stall_.configure(cfg_.stall_threshold_v, kStallTimeUs);
   configure_rate();
@@ -396,8 +397,14 @@ void Device::service() {
     sched_.start(now, ts_us_);
     send_hello();  // once per boot, seq 0
   }
-  uptime_us_ += now - last_now_us_;
+  // Uptime without 64-bit arithmetic: a loop pass takes far less than 1 ms, so this loop runs at
+  // most once or twice.
+  uptime_rem_us_ += now - last_now_us_;
   last_now_us_ = now;
+  while (uptime_rem_us_ >= 1000u) {
+    uptime_rem_us_ -= 1000u;
+    ++uptime_ms_;
+  }
 
   if (armed_ && wd_.expired(now)) {
     ++watchdog_trips_;
@@ -406,10 +413,12 @@ void Device::service() {
   if (sched_.due(now)) {
     tick(now);
     sched_.finished(board_.micros());
-  }
-  if (now - last_status_us_ >= kStatusPeriodUs) {
-    last_status_us_ = now;
-    send_status();
+    // The periodic Status right after a tick, where it has the most time before the next one
+    // (encoding it takes a few hundred microseconds on an 8-bit board).
+    if (now - last_status_us_ >= kStatusPeriodUs) {
+      last_status_us_ = now;
+      send_status();
+    }
   }
 }
 
@@ -429,7 +438,7 @@ void Device::tick(uint32_t now_us) {
     if (loop_ == kLoopVelocity) {
       u = pid_.update(r, w);
     } else if (loop_ == kLoopPosition) {
-      u = pid_.update(r, kTwoPi * static_cast<float>(count) / cfg_.counts_per_rev);
+      u = pid_.update(r, static_cast<float>(count) * rad_per_count_);
     } else {
       u = r;
     }
@@ -517,10 +526,8 @@ void Device::flush_batch() {
 bool Device::send_frame(uint8_t type, const uint8_t* body, uint8_t len) {
   uint16_t at = static_cast<uint16_t>(tx_head_ + tx_len_);
   if (at >= kTxRing) at = static_cast<uint16_t>(at - kTxRing);
-  FrameWriter w(tx_, kTxRing, at, static_cast<size_t>(kTxRing - tx_len_));
-  w.begin(kVersion, type, tx_seq_);
-  w.put_bytes(body, len);
-  const size_t n = w.finish();
+  const size_t n = encode_frame_ring(tx_, kTxRing, at, static_cast<size_t>(kTxRing - tx_len_), kVersion, type,
+                                     tx_seq_, body, len);
   if (n == 0) {  // no room: nothing was committed
     ++tx_dropped_;
     return false;
@@ -594,7 +601,7 @@ StatusMsg Device::status() const {
   s.signal = spec_.kind;
   s.disarm_reason = disarm_reason_;
   s.session_nonce = nonce_;
-  s.uptime_ms = static_cast<uint32_t>(uptime_us_ / 1000u);
+  s.uptime_ms = uptime_ms_;
   s.rate_hz = rate_hz_;
   s.samples_per_batch = batch_size_;
   s.stream_divider = divider_;

@@ -122,6 +122,7 @@ class Device {
   bool vel_reset_;
   SetParamsMsg params_;
   int32_t zero_offset_;
+  float rad_per_count_;
   float v_applied_;
 
   // Timing.
@@ -132,7 +133,8 @@ class Device {
   uint32_t ts_us_;
   bool started_;
   uint32_t last_now_us_;
-  uint64_t uptime_us_;
+  uint32_t uptime_ms_;
+  uint32_t uptime_rem_us_;
   uint32_t last_status_us_;
 
   // Streaming.

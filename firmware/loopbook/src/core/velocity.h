@@ -30,6 +30,7 @@ class VelocityEstimator {
  private:
   float rad_per_count_;
   float filter_s_;
+  float inv_sum_;  // 1 / (T + Ts), so that the tick multiplies instead of dividing
   float ts_s_;
   float w_;
   int32_t prev_;
