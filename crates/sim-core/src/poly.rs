@@ -96,7 +96,10 @@ pub fn from_roots(roots: &[Complex64], k: f64) -> Vec<f64> {
 }
 
 /// The roots of `p` (numpy's `roots`: eigenvalues of the companion matrix), in no particular order.
-/// Trailing zero coefficients give exact roots at zero.
+/// Trailing zero coefficients give exact roots at zero. Clusters that are a multiple root
+/// (verified on the derivatives) are replaced by their centroid, which is accurate to rounding
+/// where the individual eigenvalues are only accurate to `ε^(1/m)`: `(s+1)³` gives −1 three
+/// times, not −1 ± 10⁻⁵.
 pub fn roots(p: &[f64]) -> Result<Vec<Complex64>> {
     let p = trim(p);
     let zeros_at_origin = p.iter().rev().take_while(|&&c| c == 0.0).count();
@@ -107,10 +110,11 @@ pub fn roots(p: &[f64]) -> Result<Vec<Complex64>> {
         return Ok(out);
     }
     let lead = core.first().copied().unwrap_or(1.0);
+    let monic: Vec<f64> = core.iter().map(|c| c / lead).collect();
     let mut companion = DMatrix::<f64>::zeros(n, n);
-    for (j, &c) in core.iter().skip(1).enumerate() {
+    for (j, &c) in monic.iter().skip(1).enumerate() {
         if let Some(e) = companion.get_mut((0, j)) {
-            *e = -c / lead;
+            *e = -c;
         }
     }
     for i in 1..n {
@@ -118,8 +122,148 @@ pub fn roots(p: &[f64]) -> Result<Vec<Complex64>> {
             *e = 1.0;
         }
     }
-    out.extend(eigenvalues(companion, "polynomial root")?);
+    let found = match eigenvalues(companion, "polynomial root") {
+        Ok(r) => r,
+        // nalgebra's Schur iteration can stall on some companion matrices; the Aberth–Ehrlich
+        // iteration on the polynomial itself is the fallback.
+        Err(SimError::NoConvergence { .. }) => aberth(&monic)?,
+        Err(e) => return Err(e),
+    };
+    out.extend(merge_multiple_roots(&monic, found));
     Ok(out)
+}
+
+/// Simultaneous root finding by the Aberth–Ehrlich iteration (cubic convergence for simple
+/// roots), started on a circle of the Cauchy bound's radius. `p` is monic, degree ≥ 1.
+fn aberth(p: &[f64]) -> Result<Vec<Complex64>> {
+    let n = p.len() - 1;
+    let dp = derivative(p);
+    let radius = 1.0 + p.iter().skip(1).fold(0.0_f64, |m, c| m.max(c.abs()));
+    let mut z: Vec<Complex64> = (0..n)
+        .map(|k| Complex64::from_polar(radius, 0.4 + std::f64::consts::TAU * k as f64 / n as f64))
+        .collect();
+    for _ in 0..1000 {
+        let mut worst: f64 = 0.0;
+        for k in 0..n {
+            let Some(&zk) = z.get(k) else { continue };
+            let ratio = eval(p, zk) / eval(&dp, zk);
+            if !ratio.is_finite() {
+                continue;
+            }
+            let sum: Complex64 = z
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != k)
+                .map(|(_, &zj)| {
+                    let d = zk - zj;
+                    if d.norm() == 0.0 { Complex64::new(0.0, 0.0) } else { d.inv() }
+                })
+                .sum();
+            let step = ratio / (Complex64::new(1.0, 0.0) - ratio * sum);
+            if step.is_finite() {
+                if let Some(slot) = z.get_mut(k) {
+                    *slot -= step;
+                }
+                worst = worst.max(step.norm() / zk.norm().max(1e-300));
+            }
+        }
+        if worst < 1e-15 {
+            break;
+        }
+    }
+    if z.iter().all(|r| r.is_finite()) {
+        Ok(z)
+    } else {
+        Err(SimError::NoConvergence { what: "polynomial root" })
+    }
+}
+
+/// Replaces each cluster of roots that is numerically one root of multiplicity `m` (the
+/// polynomial and its first `m − 1` derivatives vanish at the centroid, to rounding) by `m`
+/// copies of the centroid. Distinct close roots fail that test and are kept as they are.
+fn merge_multiple_roots(p: &[f64], roots: Vec<Complex64>) -> Vec<Complex64> {
+    let n = roots.len();
+    if n < 2 {
+        return roots;
+    }
+    let mut used = vec![false; n];
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        if used.get(i).copied().unwrap_or(true) {
+            continue;
+        }
+        let Some(&ri) = roots.get(i) else { continue };
+        let radius = 1e-3 * ri.norm().max(1e-6);
+        let members: Vec<usize> = (i..n)
+            .filter(|&j| {
+                !used.get(j).copied().unwrap_or(true)
+                    && roots.get(j).is_some_and(|rj| (rj - ri).norm() <= radius)
+            })
+            .collect();
+        let m = members.len();
+        let centroid: Complex64 =
+            members.iter().filter_map(|&j| roots.get(j)).sum::<Complex64>() / m as f64;
+        let mut centroid = centroid;
+        if centroid.im.abs() <= 1e-12 * centroid.norm() {
+            centroid.im = 0.0;
+        }
+        if m > 1 && is_multiple_root(p, centroid, m) {
+            out.extend(std::iter::repeat_n(centroid, m));
+        } else {
+            out.extend(members.iter().filter_map(|&j| roots.get(j)).copied());
+        }
+        for j in members {
+            if let Some(u) = used.get_mut(j) {
+                *u = true;
+            }
+        }
+    }
+    out
+}
+
+/// True when `p` and its derivatives of order 1 … m−1 vanish at `x` within a generous multiple
+/// of their evaluation's rounding bound.
+fn is_multiple_root(p: &[f64], x: Complex64, m: usize) -> bool {
+    let mut d = p.to_vec();
+    let n = p.len();
+    for _ in 0..m {
+        let value = eval(&d, x).norm();
+        let bound: f64 =
+            d.iter().rev().enumerate().map(|(k, c)| c.abs() * x.norm().powi(k as i32)).sum::<f64>()
+                * f64::EPSILON
+                * (n as f64)
+                * 1e3;
+        if value > bound {
+            return false;
+        }
+        d = derivative(&d);
+    }
+    true
+}
+
+/// For a polynomial in ω whose odd (or even) coefficients are all zero, the polynomial in
+/// `x = ω²` that remains (after dividing out one ω for an odd polynomial). Returns `None` when
+/// `p` has both parities.
+pub fn in_square(p: &[f64]) -> Option<Vec<f64>> {
+    let p = trim(p);
+    let n = p.len() - 1;
+    let parity_of = |i: usize| (n - i) % 2;
+    let odd_all_zero = p.iter().enumerate().all(|(i, c)| parity_of(i) == 0 || *c == 0.0);
+    let even_all_zero = p.iter().enumerate().all(|(i, c)| parity_of(i) == 1 || *c == 0.0);
+    let keep = if odd_all_zero {
+        0
+    } else if even_all_zero {
+        1
+    } else {
+        return None;
+    };
+    let mut q: Vec<f64> =
+        p.iter().enumerate().filter(|(i, _)| parity_of(*i) == keep).map(|(_, c)| *c).collect();
+    if keep == 1 {
+        // p = ω·q(ω²): the last kept coefficient belongs to ω¹, so nothing more to drop.
+        q = trim(&q);
+    }
+    Some(trim(&q))
 }
 
 /// Eigenvalues of a real square matrix, after Parlett–Reinsch balancing, with an iteration cap so
@@ -184,6 +328,44 @@ mod tests {
         // s^2 (s+3): exact zeros at the origin.
         let r = roots(&[1.0, 3.0, 0.0, 0.0]).unwrap();
         assert_eq!(r.iter().filter(|z| z.norm() == 0.0).count(), 2);
+    }
+
+    #[test]
+    fn multiple_roots_are_exact() {
+        // (s+1)^3 and (s^2+2s+5)^2: numpy.roots is only accurate to 1e-5 and 1e-8 here.
+        let r = roots(&[1.0, 3.0, 3.0, 1.0]).unwrap();
+        assert!(r.iter().all(|z| (z + 1.0).norm() < 1e-12), "{r:?}");
+        let q = mul(&[1.0, 2.0, 5.0], &[1.0, 2.0, 5.0]);
+        let r = roots(&q).unwrap();
+        assert!(
+            r.iter().all(|z| (z - Complex64::new(-1.0, 2.0)).norm() < 1e-12
+                || (z - Complex64::new(-1.0, -2.0)).norm() < 1e-12),
+            "{r:?}"
+        );
+        // Distinct but close roots stay distinct: (s+1)(s+1.0001).
+        let r = roots(&mul(&[1.0, 1.0], &[1.0, 1.0001])).unwrap();
+        assert!(
+            r.iter().any(|z| (z + 1.0).norm() < 1e-10)
+                && r.iter().any(|z| (z + 1.0001).norm() < 1e-10)
+        );
+    }
+
+    #[test]
+    fn aberth_finds_what_schur_finds() {
+        let p = [1.0, -2.0, 0.5, 3.0, -1.0, 0.25];
+        let a = aberth(&p).unwrap();
+        let b = roots(&p).unwrap();
+        for z in &a {
+            assert!(b.iter().any(|w| (w - z).norm() < 1e-10), "{z} not in {b:?}");
+        }
+    }
+
+    #[test]
+    fn squares_of_even_and_odd_polynomials() {
+        // w^4 - 3 w^2 + 2 -> x^2 - 3x + 2 ; w^3 - 2w -> x - 2 ; mixed parity -> None.
+        assert_eq!(in_square(&[1.0, 0.0, -3.0, 0.0, 2.0]), Some(vec![1.0, -3.0, 2.0]));
+        assert_eq!(in_square(&[1.0, 0.0, -2.0, 0.0]), Some(vec![1.0, -2.0]));
+        assert_eq!(in_square(&[1.0, 1.0, 1.0]), None);
     }
 
     #[test]

@@ -195,7 +195,7 @@ pub fn margin(l: &TransferFunction) -> Result<Margins> {
     // Phase crossings: Im(N·conj(D)) = Ni·Dr − Nr·Di = 0, with Re G ≤ 0.
     let im_poly = poly::sub(&poly::mul(&ni, &dr), &poly::mul(&nr, &di));
     let mut gm: Option<(f64, f64)> = None; // (gain margin, frequency)
-    for v in positive_real_roots(&im_poly)? {
+    for v in axis_roots(&im_poly)? {
         let h = eval_w(v);
         if h.re > 0.0 || h.re.is_nan() || h.norm() == 0.0 || !h.norm().is_finite() {
             continue;
@@ -212,7 +212,7 @@ pub fn margin(l: &TransferFunction) -> Result<Margins> {
     );
     let mut pm: Option<(f64, f64)> = None;
     if !poly::is_zero(&mag_poly) {
-        for v in positive_real_roots(&mag_poly)? {
+        for v in axis_roots(&mag_poly)? {
             let h = eval_w(v);
             let p = h.arg().to_degrees().rem_euclid(360.0) - 180.0;
             if pm.is_none_or(|(best, _)| p.abs() < best.abs()) {
@@ -243,7 +243,7 @@ pub fn bandwidth(g: &TransferFunction) -> Result<Option<f64>> {
         &poly::add(&poly::mul(&nr, &nr), &poly::mul(&ni, &ni)),
         &poly::scale(&poly::add(&poly::mul(&dr, &dr), &poly::mul(&di, &di)), target * target),
     );
-    let roots = positive_real_roots(&p)?;
+    let roots = axis_roots(&p)?;
     Ok(roots.into_iter().reduce(f64::min).map(to_w))
 }
 
@@ -308,6 +308,20 @@ fn w_plane(g: &TransferFunction) -> (Vec<f64>, Vec<f64>) {
         acc
     };
     (map(g.num()), map(g.den()))
+}
+
+/// Positive real roots in ω of a crossing polynomial. For real models these polynomials are even
+/// (or odd) in ω, so they are solved in `x = ω²`: half the degree, and no ± root pairs for the
+/// eigenvalue iteration to stall on.
+fn axis_roots(p: &[f64]) -> Result<Vec<f64>> {
+    match poly::in_square(p) {
+        Some(q) => {
+            let mut w: Vec<f64> = positive_real_roots(&q)?.into_iter().map(f64::sqrt).collect();
+            w.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * a.abs());
+            Ok(w)
+        }
+        None => positive_real_roots(p),
+    }
 }
 
 /// Positive real roots of `p`, polished with Newton steps on `p` itself.
