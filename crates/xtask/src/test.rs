@@ -28,6 +28,8 @@ pub fn run(_args: &[String]) -> Result<(), String> {
             "wasm32-unknown-unknown",
         ],
     )?;
+    // The fuzz target lives in its own workspace (cargo fuzz needs that); keep it compiling.
+    sh::run("cargo", &["check", "--manifest-path", "crates/protocol/fuzz/Cargo.toml"])?;
     web::test(&[])?;
     firmware::test(&[])?;
     eprintln!("xtask: all checks passed");
