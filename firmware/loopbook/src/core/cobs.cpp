@@ -157,6 +157,8 @@ FrameStatus FrameReader::push(uint8_t b) {
     st = kFrameOversize;
   } else if (left_ != 0) {
     st = kFrameCobs;
+  } else if (dec_len_ > proto::kMaxFrame) {
+    st = kFrameOversize;  // 258 code bytes of empty groups decode to 257 bytes
   } else if (dec_len_ < proto::kHeaderLen + proto::kCrcLen) {
     st = kFrameShort;
   } else {

@@ -32,7 +32,7 @@ size_t cobs_encode(const uint8_t* in, size_t n, uint8_t* out, size_t cap);
 enum FrameStatus : uint8_t {
   kFrameNone = 0,      // no frame completed by this byte (or an empty frame: two 0x00 in a row)
   kFrameOk = 1,        // a frame with a valid CRC: read version(), type(), seq(), body()
-  kFrameOversize = 2,  // check 1: more than 258 bytes before the delimiter
+  kFrameOversize = 2,  // check 1: more than 258 bytes before the delimiter, or more than 256 decoded
   kFrameCobs = 3,      // check 2: a code byte pointed past the end of the frame
   kFrameShort = 4,     // check 3: fewer than 6 decoded bytes
   kFrameCrc = 5,       // check 4: CRC mismatch

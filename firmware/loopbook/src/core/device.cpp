@@ -48,13 +48,13 @@ static bool is_letter(uint8_t c) { return (c >= 'a' && c <= 'z') || (c >= 'A' &&
 
 void Device::receive(uint8_t b) {
   // Text mode (section 10). A line is everything since the last frame boundary (a 0x00 or the end
-  // of the previous line). A '\n' ends a line only when every byte of it was printable: a binary
-  // frame never is (its second byte is the protocol version, 0x01), so a frame can never be taken
-  // for text, wherever a 0x0A falls inside it.
-  if (b == '\n' && text_len_ > 0 && text_ok_) {
-    if (text_len_ <= kTextMax && is_letter(text_first_)) on_text();
+  // of the previous text line). On a '\n' it is taken as text only if it starts with a letter,
+  // holds only printable bytes and at most 64 of them; otherwise the '\n' (0x0A) is an ordinary
+  // byte of a binary frame. A binary frame never qualifies: its second byte is the protocol
+  // version, 0x01.
+  if (b == '\n' && text_ok_ && text_len_ > 0 && text_len_ <= kTextMax && is_letter(text_first_)) {
+    on_text();
     text_len_ = 0;
-    text_ok_ = true;
     reader_.reset();  // those bytes were text, not a frame
     return;
   }
@@ -239,10 +239,8 @@ void Device::on_set_params(uint16_t seq, const SetParamsMsg& m) {
       return;
     }
   }
-  // The feed-forwards are bounded by the new limit (all fields apply together), itself at most
-  // v_max.
-  const float vlim = m.v_limit < cfg_.v_max ? m.v_limit : cfg_.v_max;
-  const float hi[8] = {cfg_.kp_max, cfg_.ki_max, cfg_.kd_max, 1.0f, vlim, vlim, 1.0f, cfg_.v_max};
+  // The feed-forwards are bounded by the v_limit of this message (all fields apply together).
+  const float hi[8] = {cfg_.kp_max, cfg_.ki_max, cfg_.kd_max, 1.0f, m.v_limit, m.v_limit, 1.0f, cfg_.v_max};
   for (uint8_t i = 0; i < 8; ++i) {
     if (f[i] < 0.0f || f[i] > hi[i]) {
       nack(kSetParams, seq, kOutOfRange, i);
