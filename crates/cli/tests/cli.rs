@@ -1,0 +1,613 @@
+//! End-to-end tests of the `loopbook` binary: the JSON shape and values of every subcommand on
+//! the lab systems, exit codes and messages for bad input, CSV errors, and `--help`.
+//!
+//! Lab systems (parameters from the syllabus handouts):
+//! - the HexaMotor velocity plant `2.42/(0.0705 s + 1)` and its P loop with Kp = 10;
+//! - the ball and beam, `b/s²` with b = 7 m/s² per rad (≈ 5g/7), under PD control designed for
+//!   ζ = 0.7, ωn = 2 rad/s (Kp = 4/7, Kd = 0.4);
+//! - the lightly damped `16/(s² + 2 s + 16)` (ζ = 0.25, ωn = 4);
+//! - the motor discretised with ZOH at the bench's Ts = 5 ms.
+//!
+//! Every golden number names its source: analytic, or python-control 0.10.2 / scipy 1.17.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+const MOTOR: &str = "2.42/(0.0705*s+1)";
+const MOTOR_P: &str = "feedback(10*2.42/(0.0705*s+1), 1)";
+const BALL_BEAM_PD: &str = "b = 7; feedback((pd_kp(b, 0.7, 2) + pd_kd(b, 0.7, 2)*s)*b/s^2, 1)";
+const LIGHT: &str = "16/(s^2+2*s+16)";
+const MOTOR_D: &str = "c2d(2.42/(0.0705*s+1), 0.005)";
+const K: f64 = 2.42;
+const TAU: f64 = 0.0705;
+
+fn loopbook(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_loopbook"))
+        .args(args)
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("the loopbook binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Runs a command that must succeed and returns its JSON.
+#[track_caller]
+fn ok(args: &[&str]) -> Value {
+    let o = loopbook(args);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{args:?} failed: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.ends_with('\n'));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{args:?}: not JSON ({e}): {text}"))
+}
+
+/// Runs a command that must fail as bad input: exit 2, nothing on stdout, exactly one
+/// `error:` line on stderr (and nothing else). Returns that line.
+#[track_caller]
+fn bad(args: &[&str]) -> String {
+    let o = loopbook(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert!(o.stdout.is_empty(), "{args:?} printed {:?}", String::from_utf8_lossy(&o.stdout));
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "{args:?}: expected one line, got {err:?}");
+    assert!(lines[0].starts_with("error: "), "{err}");
+    assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err}");
+    lines[0].to_owned()
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
+#[track_caller]
+fn close(a: f64, b: f64, rel: f64) {
+    assert!((a - b).abs() <= rel * b.abs().max(1e-12), "{a} vs {b} (rel {rel})");
+}
+
+#[track_caller]
+fn all_close(a: &[f64], b: &[f64], rel: f64) {
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b) {
+        close(*x, *y, rel);
+    }
+}
+
+fn keys(v: &Value) -> Vec<String> {
+    let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+    k.sort();
+    k
+}
+
+fn temp_file(name: &str, contents: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-e2e");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, contents).unwrap();
+    p
+}
+
+#[test]
+fn tf_prints_monic_descending_coefficients() {
+    // K/(τs+1) = (K/τ)/(s + 1/τ).
+    let v = ok(&["tf", MOTOR]);
+    assert_eq!(keys(&v), ["den", "num"]);
+    all_close(&floats(&v["num"]), &[K / TAU], 1e-15);
+    all_close(&floats(&v["den"]), &[1.0, 1.0 / TAU], 1e-15);
+    // python-control 0.10.2: ct.feedback(10*ct.tf(2.42,[0.0705,1]),1) -> 343.26241134751774/(s+357.44680851063833)
+    let v = ok(&["tf", MOTOR_P]);
+    all_close(&floats(&v["num"]), &[343.26241134751774], 1e-12);
+    all_close(&floats(&v["den"]), &[1.0, 357.44680851063833], 1e-12);
+    // PD on b/s²: closed loop (b·Kd s + b·Kp)/(s² + b·Kd s + b·Kp) = (2.8 s + 4)/(s² + 2.8 s + 4).
+    let v = ok(&["tf", BALL_BEAM_PD]);
+    all_close(&floats(&v["num"]), &[2.8, 4.0], 1e-12);
+    all_close(&floats(&v["den"]), &[1.0, 2.8, 4.0], 1e-12);
+    // python-control 0.10.2: ct.c2d(ct.tf(2.42,[0.0705,1]),0.005,'zoh')
+    let v = ok(&["tf", MOTOR_D]);
+    assert_eq!(keys(&v), ["den", "num", "ts"]);
+    all_close(&floats(&v["num"]), &[0.16568635947112387], 1e-12);
+    all_close(&floats(&v["den"]), &[1.0, -0.9315345622020149], 1e-12);
+    assert_eq!(v["ts"].as_f64(), Some(0.005));
+    // The example; python-control 0.10.2:
+    // ct.feedback(ct.tf(2.5,[0.1,1]), ct.tf(1,[0.05,1])) -> (25 s + 500)/(s² + 30 s + 700).
+    let v = ok(&["tf", "G = 2.5/(0.1*s+1); feedback(G, 1/(0.05*s+1))"]);
+    all_close(&floats(&v["num"]), &[25.0, 500.0], 1e-12);
+    all_close(&floats(&v["den"]), &[1.0, 30.0, 700.0], 1e-12);
+    // A leading minus is an expression, not an option; a number is a static gain.
+    let v = ok(&["tf", "-1/(s+1)"]);
+    all_close(&floats(&v["num"]), &[-1.0], 0.0);
+    let v = ok(&["tf", "5"]);
+    assert_eq!(floats(&v["num"]), [5.0]);
+    assert_eq!(floats(&v["den"]), [1.0]);
+}
+
+#[test]
+fn parameters_come_from_the_command_line() {
+    let v = ok(&["tf", "K/(tau*s+1)", "-p", "K=2.42", "--param", "tau=0.0705"]);
+    all_close(&floats(&v["num"]), &[K / TAU], 1e-15);
+    let e = bad(&["tf", "K/(tau*s+1)", "-p", "K=2.42"]);
+    assert!(e.contains("unknown name `tau`"), "{e}");
+    assert!(bad(&["tf", "K", "-p", "K"]).contains("NAME=VALUE"));
+    assert!(bad(&["tf", "K", "-p", "K=abc"]).contains("finite number"));
+    assert!(bad(&["tf", "K", "-p", "2K=1"]).contains("not a valid parameter name"));
+}
+
+#[test]
+fn step_on_a_uniform_grid_matches_the_analytic_responses() {
+    // Motor: y = K(1 − e^(−t/τ)); t = 0, 0.001, …, 0.5 is round(0.5/0.001)+1 = 501 points.
+    let v = ok(&["step", MOTOR, "--t-final", "0.5", "--dt", "0.001"]);
+    assert_eq!(keys(&v), ["t", "y"]);
+    let t = floats(&v["t"]);
+    let y = floats(&v["y"]);
+    assert_eq!(t.len(), 501);
+    assert_eq!(t[0], 0.0);
+    close(t[500], 0.5, 1e-12);
+    for (tk, yk) in t.iter().zip(&y) {
+        let want = K * (1.0 - (-tk / TAU).exp());
+        assert!((yk - want).abs() <= 1e-9 * K, "t={tk}: {yk} vs {want}");
+    }
+    // P loop: first order with gain 24.2/25.2 and time constant τ/25.2.
+    let v = ok(&["step", MOTOR_P, "--t-final", "0.02", "--dt", "0.0001"]);
+    let (kc, tc) = (24.2 / 25.2, TAU / 25.2);
+    for (tk, yk) in floats(&v["t"]).iter().zip(floats(&v["y"])) {
+        assert!((yk - kc * (1.0 - (-tk / tc).exp())).abs() <= 1e-9);
+    }
+    // 16/(s²+2s+16): y = 1 − e^(−t)(cos ωd t + sin(ωd t)/ωd), ωd = √15.
+    let v = ok(&["step", LIGHT, "--t-final", "6", "--dt", "0.01"]);
+    let wd = 15f64.sqrt();
+    let t = floats(&v["t"]);
+    assert_eq!(t.len(), 601);
+    for (tk, yk) in t.iter().zip(floats(&v["y"])) {
+        let want = 1.0 - (-tk).exp() * ((wd * tk).cos() + (wd * tk).sin() / wd);
+        assert!((yk - want).abs() <= 1e-9, "t={tk}");
+    }
+    // Ball and beam under PD; python-control 0.10.2 ct.step_response(cl, T=np.linspace(0,3,3001))
+    // at t = 0, 0.5, 1, 2, 3.
+    let v = ok(&["step", BALL_BEAM_PD, "--t-final", "3", "--dt", "0.001"]);
+    let y = floats(&v["y"]);
+    for (k, want) in [
+        (0, 0.0),
+        (500, 0.9435601132473828),
+        (1000, 1.2042391525120444),
+        (2000, 1.0751165489179404),
+        (3000, 0.9928419470827616),
+    ] {
+        assert!((y[k] - want).abs() <= 1e-6 * want.abs().max(1.0), "k={k}: {} vs {want}", y[k]);
+    }
+}
+
+#[test]
+fn step_of_a_discrete_model_is_sampled_exactly() {
+    // ZOH is exact for a step: y[k] = K(1 − e^(−kTs/τ)).
+    let v = ok(&["step", MOTOR_D, "--t-final", "0.1", "--dt", "0.005"]);
+    let t = floats(&v["t"]);
+    assert_eq!(t.len(), 21);
+    for (tk, yk) in t.iter().zip(floats(&v["y"])) {
+        assert!((yk - K * (1.0 - (-tk / TAU).exp())).abs() <= 1e-9, "t={tk}");
+    }
+    let e = bad(&["step", MOTOR_D, "--t-final", "0.1", "--dt", "0.001"]);
+    assert!(e.contains("sample time 0.005"), "{e}");
+}
+
+#[test]
+fn step_chooses_its_own_time_vector() {
+    let v = ok(&["step", MOTOR]);
+    let t = floats(&v["t"]);
+    let y = floats(&v["y"]);
+    assert_eq!(t.len(), y.len());
+    // Long enough to settle: several time constants, not absurdly many.
+    let end = *t.last().unwrap();
+    assert!(end > 4.0 * TAU && end < 100.0 * TAU, "{end}");
+    close(*y.last().unwrap(), K, 1e-2);
+    // Only --t-final: the step is chosen, the end is as asked (to within a step).
+    let t = floats(&ok(&["step", MOTOR, "--t-final", "1"])["t"]);
+    assert!((t.last().unwrap() - 1.0).abs() <= t[1] - t[0], "{}", t.last().unwrap());
+    // Only --dt: the end is chosen, the step is as asked.
+    let t = floats(&ok(&["step", MOTOR, "--dt", "0.002"])["t"]);
+    close(t[1] - t[0], 0.002, 1e-12);
+}
+
+#[test]
+fn unstable_responses_warn_on_stderr_and_keep_stdout_clean() {
+    let o = loopbook(&["step", "1/(s-1)"]);
+    assert!(o.status.success());
+    let err = stderr(&o);
+    assert!(err.lines().count() >= 1 && err.lines().all(|l| l.starts_with("warning: ")), "{err}");
+    assert!(err.contains("unstable"), "{err}");
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let end = *floats(&v["t"]).last().unwrap();
+    assert!(end.is_finite() && end < 100.0, "bounded window, not 3e15 s: {end}");
+    // The double integrator (ball and beam without control) warns as well.
+    let o = loopbook(&["step", "7/s^2"]);
+    assert!(o.status.success());
+    assert!(stderr(&o).starts_with("warning: "));
+}
+
+#[test]
+fn impulse_matches_the_analytic_response() {
+    // Motor: y = (K/τ) e^(−t/τ).
+    let v = ok(&["impulse", MOTOR, "--t-final", "0.3", "--dt", "0.001"]);
+    assert_eq!(keys(&v), ["t", "y"]);
+    let t = floats(&v["t"]);
+    assert_eq!(t.len(), 301);
+    for (tk, yk) in t.iter().zip(floats(&v["y"])) {
+        let want = K / TAU * (-tk / TAU).exp();
+        assert!((yk - want).abs() <= 1e-9 * K / TAU, "t={tk}");
+    }
+}
+
+#[test]
+fn lsim_reads_a_csv_and_uses_first_order_hold_by_default() {
+    // A ramp u = t is exact under FOH: y = K(t − τ + τ e^(−t/τ)).
+    let mut csv = String::from("t,u\n");
+    for k in 0..=200 {
+        let t = k as f64 * 0.001;
+        csv.push_str(&format!("{t},{t}\n"));
+    }
+    let path = temp_file("ramp.csv", &csv);
+    let p = path.to_str().unwrap();
+    let v = ok(&["lsim", MOTOR, "--input", p]);
+    assert_eq!(keys(&v), ["t", "y"]);
+    let t = floats(&v["t"]);
+    assert_eq!(t.len(), 201);
+    for (tk, yk) in t.iter().zip(floats(&v["y"])) {
+        let want = K * (tk - TAU + TAU * (-tk / TAU).exp());
+        assert!((yk - want).abs() <= 1e-9, "t={tk}: {yk} vs {want}");
+    }
+    // Zero-order hold holds each sample: the same ramp is a staircase, one sample behind.
+    let z = floats(&ok(&["lsim", MOTOR, "--input", p, "--hold", "zoh"])["y"]);
+    let f = floats(&v["y"]);
+    assert!(z[100] < f[100]);
+    // A constant input under either hold is the step response.
+    let path = temp_file("const.csv", "t,u\n0,1\n0.01,1\n0.02,1\n0.03,1\n");
+    let y = floats(&ok(&["lsim", MOTOR, "--input", path.to_str().unwrap(), "--hold", "zoh"])["y"]);
+    for (k, yk) in y.iter().enumerate() {
+        let tk = k as f64 * 0.01;
+        assert!((yk - K * (1.0 - (-tk / TAU).exp())).abs() <= 1e-9);
+    }
+    // A discrete model needs the input at its sample time.
+    let path = temp_file("const5ms.csv", "t,u\n0,1\n0.005,1\n0.01,1\n");
+    let y = floats(&ok(&["lsim", MOTOR_D, "--input", path.to_str().unwrap()])["y"]);
+    assert!((y[2] - K * (1.0 - (-0.01f64 / TAU).exp())).abs() <= 1e-9);
+    let e = bad(&[
+        "lsim",
+        MOTOR_D,
+        "--input",
+        temp_file("c.csv", "t,u\n0,1\n0.01,1\n").to_str().unwrap(),
+    ]);
+    assert!(e.contains("sample time 0.005"), "{e}");
+}
+
+#[test]
+fn broken_csv_files_name_the_row_and_column() {
+    let cases = [
+        ("empty.csv", "", "is empty"),
+        ("noheader.csv", "0,1\n0.1,2\n", "the header is missing: line 1 must be `t,u`"),
+        (
+            "wrongcols.csv",
+            "time,volts\n0,1\n",
+            "the header must be `t,u`, but line 1 is `time,volts`",
+        ),
+        ("threecols.csv", "t,u,v\n0,1,2\n", "the header must be `t,u`"),
+        (
+            "nonnumeric.csv",
+            "t,u\n0,1\n0.1,one\n",
+            "row 2 (line 3), column 2 (`u`): `one` is not a number",
+        ),
+        (
+            "ragged.csv",
+            "t,u\n0,1\n0.1,2,3\n",
+            "row 2 (line 3): it has 3 values, but the header `t,u` has 2 columns",
+        ),
+        ("short.csv", "t,u\n0,1\n0.1\n", "row 2 (line 3): it has 1 value"),
+        ("blank.csv", "t,u\n0,1\n0.1,\n", "row 2 (line 3), column 2 (`u`) is empty"),
+        (
+            "uneven.csv",
+            "t,u\n0,1\n0.1,1\n0.2,1\n0.35,1\n",
+            "row 4 (line 5), column 1 (`t`): the time step there is",
+        ),
+        (
+            "backwards.csv",
+            "t,u\n0,1\n0.1,1\n0.05,1\n",
+            "row 3 (line 4), column 1 (`t`): t = 0.05 does not come after",
+        ),
+        ("headeronly.csv", "t,u\n", "no rows of numbers"),
+        ("nan.csv", "t,u\n0,NaN\n", "`NaN` is not a finite number"),
+    ];
+    for (name, body, want) in cases {
+        let p = temp_file(name, body);
+        let e = bad(&["lsim", MOTOR, "--input", p.to_str().unwrap()]);
+        assert!(e.contains(want), "{name}: {e}");
+        assert!(e.contains(name), "{name}: the message names the file: {e}");
+    }
+    let e = bad(&["lsim", MOTOR, "--input", "/no/such/file.csv"]);
+    assert!(e.starts_with("error: cannot read /no/such/file.csv"), "{e}");
+    // stepinfo --data wants t,y.
+    let p = temp_file("tu.csv", "t,u\n0,1\n");
+    assert!(bad(&["stepinfo", "--data", p.to_str().unwrap()]).contains("the header must be `t,y`"));
+}
+
+#[test]
+fn bode_on_a_list_and_on_a_log_grid() {
+    // Motor: |G| = K/√(1+(ωτ)²), phase = −atan(ωτ).
+    let v = ok(&["bode", MOTOR, "--w", "1,10,100"]);
+    assert_eq!(keys(&v), ["mag", "mag_db", "phase_deg", "w"]);
+    let w = floats(&v["w"]);
+    assert_eq!(w, [1.0, 10.0, 100.0]);
+    for (k, wk) in w.iter().enumerate() {
+        let m = K / (1.0 + (wk * TAU).powi(2)).sqrt();
+        close(floats(&v["mag"])[k], m, 1e-12);
+        close(floats(&v["mag_db"])[k], 20.0 * m.log10(), 1e-12);
+        close(floats(&v["phase_deg"])[k], -(wk * TAU).atan().to_degrees(), 1e-10);
+    }
+    // Log-spaced and inclusive: 0.1 … 1000 with 5 points is one per decade.
+    let v = ok(&["bode", MOTOR, "--w-min", "0.1", "--w-max", "1000", "--points", "5"]);
+    let w = floats(&v["w"]);
+    assert_eq!(w.len(), 5);
+    assert_eq!(w[0], 0.1);
+    assert_eq!(w[4], 1000.0);
+    all_close(&w, &[0.1, 1.0, 10.0, 100.0, 1000.0], 1e-12);
+    // 1/s³ starts at −270°, not +90° (python-control #467).
+    let v = ok(&["bode", "1/s^3", "--w-min", "0.01", "--w-max", "100", "--points", "9"]);
+    for p in floats(&v["phase_deg"]) {
+        close(p, -270.0, 1e-12);
+    }
+    // The discrete motor; python-control 0.10.2 ct.frequency_response(Gd, [1, 10, 100]).
+    let v = ok(&["bode", MOTOR_D, "--w", "1,10,100"]);
+    all_close(
+        &floats(&v["mag"]),
+        &[2.4140108373316282, 1.9780900938745867, 0.3434257801098716],
+        1e-9,
+    );
+    all_close(
+        &floats(&v["phase_deg"]),
+        &[-4.1776125903065955, -36.63316177200891, -96.42074899387153],
+        1e-9,
+    );
+    // Bad grids.
+    assert!(bad(&["bode", MOTOR]).contains("required"));
+    assert!(bad(&["bode", MOTOR, "--w", "1,x"]).contains("invalid value 'x'"));
+    assert!(bad(&["bode", MOTOR, "--w-min", "1"]).contains("required"));
+    assert!(
+        bad(&["bode", MOTOR, "--w", "1", "--w-min", "1", "--w-max", "2", "--points", "3"])
+            .contains("cannot be used with")
+    );
+    assert!(
+        bad(&["bode", MOTOR, "--w-min", "10", "--w-max", "1", "--points", "3"])
+            .contains("w_min < w_max")
+    );
+    assert!(bad(&["bode", MOTOR, "--w", "-1"]).contains("non-negative"));
+    assert!(bad(&["bode", "1/s", "--w", "0,1"]).contains("infinite at w = 0"));
+}
+
+#[test]
+fn stepinfo_of_models_and_of_data() {
+    let v = ok(&["stepinfo", LIGHT]);
+    assert_eq!(
+        keys(&v),
+        [
+            "overshoot",
+            "peak",
+            "peak_time",
+            "rise_time",
+            "settling_time",
+            "steady_state",
+            "undershoot"
+        ]
+    );
+    // Analytic for ζ = 0.25, ωn = 4: %OS = 100 e^(−πζ/√(1−ζ²)) = 44.434 %, Tp = π/ωd = 0.8112 s.
+    // python-control 0.10.2 ct.step_info(g, T=np.linspace(0,20,200001)): RiseTime 0.3149,
+    // SettlingTime 3.5293; with SettlingTimeThreshold=0.05: 2.6974.
+    let z: f64 = 0.25;
+    let os = 100.0 * (-std::f64::consts::PI * z / (1.0 - z * z).sqrt()).exp();
+    close(v["overshoot"].as_f64().unwrap(), os, 1e-4);
+    close(v["peak"].as_f64().unwrap(), 1.0 + os / 100.0, 1e-5);
+    close(v["peak_time"].as_f64().unwrap(), std::f64::consts::PI / 15f64.sqrt(), 1e-3);
+    close(v["rise_time"].as_f64().unwrap(), 0.3149, 1e-3);
+    close(v["settling_time"].as_f64().unwrap(), 3.5293, 1e-3);
+    assert_eq!(v["undershoot"].as_f64(), Some(0.0));
+    assert_eq!(v["steady_state"].as_f64(), Some(1.0));
+    let v = ok(&["stepinfo", LIGHT, "--settling", "0.05"]);
+    close(v["settling_time"].as_f64().unwrap(), 2.6974, 1e-3);
+    // On a given grid: within a few samples of the fine-grid values.
+    let v = ok(&["stepinfo", LIGHT, "--t-final", "10", "--dt", "0.001"]);
+    assert!((v["rise_time"].as_f64().unwrap() - 0.3149).abs() < 3e-3);
+    // The motor P loop: first order, rise time τc·ln 9 (analytic), no overshoot.
+    let v = ok(&["stepinfo", MOTOR_P]);
+    close(v["rise_time"].as_f64().unwrap(), TAU / 25.2 * 9f64.ln(), 1e-3);
+    assert_eq!(v["overshoot"].as_f64(), Some(0.0));
+    close(v["steady_state"].as_f64().unwrap(), 24.2 / 25.2, 1e-12);
+    // Unstable or marginal: nothing exists, and the JSON says null (never NaN, never a guess).
+    for sys in ["1/(s-1)", "7/s^2", "1/(s^2+4)"] {
+        let v = ok(&["stepinfo", sys]);
+        for k in keys(&v) {
+            assert!(v[&k].is_null(), "{sys}: {k} = {}", v[&k]);
+        }
+    }
+    // Measured data: a sampled first-order response 1 − e^(−t), rise time ln 9 (analytic).
+    let mut csv = String::from("t,y\n");
+    for k in 0..=1000 {
+        let t = k as f64 * 0.01;
+        csv.push_str(&format!("{t},{}\n", 1.0 - (-t).exp()));
+    }
+    let p = temp_file("first_order.csv", &csv);
+    let v = ok(&["stepinfo", "--data", p.to_str().unwrap(), "--y-final", "1"]);
+    close(v["rise_time"].as_f64().unwrap(), 9f64.ln(), 1e-3);
+    close(v["settling_time"].as_f64().unwrap(), 50f64.ln(), 1e-3);
+    assert!(bad(&["stepinfo"]).contains("required"));
+    assert!(
+        bad(&["stepinfo", MOTOR, "--data", p.to_str().unwrap()]).contains("cannot be used with")
+    );
+    assert!(bad(&["stepinfo", MOTOR, "--settling", "2"]).contains("settling threshold"));
+}
+
+#[test]
+fn poles_zeros_damping_and_dc_gain() {
+    let v = ok(&["poles", LIGHT]);
+    assert_eq!(keys(&v), ["damping", "dc_gain", "poles", "stable", "zeros"]);
+    let poles = v["poles"].as_array().unwrap();
+    assert_eq!(poles.len(), 2);
+    for p in poles {
+        assert_eq!(keys(p), ["im", "re"]);
+        close(p["re"].as_f64().unwrap(), -1.0, 1e-12);
+        close(p["im"].as_f64().unwrap().abs(), 15f64.sqrt(), 1e-12);
+    }
+    for d in v["damping"].as_array().unwrap() {
+        assert_eq!(keys(d), ["wn", "zeta"]);
+        close(d["wn"].as_f64().unwrap(), 4.0, 1e-12);
+        close(d["zeta"].as_f64().unwrap(), 0.25, 1e-12);
+    }
+    assert_eq!(v["zeros"].as_array().unwrap().len(), 0);
+    assert_eq!(v["dc_gain"].as_f64(), Some(1.0));
+    assert_eq!(v["stable"].as_bool(), Some(true));
+    // Ball and beam without control: a double integrator, infinite DC gain (null), unstable;
+    // MATLAB's damp convention for a pole at the origin is ζ = −1.
+    let v = ok(&["poles", "7/s^2"]);
+    assert!(v["dc_gain"].is_null());
+    assert_eq!(v["stable"].as_bool(), Some(false));
+    for d in v["damping"].as_array().unwrap() {
+        assert_eq!(d["wn"].as_f64(), Some(0.0));
+        assert_eq!(d["zeta"].as_f64(), Some(-1.0));
+    }
+    // With PD: zero at −Kp/Kd = −10/7, poles at ζ = 0.7, ωn = 2.
+    let v = ok(&["poles", BALL_BEAM_PD]);
+    close(v["zeros"][0]["re"].as_f64().unwrap(), -4.0 / 2.8, 1e-12);
+    for d in v["damping"].as_array().unwrap() {
+        close(d["wn"].as_f64().unwrap(), 2.0, 1e-12);
+        close(d["zeta"].as_f64().unwrap(), 0.7, 1e-12);
+    }
+    // Discrete: the pole is e^(−Ts/τ); python-control 0.10.2 ct.damp(ct.c2d(ct.tf(1,[1,1]),0.1))
+    // -> wn 1.0000000000000007, zeta 1.
+    let v = ok(&["poles", "c2d(1/(s+1), 0.1)"]);
+    close(v["poles"][0]["re"].as_f64().unwrap(), (-0.1f64).exp(), 1e-12);
+    close(v["damping"][0]["wn"].as_f64().unwrap(), 1.0, 1e-12);
+    close(v["damping"][0]["zeta"].as_f64().unwrap(), 1.0, 1e-12);
+    assert_eq!(v["dc_gain"].as_f64(), Some(1.0));
+    // A pole-zero cancellation at the origin has the limit as DC gain (python-control #640).
+    assert_eq!(ok(&["poles", "s/(s*(s+1))"])["dc_gain"].as_f64(), Some(1.0));
+}
+
+#[test]
+fn margins_and_bandwidth() {
+    // python-control 0.10.2 ct.margin(ct.tf(10,[1,6,5,0])): gm = 3 (9.54242509439325 dB) at
+    // 2.23606797749979 rad/s, pm = 25.389823263353776° at 1.2270638838477825 rad/s.
+    let v = ok(&["margin", "10/(s*(s+1)*(s+5))"]);
+    assert_eq!(
+        keys(&v),
+        ["gain_margin_db", "phase_margin_deg", "w_gain_crossover", "w_phase_crossover"]
+    );
+    close(v["gain_margin_db"].as_f64().unwrap(), 9.54242509439325, 1e-9);
+    close(v["phase_margin_deg"].as_f64().unwrap(), 25.389823263353776, 1e-9);
+    close(v["w_gain_crossover"].as_f64().unwrap(), 1.2270638838477825, 1e-9);
+    close(v["w_phase_crossover"].as_f64().unwrap(), 2.23606797749979, 1e-9);
+    // The motor P loop L = 24.2/(0.0705 s + 1): infinite gain margin (null); python-control
+    // 0.10.2 ct.margin(10*ct.tf(2.42,[0.0705,1])): pm = 92.36826850413837° at 342.96922007846615.
+    let v = ok(&["margin", "10*2.42/(0.0705*s+1)"]);
+    assert!(v["gain_margin_db"].is_null() && v["w_phase_crossover"].is_null());
+    close(v["phase_margin_deg"].as_f64().unwrap(), 92.36826850413837, 1e-9);
+    close(v["w_gain_crossover"].as_f64().unwrap(), 342.96922007846615, 1e-9);
+    // python-control 0.10.2 ct.bandwidth(ct.feedback(10*ct.tf(2.42,[0.0705,1]),1)) = 356.5990680396699
+    let v = ok(&["bandwidth", MOTOR_P]);
+    assert_eq!(keys(&v), ["bandwidth"]);
+    close(v["bandwidth"].as_f64().unwrap(), 356.5990680396699, 1e-9);
+    // ct.bandwidth(ct.tf(2.42,[0.0705,1])) = 14.150756668241131
+    close(ok(&["bandwidth", MOTOR])["bandwidth"].as_f64().unwrap(), 14.150756668241131, 1e-9);
+    assert!(ok(&["bandwidth", "7/s^2"])["bandwidth"].is_null());
+}
+
+#[test]
+fn eval_prints_numbers_and_systems() {
+    let v = ok(&["eval", "pd_kp(7, 0.7, 2)"]);
+    assert_eq!(keys(&v), ["value"]);
+    close(v["value"].as_f64().unwrap(), 4.0 / 7.0, 1e-15);
+    let v = ok(&["eval", MOTOR]);
+    assert_eq!(keys(&v), ["den", "num"]);
+    let e = bad(&["eval", "settling_time(1/(s-1))"]);
+    assert!(e.contains("not stable"), "{e}");
+}
+
+#[test]
+fn bad_expressions_exit_2_with_one_line() {
+    let e = bad(&["tf", "feedback(G, 1"]);
+    assert_eq!(
+        e,
+        "error: at column 14: expected `,` or `)` to close the `(` of `feedback` at column 9, found the end of the input"
+    );
+    let e = bad(&["tf", "feedbak(1/(s+1))"]);
+    assert_eq!(e, "error: at column 1: unknown function `feedbak`; did you mean `feedback`?");
+    let e = bad(&["step", "s^2/(s+1)"]);
+    assert!(e.contains("improper") && e.contains("step response"), "{e}");
+    assert!(bad(&["impulse", "s/(1)"]).contains("improper"));
+    assert!(
+        bad(&["lsim", "s", "--input", temp_file("one.csv", "t,u\n0,1\n0.1,1\n").to_str().unwrap()])
+            .contains("improper")
+    );
+    assert!(bad(&["stepinfo", "s^2/(s+1)"]).contains("improper"));
+    assert!(bad(&["tf", "tf(1, [0 0])"]).contains("the denominator is zero"));
+    assert!(
+        bad(&["tf", "1/(s+1) + c2d(1/(s+1), 0.1)"]).contains("discretise the continuous one first")
+    );
+    assert!(bad(&["tf", ""]).contains("empty"));
+    let deep = format!("{}s{}", "(".repeat(4000), ")".repeat(4000));
+    assert!(bad(&["tf", &deep]).contains("too deeply"));
+    assert!(bad(&["tf", "s^1000"]).contains("too large"));
+    assert!(bad(&["step", MOTOR, "--t-final", "1e9", "--dt", "1e-9"]).contains("limit"));
+    assert!(bad(&["step", MOTOR, "--t-final", "1", "--dt", "0"]).contains("positive"));
+    assert!(bad(&["step", MOTOR, "--t-final", "-1", "--dt", "0.1"]).contains("non-negative"));
+}
+
+#[test]
+fn usage_errors_exit_2_with_one_line() {
+    assert!(bad(&[]).contains("give a command"));
+    assert!(bad(&["frobnicate"]).contains("unrecognized subcommand"));
+    assert!(bad(&["tf"]).contains("<EXPR>"));
+    assert!(bad(&["step", MOTOR, "--t-final", "abc"]).contains("invalid value 'abc'"));
+    assert!(bad(&["lsim", MOTOR]).contains("--input"));
+    assert!(
+        bad(&["lsim", MOTOR, "--input", "x.csv", "--hold", "cubic"])
+            .contains("invalid value 'cubic'")
+    );
+    assert!(bad(&["tf", MOTOR, "extra"]).contains("unexpected argument"));
+}
+
+#[test]
+fn every_subcommand_has_help_with_examples() {
+    for sub in [
+        "tf",
+        "step",
+        "impulse",
+        "lsim",
+        "bode",
+        "stepinfo",
+        "poles",
+        "margin",
+        "bandwidth",
+        "eval",
+    ] {
+        let o = loopbook(&[sub, "--help"]);
+        assert!(o.status.success(), "{sub}");
+        let text = String::from_utf8(o.stdout).unwrap();
+        assert!(
+            text.contains("Examples:") && text.contains(&format!("loopbook {sub}")),
+            "{sub}: {text}"
+        );
+        assert!(text.contains("Usage: loopbook"), "{sub}");
+    }
+    let o = loopbook(&["--help"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    for sub in ["tf", "step", "impulse", "lsim", "bode", "stepinfo", "poles", "margin", "bandwidth"]
+    {
+        assert!(text.contains(sub), "{sub}");
+    }
+    let o = loopbook(&["help", "bode"]);
+    assert!(o.status.success());
+    assert!(loopbook(&["--version"]).status.success());
+}
