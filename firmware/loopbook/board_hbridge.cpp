@@ -44,7 +44,7 @@ void encoder_isr() {
 
 class HBridgeBoard : public loopbook::Board {
  public:
-  uint32_t micros() override { return ::micros(); }
+  uint32_t micros() override { return static_cast<uint32_t>(::micros()); }
   int32_t encoder_count() override {
     noInterrupts();
     const int32_t c = g_count;

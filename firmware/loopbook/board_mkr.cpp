@@ -13,7 +13,7 @@ namespace {
 
 class MotorCarrierBoard : public loopbook::Board {
  public:
-  uint32_t micros() override { return ::micros(); }
+  uint32_t micros() override { return static_cast<uint32_t>(::micros()); }
   int32_t encoder_count() override { return static_cast<int32_t>(encoder1.getRawCount()); }
   // The carrier takes a duty in percent, -100..100 (a resolution of 0.12 V at 12 V).
   void drive(float v, bool enabled) override {
@@ -67,7 +67,7 @@ void loopbook_setup() {
   controller.ping();
   g_board.force_zero();
   encoder1.resetCounter(0);
-  g_last_ping_ms = millis();
+  g_last_ping_ms = static_cast<uint32_t>(millis());
   g_device.begin();
 }
 
@@ -79,7 +79,7 @@ void loopbook_loop() {
     Serial.write(g_device.tx_pop());
     --room;
   }
-  const uint32_t now_ms = millis();
+  const uint32_t now_ms = static_cast<uint32_t>(millis());
   if (now_ms - g_last_ping_ms >= LOOPBOOK_MKR_PING_MS) {
     g_last_ping_ms = now_ms;
     controller.ping();  // keeps the carrier's own 10 s timeout from stopping the motor
