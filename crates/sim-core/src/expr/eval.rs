@@ -334,7 +334,7 @@ impl Evaluator<'_> {
                     msg.push_str("; see the list of functions in the expression-language reference")
                 }
                 None => msg.push_str(&format!(
-                    "; define it first, e.g. {name} = 2; ... (names are case-sensitive)"
+                    "; define it first, e.g. {name} = 1/(s+1); ... (names are case-sensitive)"
                 )),
             }
         }

@@ -311,7 +311,8 @@ pub(crate) fn closest<'a>(
     name: &str,
     candidates: impl IntoIterator<Item = &'a str>,
 ) -> Option<&'a str> {
-    let limit = match name.chars().count() {
+    let len = name.chars().count();
+    let limit = match len {
         0..=2 => 1,
         3..=5 => 2,
         _ => 3,
@@ -320,7 +321,8 @@ pub(crate) fn closest<'a>(
         .into_iter()
         .filter(|c| *c != name)
         .map(|c| (distance(name, c), c))
-        .filter(|(d, _)| *d <= limit)
+        // A suggestion shares something with the name: `G` is not a typo of `s`.
+        .filter(|(d, _)| *d <= limit && *d < len)
         .min_by_key(|(d, c)| (*d, c.len()))
         .map(|(_, c)| c)
 }
@@ -371,6 +373,8 @@ mod tests {
         assert_eq!(closest("Kpp", names), Some("Kp"));
         assert_eq!(closest("tua", names), Some("tau"));
         assert_eq!(closest("xyzzy", names), None);
+        assert_eq!(closest("G", names), None);
+        assert_eq!(closest("S", names), Some("s"));
         assert_eq!(distance("abc", "abc"), 0);
         assert_eq!(distance("", "abc"), 3);
     }

@@ -519,3 +519,45 @@ proptest! {
         prop_assert_eq!(a, b);
     }
 }
+
+/// The student reference documents every function and its examples all evaluate.
+#[test]
+fn reference_document_is_in_step_with_the_language() {
+    let doc = include_str!("../../../../docs/expression-language.md");
+    for f in FUNCTIONS {
+        assert!(
+            doc.contains(&format!("`{}(", f.name)),
+            "docs/expression-language.md misses {}",
+            f.name
+        );
+    }
+    let block = doc.split("```loopbook").nth(1).and_then(|b| b.split("```").next()).unwrap();
+    let mut n = 0;
+    for line in block.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        assert!(eval(line, &Env::new()).is_ok(), "{line}: {:?}", eval(line, &Env::new()));
+        n += 1;
+    }
+    assert!(n >= 10);
+    // The messages quoted in the table are the real ones.
+    for (src, msg) in [
+        (
+            "2s+1",
+            "expected an operator before the name `s`: write `*` for a product, e.g. 2*s or (s+1)*(s+2)",
+        ),
+        (
+            "G = 1/(s+1); c2d(G, 0.1, zoh)",
+            "unknown name `zoh`: put the c2d method in quotes, e.g. c2d(G, 0.01, 'tustin')",
+        ),
+        (
+            "zpk([], [-2+4i], 20)",
+            "the complex pole -2+4i has no conjugate partner: add -2-4i too so the model has real coefficients",
+        ),
+        (
+            "G = 1/(s+1); mag_at(G, 1/(s+2))",
+            "`w` (argument 2 of mag_at) must be a number, but it is a system; mag_at takes mag_at(G, w), e.g. mag_at(G, 10)",
+        ),
+    ] {
+        assert_eq!(err(src).message, msg);
+        assert!(doc.contains(msg), "the doc quotes: {msg}");
+    }
+}
