@@ -295,8 +295,8 @@ fn command<W: Write>(cmd: &Command, env: &Env, out: &mut W) -> Result<(), Emit> 
             Value::Number(v) => json(out, &ValueOut { value: v }),
             Value::System(g) => json(out, &tf_out(&g)),
         },
-        Command::Step(a) => time_response(a, env, out, response::step),
-        Command::Impulse(a) => time_response(a, env, out, response::impulse),
+        Command::Step(a) => time_response(a, env, out, response::step, "step response"),
+        Command::Impulse(a) => time_response(a, env, out, response::impulse, "impulse response"),
         Command::Lsim(a) => lsim(a, env, out),
         Command::Bode(a) => bode(a, env, out),
         Command::Stepinfo(a) => stepinfo(a, env, out),
@@ -321,12 +321,16 @@ fn command<W: Write>(cmd: &Command, env: &Env, out: &mut W) -> Result<(), Emit> 
 }
 
 /// The time vector the flags ask for. `--dt` alone keeps the automatic final time.
-fn time_spec(g: &TransferFunction, t: &TimeOpts) -> Res<(TimeSpec, Vec<String>)> {
+fn time_spec(
+    g: &TransferFunction,
+    t: &TimeOpts,
+    what: &'static str,
+) -> Res<(TimeSpec, Vec<String>)> {
     Ok(match (t.t_final, t.dt) {
         (Some(t_final), Some(dt)) => (TimeSpec::Uniform { t_final, dt }, Vec::new()),
         (Some(t_final), None) => (TimeSpec::Final(t_final), Vec::new()),
         (None, Some(dt)) => {
-            g.require_proper("step response")?;
+            g.require_proper(what)?;
             let (t_final, _, warnings) = response::auto_time(g)?;
             (TimeSpec::Uniform { t_final, dt }, warnings)
         }
@@ -349,9 +353,10 @@ fn time_response<W: Write>(
     env: &Env,
     out: &mut W,
     f: fn(&TransferFunction, &TimeSpec) -> sim_core::Result<TimeResponse>,
+    what: &'static str,
 ) -> Result<(), Emit> {
     let g = system(&a.expr, env)?;
-    let (spec, mut warnings) = time_spec(&g, &a.time)?;
+    let (spec, mut warnings) = time_spec(&g, &a.time, what)?;
     let r = f(&g, &spec)?;
     warnings.extend(r.warnings.iter().cloned());
     warn(&warnings);
@@ -455,7 +460,7 @@ fn stepinfo<W: Write>(a: &StepinfoArgs, env: &Env, out: &mut W) -> Result<(), Em
         }
         (None, Some(src)) => {
             let g = system(src, env)?;
-            let (spec, warnings) = time_spec(&g, &a.time)?;
+            let (spec, warnings) = time_spec(&g, &a.time, "step response")?;
             warn(&warnings);
             opts.time = spec;
             response::stepinfo(&g, &opts)?
