@@ -225,7 +225,11 @@ fn grid(g: &TransferFunction, spec: &TimeSpec) -> Result<(Vec<f64>, Vec<String>)
             let (_, dt, w) = auto_time(g)?;
             let dt = match g.domain() {
                 Domain::Discrete { ts } => ts,
-                Domain::Continuous => dt.min(t_final / 100.0).max(t_final / 100_000.0),
+                // A whole number of steps, so that the last sample is exactly t_final.
+                Domain::Continuous => {
+                    let steps = (t_final / dt).ceil().clamp(100.0, 100_000.0);
+                    if steps.is_finite() && t_final > 0.0 { t_final / steps } else { dt }
+                }
             };
             (t_final, dt, w)
         }
@@ -313,7 +317,7 @@ pub fn auto_time(g: &TransferFunction) -> Result<(f64, f64, Vec<String>)> {
         }
         None => {
             let want = if fast > 0.0 { t_final * fast / 0.5 } else { POINTS_MIN };
-            let points = want.clamp(POINTS_MIN, POINTS_MAX);
+            let points = want.clamp(POINTS_MIN, POINTS_MAX).round();
             t_final / points
         }
     };
