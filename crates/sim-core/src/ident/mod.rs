@@ -1,0 +1,155 @@
+//! Identification: models fitted to measured data.
+//!
+//! ## Conventions
+//! - Time in seconds, the input in its own unit (V on the bench), the output in its own unit
+//!   (rad/s on the bench). Samples are given as parallel slices `t_s[i]`, `y[i]`, with strictly
+//!   increasing times (they need not be evenly spaced).
+//! - A sample that is an average over an interval, such as a velocity computed as the difference
+//!   quotient of two encoder counts, belongs at the **midpoint** of that interval: stamp it there
+//!   before fitting, or the fitted time constant absorbs half a sample period of delay.
+//! - Bad data is a typed [`IdentError`] with a message written for a student, never a panic and
+//!   never a made-up number.
+//!
+//! ## First-order model from a step ([`fit_first_order`])
+//! The input steps from `u_initial` to `u_final` at `t_step_s`; the output is modelled as the
+//! step response of `K/(τs + 1)` from an initial offset `y0`:
+//!
+//! ```text
+//! y(t) = y0                                     for t < t_step
+//! y(t) = y0 + K·Δu·(1 − exp(−(t − t_step)/τ))   for t ≥ t_step,   Δu = u_final − u_initial
+//! ```
+//!
+//! `y0` is the output already present before the step (the speed at 2 V in a 2 → 9 V step). It
+//! is estimated together with `K` and `τ` unless [`StepFitOptions::y0`] fixes it; the fit uses
+//! every sample after the step and the last half of the samples before it (the first half may
+//! still hold the transient that led to `y0`).
+//!
+//! Method: non-linear least squares on the residuals `y_i − y(t_i)`, solved with
+//! Levenberg–Marquardt (Marquardt's scaling by the diagonal of `JᵀJ`, `τ` kept positive). The
+//! initial guess comes from the data alone: `y0` from the mean before the step, the final value
+//! from the mean of the last tenth of the record, `K = (y_final − y0)/Δu`, and `τ` from the time
+//! the output first reaches 63.2 % of its change (`1 − e⁻¹`).
+//!
+//! ```
+//! use sim_core::ident::{fit_first_order, StepData, StepFitOptions};
+//! // A 0 → 7 V step at t = 1 s into K = 2.42 rad/s/V, τ = 0.0705 s, sampled at 200 Hz.
+//! let t: Vec<f64> = (0..1000).map(|k| k as f64 * 0.005).collect();
+//! let y: Vec<f64> = t
+//!     .iter()
+//!     .map(|&t| if t < 1.0 { 0.0 } else { 2.42 * 7.0 * (1.0 - (-(t - 1.0) / 0.0705).exp()) })
+//!     .collect();
+//! let data = StepData { t_s: &t, y: &y, t_step_s: 1.0, u_initial: 0.0, u_final: 7.0 };
+//! let fit = fit_first_order(&data, &StepFitOptions::default()).unwrap();
+//! assert!((fit.k - 2.42).abs() < 1e-6 && (fit.tau_s - 0.0705).abs() < 1e-6);
+//! ```
+//!
+//! [`find_step`] locates the step in a recorded input, so that a recording can be fitted without
+//! typing its step time.
+
+mod first_order;
+mod step;
+
+pub use first_order::{FirstOrderFit, FirstOrderGuess, StepData, StepFitOptions, fit_first_order};
+pub use step::{StepEdge, find_step};
+
+use thiserror::Error;
+
+/// Why a model could not be identified from the data.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum IdentError {
+    /// The time and value columns differ in length.
+    #[error(
+        "the time column has {t} samples but the value column has {y}: give one value per time"
+    )]
+    LengthMismatch {
+        /// Samples of time.
+        t: usize,
+        /// Samples of the values.
+        y: usize,
+    },
+
+    /// A sample is NaN or infinite.
+    #[error("{what} sample {index} is not a finite number: remove it or record again")]
+    NonFinite {
+        /// Which column ("time", "output", "input").
+        what: &'static str,
+        /// 0-based index of the sample.
+        index: usize,
+    },
+
+    /// A scalar argument is NaN or infinite.
+    #[error("{what} must be a finite number, but it is {value}")]
+    NonFiniteArgument {
+        /// Which argument.
+        what: &'static str,
+        /// Its value, as text.
+        value: String,
+    },
+
+    /// Times that do not increase.
+    #[error(
+        "the times must increase from one sample to the next, but sample {index} is not later than the one before it"
+    )]
+    TimeNotIncreasing {
+        /// 0-based index of the first sample that is not later than its predecessor.
+        index: usize,
+    },
+
+    /// The input did not change.
+    #[error(
+        "the input step has zero size (initial and final input are both {u}): the model gain cannot be found without a step"
+    )]
+    ZeroStep {
+        /// The input level.
+        u: f64,
+    },
+
+    /// No step was found in an input record.
+    #[error("the input never changes in this record, so there is no step to fit")]
+    NoStep,
+
+    /// The step time lies outside the record.
+    #[error(
+        "the step at t = {t_step_s} s is outside the record, which runs from {t_first_s} s to {t_last_s} s"
+    )]
+    StepOutsideRecord {
+        /// The step time.
+        t_step_s: f64,
+        /// The first time in the record.
+        t_first_s: f64,
+        /// The last time in the record.
+        t_last_s: f64,
+    },
+
+    /// Too few samples after the step.
+    #[error(
+        "only {have} samples follow the step; at least {need} are needed: record for longer after the step"
+    )]
+    TooFewSamples {
+        /// Samples at or after the step.
+        have: usize,
+        /// Samples needed.
+        need: usize,
+    },
+
+    /// The output does not respond to the step (its change is lost in the noise).
+    #[error(
+        "the output does not respond to the step (it changes by {change}, within its noise of ±{noise}): check that the motor is armed and turning"
+    )]
+    NoResponse {
+        /// Estimated change of the output.
+        change: f64,
+        /// Estimated noise level (standard deviation before the step; 0 when unknown).
+        noise: f64,
+    },
+
+    /// The least-squares iteration did not converge.
+    #[error(
+        "the fit did not converge after {iterations} iterations: the record may not look like a first-order step response"
+    )]
+    NoConvergence {
+        /// Iterations done.
+        iterations: usize,
+    },
+}
