@@ -1,0 +1,247 @@
+//! The DC motor of the HexaMotor rig: first order with Coulomb friction and stiction, driven
+//! through an 8-bit PWM H-bridge, read by a quadrature encoder.
+//!
+//! Conventions: voltage in V, speed ω in rad/s at the output shaft, angle in encoder counts.
+//! Between two calls of [`DcMotor::advance`] the bridge voltage is constant, and the model is
+//! integrated exactly:
+//!
+//! ```text
+//! ω̇ = (K·(v − v_c·sign(ω)) − ω) / τ        while turning (v_c: Coulomb friction in V)
+//! ω  = 0                                   while at rest and |v| ≤ v_s (stiction in V)
+//! ```
+//!
+//! Friction stops a decelerating motor at ω = 0 (it never reverses it), at the exact instant the
+//! exponential reaches zero. These are the equations of the firmware's host-test rig
+//! (`firmware/test/rig.h`) and of the simavr harness (`firmware/sim/fil.c`).
+
+use core::f64::consts::TAU as TWO_PI;
+
+/// The physical parameters of the motor and its drive.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotorParams {
+    /// Steady-state gain, rad/s per V (above the friction).
+    pub k_rad_s_per_v: f64,
+    /// Mechanical time constant, s.
+    pub tau_s: f64,
+    /// Coulomb friction expressed as the voltage it takes to overcome it, V.
+    pub coulomb_v: f64,
+    /// Breakaway voltage from rest (stiction), V.
+    pub stiction_v: f64,
+    /// Motor supply, V: full PWM duty applies this voltage.
+    pub supply_v: f64,
+    /// PWM resolution: the duty is one of `0..=pwm_levels` steps (255 for 8-bit PWM); 0 means an
+    /// ideal (unquantised) drive.
+    pub pwm_levels: u32,
+    /// Quadrature encoder counts per output revolution.
+    pub counts_per_rev: f64,
+}
+
+impl MotorParams {
+    /// The HexaMotor bench: Pololu 25D 12 V gearmotor (20.4:1, 48 CPR, 979.62 counts per output
+    /// revolution) on the MKR Motor Carrier, K ≈ 2.42 rad/s/V, τ ≈ 0.0705 s, Coulomb friction
+    /// ≈ 0.28 V, stiction ≈ 0.32 V, 8-bit PWM on 12 V.
+    pub const fn hexamotor() -> Self {
+        Self {
+            k_rad_s_per_v: 2.42,
+            tau_s: 0.0705,
+            coulomb_v: 0.28,
+            stiction_v: 0.32,
+            supply_v: 12.0,
+            pwm_levels: 255,
+            counts_per_rev: 979.62,
+        }
+    }
+}
+
+/// The motor's state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DcMotor {
+    params: MotorParams,
+    w_rad_s: f64,
+    angle_counts: f64,
+    bridge_v: f64,
+    locked: bool,
+}
+
+impl DcMotor {
+    /// A motor at rest, at angle 0, with the bridge off.
+    pub fn new(params: MotorParams) -> Self {
+        Self { params, w_rad_s: 0.0, angle_counts: 0.0, bridge_v: 0.0, locked: false }
+    }
+
+    /// The parameters.
+    pub const fn params(&self) -> &MotorParams {
+        &self.params
+    }
+
+    /// Speed of the output shaft, rad/s.
+    pub const fn speed_rad_s(&self) -> f64 {
+        self.w_rad_s
+    }
+
+    /// The voltage the bridge applies now (after PWM quantisation), V.
+    pub const fn bridge_v(&self) -> f64 {
+        self.bridge_v
+    }
+
+    /// The encoder's count: whole counts of the shaft angle, wrapping as an `i32` like the
+    /// hardware counter.
+    pub fn encoder_count(&self) -> i32 {
+        let whole = self.angle_counts.floor();
+        // The angle stays far inside i64 for any lab (2⁶³ counts is 10¹⁰ years at full speed);
+        // the wrap to i32 is the encoder counter's.
+        (whole as i64) as i32
+    }
+
+    /// Holds the rotor still (a hand on the wheel), or releases it.
+    pub fn set_locked(&mut self, locked: bool) {
+        self.locked = locked;
+        if locked {
+            self.w_rad_s = 0.0;
+        }
+    }
+
+    /// Sets the bridge: `v_command` volts (its sign is the direction) when `enabled`, else off.
+    /// The voltage is quantised to the PWM resolution and limited to the supply.
+    pub fn drive(&mut self, v_command: f64, enabled: bool) {
+        let p = &self.params;
+        self.bridge_v = if !enabled || !v_command.is_finite() || p.supply_v <= 0.0 {
+            0.0
+        } else {
+            let duty = (v_command.abs() / p.supply_v).min(1.0);
+            let duty = if p.pwm_levels == 0 {
+                duty
+            } else {
+                let levels = f64::from(p.pwm_levels);
+                (duty * levels).round() / levels
+            };
+            duty * p.supply_v * v_command.signum()
+        };
+    }
+
+    /// Integrates the motor over `dt_s` seconds at the current bridge voltage.
+    pub fn advance(&mut self, dt_s: f64) {
+        if !(dt_s > 0.0) || self.locked {
+            return;
+        }
+        let p = self.params;
+        let v = self.bridge_v;
+        let w = self.w_rad_s;
+        if w == 0.0 && v.abs() <= p.stiction_v {
+            return;
+        }
+        let dir = if w != 0.0 { w.signum() } else { v.signum() };
+        let w_ss = p.k_rad_s_per_v * (v - p.coulomb_v * dir);
+        let tau = p.tau_s;
+        let decay = (-dt_s / tau).exp();
+        let w_next = w_ss + (w - w_ss) * decay;
+        let counts_per_rad = p.counts_per_rev / TWO_PI;
+        if w_next * dir < 0.0 {
+            // Friction brings the shaft to rest at t0 within this interval, where
+            // w_ss + (w − w_ss)·e^(−t0/τ) = 0.
+            let ratio = -w_ss / (w - w_ss);
+            let t0 = if ratio > 0.0 && ratio < 1.0 { -tau * ratio.ln() } else { 0.0 };
+            let t0 = t0.clamp(0.0, dt_s);
+            let turned = w_ss * t0 + (w - w_ss) * tau * (1.0 - (-t0 / tau).exp());
+            self.angle_counts += turned * counts_per_rad;
+            self.w_rad_s = 0.0;
+        } else {
+            let turned = w_ss * dt_s + (w - w_ss) * tau * (1.0 - decay);
+            self.angle_counts += turned * counts_per_rad;
+            self.w_rad_s = w_next;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::float_cmp)]
+    use super::*;
+
+    fn run(m: &mut DcMotor, t_s: f64) {
+        for _ in 0..(t_s / 1e-4).round() as usize {
+            m.advance(1e-4);
+        }
+    }
+
+    #[test]
+    fn steady_speed_is_k_times_the_voltage_above_friction() {
+        let mut m = DcMotor::new(MotorParams { pwm_levels: 0, ..MotorParams::hexamotor() });
+        m.drive(7.0, true);
+        run(&mut m, 1.0);
+        // Analytic: ω_ss = K·(7 − 0.28) = 16.2624 rad/s, reached to e^(−14) after 1 s.
+        assert!((m.speed_rad_s() - 2.42 * 6.72).abs() < 1e-4, "{}", m.speed_rad_s());
+    }
+
+    #[test]
+    fn one_time_constant_reaches_63_percent() {
+        let mut m = DcMotor::new(MotorParams { pwm_levels: 0, ..MotorParams::hexamotor() });
+        m.drive(7.0, true);
+        m.advance(0.0705);
+        let w_ss = 2.42 * 6.72;
+        assert!((m.speed_rad_s() / w_ss - (1.0 - (-1.0f64).exp())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn stiction_holds_a_motor_at_rest() {
+        let mut m = DcMotor::new(MotorParams::hexamotor());
+        m.drive(0.3, true);
+        run(&mut m, 0.5);
+        assert_eq!(m.speed_rad_s(), 0.0);
+        assert_eq!(m.encoder_count(), 0);
+        m.drive(-0.4, true);
+        run(&mut m, 0.5);
+        assert!(m.speed_rad_s() < 0.0 && m.encoder_count() < 0);
+    }
+
+    #[test]
+    fn friction_stops_without_reversing() {
+        let mut m = DcMotor::new(MotorParams::hexamotor());
+        m.drive(7.0, true);
+        run(&mut m, 0.5);
+        let before = m.encoder_count();
+        m.drive(0.0, false);
+        run(&mut m, 1.0);
+        assert_eq!(m.speed_rad_s(), 0.0);
+        let after = m.encoder_count();
+        // Coasting from 16.26 rad/s against 0.28 V of friction turns the shaft a little further.
+        assert!(after > before);
+        run(&mut m, 1.0);
+        assert_eq!(m.encoder_count(), after);
+    }
+
+    #[test]
+    fn the_angle_is_the_integral_of_the_speed() {
+        let mut m = DcMotor::new(MotorParams { pwm_levels: 0, ..MotorParams::hexamotor() });
+        m.drive(12.0, true);
+        m.advance(2.0);
+        // ∫ω dt = w_ss·(t − τ(1 − e^(−t/τ))) from rest.
+        let w_ss = 2.42 * (12.0 - 0.28);
+        let rad = w_ss * (2.0 - 0.0705 * (1.0 - (-2.0 / 0.0705f64).exp()));
+        let counts = rad * 979.62 / TWO_PI;
+        assert_eq!(m.encoder_count(), counts.floor() as i32);
+    }
+
+    #[test]
+    fn pwm_quantises_to_eight_bits() {
+        let mut m = DcMotor::new(MotorParams::hexamotor());
+        m.drive(7.0, true);
+        // 7/12·255 = 148.75 → 149 steps → 7.0118 V.
+        assert!((m.bridge_v() - 149.0 / 255.0 * 12.0).abs() < 1e-12);
+        m.drive(-20.0, true);
+        assert_eq!(m.bridge_v(), -12.0);
+        m.drive(f64::NAN, true);
+        assert_eq!(m.bridge_v(), 0.0);
+        m.drive(5.0, false);
+        assert_eq!(m.bridge_v(), 0.0);
+    }
+
+    #[test]
+    fn a_locked_rotor_does_not_turn() {
+        let mut m = DcMotor::new(MotorParams::hexamotor());
+        m.set_locked(true);
+        m.drive(12.0, true);
+        run(&mut m, 0.5);
+        assert_eq!(m.encoder_count(), 0);
+    }
+}
