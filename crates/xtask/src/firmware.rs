@@ -1,6 +1,93 @@
 //! Firmware: host unit tests of the portable core, AVR builds, firmware-in-the-loop tests.
+//!
+//! 1. `make -C firmware/test`: the portable core's unit tests with g++ (AddressSanitizer and
+//!    UBSan on), then the MKR Zero board file compiled and run against the API shim.
+//! 2. The sketch built for the Uno and the Mega with Debian's arduino-builder, printing flash and
+//!    RAM use (`avr-size`).
+//! 3. `make -C firmware/sim`: the simavr harness.
+//! 4. `tests/tests/fil.rs` against the Uno build on the harness (required here, so a missing
+//!    harness is an error rather than a skip).
+//!
+//! Everything is built under `firmware/build/` (git-ignored).
+
+use std::path::Path;
+
+use crate::sh;
+
+/// Debian packages the firmware checks need (installed when missing).
+const APT_PACKAGES: &[&str] = &[
+    "g++",
+    "make",
+    "gcc-avr",
+    "binutils-avr",
+    "avr-libc",
+    "arduino-core-avr",
+    "arduino-builder",
+    "simavr",
+    "libsimavr-dev",
+];
+
+/// (build folder, fully qualified board name, MCU for avr-size).
+const AVR_BOARDS: &[(&str, &str, &str)] = &[
+    ("uno", "arduino:avr:uno", "atmega328p"),
+    ("mega", "arduino:avr:mega:cpu=atmega2560", "atmega2560"),
+];
 
 /// Called by `cargo xtask test` and `cargo xtask firmware`.
 pub fn test(_args: &[String]) -> Result<(), String> {
-    Ok(())
+    sh::apt_install(APT_PACKAGES)?;
+    let root = sh::root();
+    let build = root.join("firmware").join("build");
+
+    sh::run("make", &["-C", "firmware/test", "-j2", "run"])?;
+    sh::run("make", &["-C", "firmware/test", "mkr"])?;
+
+    for (name, fqbn, mcu) in AVR_BOARDS {
+        build_sketch(&root, &build.join(name), fqbn)?;
+        let elf = build.join(name).join("loopbook.ino.elf");
+        sh::run("avr-size", &["-C", &format!("--mcu={mcu}"), &path_str(&elf)?])?;
+    }
+
+    sh::run("make", &["-C", "firmware/sim"])?;
+
+    let harness = build.join("sim").join("loopbook-fil");
+    let elf = build.join("uno").join("loopbook.ino.elf");
+    sh::run_env(
+        &root,
+        "cargo",
+        &["test", "--locked", "-p", "loopbook-tests", "--test", "fil", "--", "--nocapture"],
+        &[
+            ("LOOPBOOK_FIL_REQUIRED", "1"),
+            ("LOOPBOOK_FIL_HARNESS", &path_str(&harness)?),
+            ("LOOPBOOK_FIL_ELF", &path_str(&elf)?),
+        ],
+    )
+}
+
+/// Builds `firmware/loopbook/loopbook.ino` for one board with Debian's Arduino AVR core (offline).
+/// `-DDECIMAL_DIG=17` works around gcc-avr 5.4 with core 1.8.7 (see ../shared/NOTES.md).
+fn build_sketch(root: &Path, out: &Path, fqbn: &str) -> Result<(), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    sh::run_in(
+        root,
+        "arduino-builder",
+        &[
+            "-hardware",
+            "/usr/share/arduino/hardware",
+            "-tools",
+            "/usr/share/arduino/hardware/tools/avr",
+            "-fqbn",
+            fqbn,
+            "-prefs=compiler.cpp.extra_flags=-DDECIMAL_DIG=17",
+            "-warnings",
+            "more",
+            "-build-path",
+            &path_str(out)?,
+            "firmware/loopbook/loopbook.ino",
+        ],
+    )
+}
+
+fn path_str(p: &Path) -> Result<String, String> {
+    p.to_str().map(str::to_owned).ok_or_else(|| format!("path is not UTF-8: {}", p.display()))
 }

@@ -1,0 +1,672 @@
+//! Firmware in the loop: the real Uno build of `firmware/loopbook` runs on simavr
+//! (`firmware/sim/fil.c`) against a model of the HexaMotor motor, and this test drives it over
+//! the harness's pseudo-terminal with `loopbook-protocol`, exactly as the page would.
+//!
+//! All timing is simulated time: the samples' `t_us` (the AVR's `micros()`) and the harness's
+//! event stamps. Wall-clock timeouts only guard against a hang.
+//!
+//! The model (firmware/sim/fil.c): `tau dw/dt = -w + K (V - Vc sgn w)`, K = 2.42 rad/s/V,
+//! tau = 0.0705 s, Coulomb friction Vc = 0.28 V, stiction 0.32 V, V = PWM duty x 12 V.
+//!
+//! Run with `cargo xtask firmware`, which builds the harness and the firmware first. Without
+//! them the test is skipped with a message (set `LOOPBOOK_FIL_REQUIRED=1` to make that a
+//! failure).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing,
+    clippy::float_cmp,
+    clippy::cast_precision_loss
+)]
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command as Process, Stdio};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::thread;
+use std::time::{Duration, Instant};
+
+use loopbook_protocol::{
+    Board, Command, CountTracker, Decoder, DeviceHello, DisarmReason, Event, LoopKind, Mode,
+    NackReason, Params, RateConfig, Sample, Signal, Status, encode_vec,
+};
+
+// The model the harness integrates (firmware/sim/fil.c).
+const K: f64 = 2.42;
+const TAU: f64 = 0.0705;
+const V_COULOMB: f64 = 0.28;
+
+const WALL_LIMIT: Duration = Duration::from_secs(120);
+
+/// Writes past libtest's output capture, so that the figures appear in CI logs.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+fn path_from_env(var: &str, default: &str) -> PathBuf {
+    std::env::var_os(var).map_or_else(|| root().join(default), PathBuf::from)
+}
+
+#[derive(Debug, Clone)]
+enum HarnessEvent {
+    Pty(String),
+    Pwm { t_us: u64, v: f64 },
+    Rx0 { t_us: u64 },
+    Locked { t_us: u64 },
+    End(String),
+}
+
+fn field(line: &str, key: &str) -> Option<f64> {
+    line.split_whitespace()
+        .find_map(|kv| kv.strip_prefix(key).and_then(|v| v.strip_prefix('=')))
+        .and_then(|v| v.parse().ok())
+}
+
+fn parse_event(line: &str) -> Option<HarnessEvent> {
+    let t = || field(line, "t_us").map(|t| t as u64);
+    match line.split_whitespace().next()? {
+        "pty" => Some(HarnessEvent::Pty(line.split_whitespace().nth(1)?.to_string())),
+        "pwm" => Some(HarnessEvent::Pwm { t_us: t()?, v: field(line, "v")? }),
+        "rx0" => Some(HarnessEvent::Rx0 { t_us: t()? }),
+        "locked" => Some(HarnessEvent::Locked { t_us: t()? }),
+        "end" => Some(HarnessEvent::End(line.to_string())),
+        _ => None,
+    }
+}
+
+/// One harness process and the host side of its serial link.
+struct Bench {
+    child: Child,
+    stdin: Option<ChildStdin>,
+    port: File,
+    bytes: Receiver<Vec<u8>>,
+    harness: Receiver<HarnessEvent>,
+    decoder: Decoder<Event>,
+    seq: u16,
+    /// Every sample received, in order.
+    samples: Vec<Sample>,
+    /// Every other event, in order.
+    events: Vec<Event>,
+    pwm: Vec<(u64, f64)>,
+    rx0: Vec<u64>,
+    locked_at: Option<u64>,
+    /// The session nonce to send heartbeats for, every 100 ms of simulated time.
+    heartbeat: Option<u32>,
+    last_heartbeat_t: u32,
+    started: Instant,
+}
+
+impl Bench {
+    fn start(harness: &Path, elf: &Path) -> Self {
+        let mut child = Process::new(harness)
+            .arg(elf)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("cannot start {}: {e}", harness.display()));
+        let stdout = child.stdout.take().unwrap();
+        let (htx, harness_rx) = channel();
+        thread::spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                let Ok(line) = line else { break };
+                if let Some(ev) = parse_event(&line)
+                    && htx.send(ev).is_err()
+                {
+                    break;
+                }
+            }
+        });
+        let pty = loop {
+            match harness_rx.recv_timeout(Duration::from_secs(30)) {
+                Ok(HarnessEvent::Pty(p)) => break p,
+                Ok(_) => {}
+                Err(e) => panic!("the harness did not announce its pty: {e}"),
+            }
+        };
+        let port = OpenOptions::new().read(true).write(true).open(&pty).unwrap();
+        let mut reader = port.try_clone().unwrap();
+        let (btx, bytes) = channel();
+        thread::spawn(move || {
+            let mut buf = [0_u8; 4096];
+            loop {
+                match reader.read(&mut buf) {
+                    Ok(0) | Err(_) => break,
+                    Ok(n) => {
+                        if btx.send(buf[..n].to_vec()).is_err() {
+                            break;
+                        }
+                    }
+                }
+            }
+        });
+        let stdin = child.stdin.take();
+        Self {
+            child,
+            stdin,
+            port,
+            bytes,
+            harness: harness_rx,
+            decoder: Decoder::new(),
+            seq: 0x4000,
+            samples: Vec::new(),
+            events: Vec::new(),
+            pwm: Vec::new(),
+            rx0: Vec::new(),
+            locked_at: None,
+            heartbeat: None,
+            last_heartbeat_t: 0,
+            started: Instant::now(),
+        }
+    }
+
+    fn check_wall(&self) {
+        assert!(
+            self.started.elapsed() < WALL_LIMIT,
+            "the firmware-in-the-loop run took more than {WALL_LIMIT:?} of wall time"
+        );
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        self.port.write_all(bytes).unwrap();
+        self.port.flush().unwrap();
+    }
+
+    fn send(&mut self, cmd: &Command) -> u16 {
+        let seq = self.seq;
+        self.seq = self.seq.wrapping_add(1);
+        let wire = encode_vec(cmd, seq).unwrap();
+        self.write(&wire);
+        seq
+    }
+
+    fn harness_command(&mut self, line: &str) {
+        if let Some(stdin) = self.stdin.as_mut() {
+            writeln!(stdin, "{line}").unwrap();
+            stdin.flush().unwrap();
+        }
+    }
+
+    /// Simulated time of the newest sample, µs.
+    fn now(&self) -> u32 {
+        self.samples.last().map_or(0, |s| s.t_us)
+    }
+
+    /// Takes in whatever arrived within `wait`, and sends the heartbeat if one is due.
+    fn pump(&mut self, wait: Duration) {
+        self.check_wall();
+        match self.bytes.recv_timeout(wait) {
+            Ok(chunk) => self.decode(&chunk),
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => panic!("the harness closed the serial port"),
+        }
+        while let Ok(chunk) = self.bytes.try_recv() {
+            self.decode(&chunk);
+        }
+        while let Ok(ev) = self.harness.try_recv() {
+            match ev {
+                HarnessEvent::Pwm { t_us, v } => self.pwm.push((t_us, v)),
+                HarnessEvent::Rx0 { t_us } => self.rx0.push(t_us),
+                HarnessEvent::Locked { t_us } => self.locked_at = Some(t_us),
+                HarnessEvent::End(l) => panic!("the harness stopped: {l}"),
+                HarnessEvent::Pty(_) => {}
+            }
+        }
+        if let Some(nonce) = self.heartbeat
+            && self.now().wrapping_sub(self.last_heartbeat_t) >= 100_000
+        {
+            self.last_heartbeat_t = self.now();
+            self.send(&Command::Heartbeat { nonce });
+        }
+    }
+
+    fn decode(&mut self, chunk: &[u8]) {
+        let mut got = Vec::new();
+        for frame in self.decoder.push(chunk) {
+            match frame {
+                Ok(f) => got.push(f.message),
+                Err(e) => say!("fil: host decoder dropped a frame: {e}"),
+            }
+        }
+        for m in got {
+            match m {
+                Event::Samples(batch) => self.samples.extend_from_slice(batch.samples()),
+                other => self.events.push(other),
+            }
+        }
+    }
+
+    fn wait_for<T>(&mut self, what: &str, mut found: impl FnMut(&Self) -> Option<T>) -> T {
+        loop {
+            if let Some(v) = found(self) {
+                return v;
+            }
+            assert!(self.started.elapsed() < WALL_LIMIT, "timed out waiting for {what}");
+            self.pump(Duration::from_millis(20));
+        }
+    }
+
+    /// Sends a command and returns its answer: Ok(()) for an Ack, Err(reason, field) for a Nack.
+    fn request(&mut self, cmd: &Command) -> Result<(), (NackReason, u8)> {
+        let from = self.events.len();
+        let seq = self.send(cmd);
+        self.wait_for("an Ack or Nack", |b| {
+            b.events[from..].iter().find_map(|e| match e {
+                Event::Ack(a) if a.seq == seq => Some(Ok(())),
+                Event::Nack(n) if n.seq == seq => Some(Err((n.reason, n.field))),
+                _ => None,
+            })
+        })
+    }
+
+    fn ok(&mut self, cmd: &Command) {
+        if let Err(e) = self.request(cmd) {
+            panic!("{cmd:?} was refused: {e:?}");
+        }
+    }
+
+    /// A fresh Status, reflecting everything sent before this call. The device answers in
+    /// order, so the answer to GetStatus is the last Status before the DeviceHello that
+    /// answers the Hello sent right after it (a periodic Status may come first).
+    fn status(&mut self) -> Status {
+        let from = self.events.len();
+        self.send(&Command::GetStatus);
+        self.send(&Command::Hello);
+        let hello_at = self.wait_for("the Status answer", |b| {
+            b.events[from..].iter().position(|e| matches!(e, Event::Hello(_))).map(|i| from + i)
+        });
+        self.events[from..hello_at]
+            .iter()
+            .rev()
+            .find_map(|e| match e {
+                Event::Status(s) => Some(*s),
+                _ => None,
+            })
+            .expect("GetStatus was not answered before the next command")
+    }
+
+    /// The next periodic Status (every 250 ms), without sending anything.
+    fn next_status(&mut self) -> Status {
+        let from = self.events.len();
+        self.wait_for("the periodic Status", |b| {
+            b.events[from..].iter().find_map(|e| match e {
+                Event::Status(s) => Some(*s),
+                _ => None,
+            })
+        })
+    }
+
+    /// Runs until the sample stream has advanced by `dt_us` of simulated time; returns the
+    /// index of the first sample of that stretch.
+    fn run_for(&mut self, dt_us: u32) -> usize {
+        let from = self.samples.len();
+        let t0 = self.wait_for("samples", |b| b.samples.get(from).map(|s| s.t_us));
+        self.wait_for("simulated time to pass", |b| {
+            (b.now().wrapping_sub(t0) >= dt_us).then_some(())
+        });
+        from
+    }
+
+    fn set_params(&mut self, f: impl FnOnce(&mut Params)) {
+        let mut p = Params::boot_defaults(12.0);
+        f(&mut p);
+        self.ok(&Command::SetParams(p));
+    }
+}
+
+impl Drop for Bench {
+    fn drop(&mut self) {
+        drop(self.stdin.take()); // closing stdin stops the harness
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while Instant::now() < deadline {
+            if let Ok(Some(_)) = self.child.try_wait() {
+                return;
+            }
+            thread::sleep(Duration::from_millis(20));
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Position (rad) and time (s) of each sample from raw counts and µs, relative to the first.
+fn positions(samples: &[Sample], counts_per_rev: f32) -> Vec<(f64, f64)> {
+    let mut tracker = CountTracker::new(counts_per_rev);
+    samples.iter().filter_map(|s| tracker.push(s)).map(|d| (d.t_s, d.position_rad)).collect()
+}
+
+/// Least-squares fit of a first-order step response to the shaft position,
+/// `theta(t) = w_ss (t - tau (1 - exp(-t/tau)))` for t >= 0 (at rest before the step):
+/// for a given tau the best w_ss is linear, and tau is found by golden-section search.
+/// Fitting the position rather than a differentiated velocity avoids the quantisation noise of
+/// one count per sample (1.28 rad/s at 200 Hz).
+fn fit_first_order(points: &[(f64, f64)]) -> (f64, f64) {
+    let best_w = |tau: f64| {
+        let (mut num, mut den) = (0.0, 0.0);
+        for &(t, th) in points {
+            let g = t - tau * (1.0 - (-t / tau).exp());
+            num += g * th;
+            den += g * g;
+        }
+        let w = num / den;
+        let sse: f64 = points
+            .iter()
+            .map(|&(t, th)| (th - w * (t - tau * (1.0 - (-t / tau).exp()))).powi(2))
+            .sum();
+        (w, sse)
+    };
+    let (mut a, mut b) = (0.005_f64, 1.0_f64);
+    let phi = (5.0_f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..80 {
+        let c = b - phi * (b - a);
+        let d = a + phi * (b - a);
+        if best_w(c).1 < best_w(d).1 {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    let tau = 0.5 * (a + b);
+    (best_w(tau).0, tau)
+}
+
+#[test]
+fn firmware_in_the_loop() {
+    let harness = path_from_env("LOOPBOOK_FIL_HARNESS", "firmware/build/sim/loopbook-fil");
+    let elf = path_from_env("LOOPBOOK_FIL_ELF", "firmware/build/uno/loopbook.ino.elf");
+    if !harness.exists() || !elf.exists() {
+        let required = std::env::var("LOOPBOOK_FIL_REQUIRED").is_ok_and(|v| v == "1");
+        let msg = format!(
+            "SKIPPED firmware-in-the-loop test: {} or {} is missing; run `cargo xtask firmware` \
+             to build the simavr harness and the Uno firmware and run this test for real",
+            harness.display(),
+            elf.display()
+        );
+        assert!(!required, "{msg}");
+        say!("{msg}");
+        return;
+    }
+    let mut bench = Bench::start(&harness, &elf);
+
+    // 1. Hello after reset: the first frame of the boot is DeviceHello with seq 0.
+    bench.write(&[0]);
+    let hello: DeviceHello = bench.wait_for("DeviceHello", |b| {
+        b.events.iter().find_map(|e| match e {
+            Event::Hello(h) => Some(*h),
+            _ => None,
+        })
+    });
+    assert_eq!(hello.protocol, 1);
+    assert_eq!(hello.board, Board::Uno);
+    assert_eq!(hello.counts_per_rev, 979.62);
+    assert_eq!(hello.supply_v, 12.0);
+    assert_eq!(hello.rate_hz, 200);
+    assert_eq!(hello.heartbeat_timeout_ms, 500);
+    assert!(hello.rates.contains(200) && hello.rates.contains(1000));
+    let boot = bench.status();
+    assert!(!boot.armed, "the device must boot disarmed");
+    assert_eq!(boot.disarm_reason, DisarmReason::None);
+    let cpr = hello.counts_per_rev;
+    bench.ok(&Command::SetRate(RateConfig {
+        rate_hz: 200,
+        samples_per_batch: 2,
+        stream_divider: 1,
+    }));
+    bench.run_for(200_000);
+    assert!(bench.samples.iter().all(|s| s.v_applied == 0.0), "disarmed, yet a voltage");
+
+    // 2. Open-loop step 0 -> 7 V at t = 0.5 s, with the Coulomb feed-forward set to the
+    // friction (0.28 V), as the lab does before its bump test; K and tau from the samples.
+    let nonce = 0x5EED_0001;
+    bench.ok(&Command::Arm { nonce });
+    bench.heartbeat = Some(nonce);
+    bench.set_params(|p| {
+        p.ff_pos_v = 0.28;
+        p.ff_neg_v = 0.28;
+    });
+    bench.ok(&Command::SetMode(Mode {
+        loop_kind: LoopKind::OpenLoop,
+        signal: Signal::Step { initial: 0.0, final_value: 7.0, t_step_s: 0.5 },
+    }));
+    let from = bench.run_for(3_200_000);
+    let run = &bench.samples[from..];
+    let k0 = run.iter().position(|s| s.setpoint == 7.0).expect("the step never came");
+    assert!(k0 > 0 && run[k0 - 1].setpoint == 0.0);
+    let step = &run[k0..];
+    let pts = positions(step, cpr);
+    let window: Vec<(f64, f64)> = pts.iter().copied().filter(|&(t, _)| t <= 2.5).collect();
+    let (w_ss, tau) = fit_first_order(&window);
+    let k_id = w_ss / 7.0;
+    say!(
+        "fil: open-loop step 0 -> 7 V (+0.28 V feed-forward): identified K = {k_id:.4} rad/s/V \
+         ({:+.2} % of {K}), tau = {tau:.4} s ({:+.2} % of {TAU}), from {} samples",
+        100.0 * (k_id / K - 1.0),
+        100.0 * (tau / TAU - 1.0),
+        window.len()
+    );
+    assert!((k_id / K - 1.0).abs() < 0.10, "K = {k_id}");
+    assert!((tau / TAU - 1.0).abs() < 0.10, "tau = {tau}");
+    // The device's own filtered estimate agrees with the host's derivation at steady state.
+    let last = step.last().unwrap();
+    assert!((f64::from(last.velocity) - w_ss).abs() < 0.05 * w_ss, "{last:?} vs {w_ss}");
+
+    // 3. P velocity loop, Kp = 1, r = 15 rad/s, no feed-forward. At steady state
+    // u = Kp (r - w) and w = K (u - Vc) (the motor turns forward, so Coulomb friction takes
+    // Vc off the applied voltage), hence e = r - w = (r + K Vc) / (1 + K Kp).
+    bench.ok(&Command::Stop);
+    bench.set_params(|p| p.kp = 1.0);
+    bench.ok(&Command::SetMode(Mode {
+        loop_kind: LoopKind::Velocity,
+        signal: Signal::Constant { level: 15.0 },
+    }));
+    let from = bench.run_for(2_500_000);
+    let run = bench.samples[from..].to_vec();
+    let t_end = run.last().unwrap().t_us;
+    let tail: Vec<Sample> =
+        run.iter().copied().filter(|s| t_end.wrapping_sub(s.t_us) <= 1_000_000).collect();
+    let pts = positions(&tail, cpr);
+    let (t1, th1) = *pts.last().unwrap();
+    let w_mean = th1 / t1;
+    let e_meas = 15.0 - w_mean;
+    let kp = 1.0;
+    let e_pred = (15.0 + K * V_COULOMB) / (1.0 + K * kp);
+    let e_no_friction = 15.0 / (1.0 + K * kp);
+    say!(
+        "fil: P velocity loop Kp = 1, r = 15 rad/s: steady-state error {e_meas:.4} rad/s, \
+         predicted {e_pred:.4} with Coulomb friction ((r + K Vc)/(1 + K Kp)), \
+         {e_no_friction:.4} without"
+    );
+    assert!((e_meas - e_pred).abs() < 0.05, "e = {e_meas}, predicted {e_pred}");
+    assert!((e_meas - e_no_friction).abs() > 0.1, "the friction term must show");
+
+    // 4. The heartbeat stops: the firmware's watchdog drives PWM to 0 within its 500 ms
+    // timeout of the last heartbeat, in simulated time (harness stamps: the heartbeat's
+    // final byte on the AVR's RX pin, and the PWM change).
+    let moving = bench.pwm.last().copied().unwrap();
+    assert!(moving.1 > 3.0, "the motor should be driven here: {moving:?}");
+    bench.heartbeat = None;
+    let rx_before = bench.rx0.len();
+    bench.wait_for("the watchdog to stop the motor", |b| {
+        b.pwm.last().filter(|(_, v)| *v == 0.0).map(|_| ())
+    });
+    let t_zero = bench.pwm.last().unwrap().0;
+    let t_last_hb = *bench.rx0[..].last().unwrap();
+    assert!(bench.rx0.len() >= rx_before);
+    let latency_ms = (t_zero - t_last_hb) as f64 / 1000.0;
+    say!(
+        "fil: heartbeat stopped: PWM 0 at {latency_ms:.3} ms (simulated) after the last heartbeat"
+    );
+    assert!(latency_ms >= 499.0, "the watchdog fired early: {latency_ms} ms");
+    assert!(latency_ms <= 501.0, "the watchdog fired late: {latency_ms} ms");
+    let st = bench.status();
+    assert!(!st.armed);
+    assert_eq!(st.disarm_reason, DisarmReason::Watchdog);
+    assert_eq!(st.watchdog_trips, 1);
+    // A reconnect never resumes motion: heartbeats of the old session and a new Arm give 0 V.
+    bench.ok(&Command::Heartbeat { nonce });
+    let nonce2 = 0x5EED_0002;
+    bench.ok(&Command::Arm { nonce: nonce2 });
+    bench.heartbeat = Some(nonce2);
+    let from = bench.run_for(300_000);
+    assert!(bench.samples[from..].iter().all(|s| s.v_applied == 0.0), "motion resumed");
+
+    // 5. Garbage on the line is counted and survived.
+    let before = bench.status();
+    let mut x = 0x2545_F491_u32;
+    let garbage: Vec<u8> = (0..3000)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            let b = (x >> 24) as u8;
+            if b == b'\n' { 0x0B } else { b } // no accidental text-mode line
+        })
+        .collect();
+    bench.write(&garbage);
+    bench.write(&[0]);
+    let after = bench.status();
+    let dropped = (after.rx_crc_errors - before.rx_crc_errors)
+        + (after.rx_framing_errors - before.rx_framing_errors)
+        + (after.rx_oversize - before.rx_oversize);
+    // What the spec says the receiver must count: every non-empty run between delimiters
+    // (the last one ends at the 0x00 sent after the garbage) is one dropped frame, and runs of
+    // more than 258 bytes count as oversize.
+    let runs: Vec<&[u8]> = garbage.split(|&b| b == 0).collect();
+    let expected = runs.iter().filter(|r| !r.is_empty()).count() as u32;
+    let expected_oversize = runs.iter().filter(|r| r.len() > 258).count() as u32;
+    say!(
+        "fil: {} bytes of garbage: {dropped} frames dropped and counted (crc {}, framing {}, \
+         oversize {}), {expected} expected; the device still answers",
+        garbage.len(),
+        after.rx_crc_errors - before.rx_crc_errors,
+        after.rx_framing_errors - before.rx_framing_errors,
+        after.rx_oversize - before.rx_oversize
+    );
+    assert_eq!(dropped, expected);
+    assert_eq!(after.rx_oversize - before.rx_oversize, expected_oversize);
+    assert!(after.armed, "garbage must not end a live session");
+    bench.ok(&Command::Heartbeat { nonce: nonce2 });
+    let from = bench.run_for(100_000);
+    assert!(bench.samples[from..].iter().all(|s| s.v_applied == 0.0));
+
+    // 6. Out-of-range commands are refused, and nothing moves.
+    let refuse = |b: &mut Bench, cmd: Command, reason: NackReason, field: u8| {
+        assert_eq!(b.request(&cmd), Err((reason, field)), "{cmd:?}");
+    };
+    let open = |level: f32| {
+        Command::SetMode(Mode { loop_kind: LoopKind::OpenLoop, signal: Signal::Constant { level } })
+    };
+    refuse(&mut bench, open(12.5), NackReason::OutOfRange, 2);
+    refuse(&mut bench, open(f32::NAN), NackReason::NotFinite, 2);
+    refuse(&mut bench, open(f32::INFINITY), NackReason::NotFinite, 2);
+    let mut p = Params::boot_defaults(12.0);
+    p.kp = -1.0;
+    refuse(&mut bench, Command::SetParams(p), NackReason::OutOfRange, 0);
+    p.kp = f32::NAN;
+    refuse(&mut bench, Command::SetParams(p), NackReason::NotFinite, 0);
+    p.kp = 1.0;
+    p.v_limit = 13.0;
+    refuse(&mut bench, Command::SetParams(p), NackReason::OutOfRange, 7);
+    refuse(
+        &mut bench,
+        Command::SetMode(Mode {
+            loop_kind: LoopKind::Velocity,
+            signal: Signal::Constant { level: 50.0 },
+        }),
+        NackReason::OutOfRange,
+        2,
+    );
+    refuse(
+        &mut bench,
+        Command::SetRate(RateConfig { rate_hz: 1000, samples_per_batch: 2, stream_divider: 1 }),
+        NackReason::LinkBudget,
+        0xFF,
+    );
+    refuse(&mut bench, Command::Arm { nonce: 7 }, NackReason::AlreadyArmed, 0);
+    let from = bench.run_for(100_000);
+    assert!(bench.samples[from..].iter().all(|s| s.v_applied == 0.0));
+
+    // 7. Stall protection: 6 V on a blocked rotor disarms after 1 s without a count.
+    bench.harness_command("lock");
+    bench.ok(&Command::SetMode(Mode {
+        loop_kind: LoopKind::OpenLoop,
+        signal: Signal::Constant { level: 6.0 },
+    }));
+    bench.wait_for("the stall protection", |b| {
+        b.events.iter().rev().find_map(|e| match e {
+            Event::Status(s) if s.disarm_reason == DisarmReason::Stall => Some(()),
+            _ => None,
+        })
+    });
+    let high = bench.pwm.iter().rev().find(|(_, v)| *v > 5.0).copied().unwrap();
+    let zero = bench.pwm.last().copied().unwrap();
+    assert_eq!(zero.1, 0.0);
+    let stall_ms = (zero.0 - high.0) as f64 / 1000.0;
+    say!("fil: blocked rotor at 6 V: disarmed after {stall_ms:.1} ms (simulated)");
+    assert!(bench.locked_at.is_some());
+    // The window starts at the tick that first applied the high voltage; the PWM edges are seen
+    // up to one tick's execution time after their tick started.
+    assert!((995.0..=1010.0).contains(&stall_ms), "{stall_ms} ms");
+    bench.harness_command("free");
+    bench.heartbeat = None;
+    let st = bench.status();
+    assert_eq!(st.stall_trips, 1);
+
+    // 8. 1 kHz: a velocity PI loop with the recommended stream (every 4th tick, 2 per batch)
+    // runs without a missed tick; the device's own timing figures are reported.
+    bench.ok(&Command::SetRate(RateConfig {
+        rate_hz: 1000,
+        samples_per_batch: 2,
+        stream_divider: 4,
+    }));
+    let nonce3 = 0x5EED_0003;
+    bench.ok(&Command::Arm { nonce: nonce3 });
+    bench.heartbeat = Some(nonce3);
+    bench.set_params(|p| {
+        p.kp = 1.0;
+        p.ki = 10.0;
+    });
+    bench.ok(&Command::SetMode(Mode {
+        loop_kind: LoopKind::Velocity,
+        signal: Signal::Constant { level: 10.0 },
+    }));
+    // Only the periodic Status and the heartbeats' Acks in this window, as on a real bench:
+    // answering a request (a DeviceHello takes 0.3 ms to encode) can delay one tick.
+    bench.run_for(300_000);
+    let before = bench.next_status();
+    let from = bench.run_for(1_000_000);
+    let after = bench.next_status();
+    // Every 4th tick is streamed: consecutive samples are 4 ms apart, give or take the jitter.
+    let spacing_dev_us = bench.samples[from..]
+        .windows(2)
+        .map(|w| (i64::from(w[1].t_us.wrapping_sub(w[0].t_us)) - 4000).abs())
+        .max()
+        .unwrap();
+    say!(
+        "fil: 1 kHz velocity PI loop: {} loop overruns in 1 s, exec_max {} us, jitter_max {} us \
+         (last 250 ms), sample spacing within {spacing_dev_us} us of 4 ms",
+        after.loop_overruns - before.loop_overruns,
+        after.exec_max_us,
+        after.jitter_max_us
+    );
+    assert_eq!(after.loop_overruns, before.loop_overruns, "missed ticks at 1 kHz");
+    assert!(after.exec_max_us < 1000);
+    assert!(spacing_dev_us < 1000, "a streamed sample went missing");
+    let tail = &bench.samples[bench.samples.len() - 50..];
+    let w_mean: f64 = tail.iter().map(|s| f64::from(s.velocity)).sum::<f64>() / 50.0;
+    assert!((w_mean - 10.0).abs() < 0.5, "PI at 1 kHz should reach 10 rad/s: {w_mean}");
+    bench.heartbeat = None;
+    bench.ok(&Command::Disarm);
+    say!(
+        "fil: done in {:.1} s of wall time for {:.1} s of simulated time",
+        bench.started.elapsed().as_secs_f64(),
+        f64::from(bench.now()) * 1e-6
+    );
+}
