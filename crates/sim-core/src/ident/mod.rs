@@ -43,14 +43,14 @@
 //! assert!((fit.k - 2.42).abs() < 1e-6 && (fit.tau_s - 0.0705).abs() < 1e-6);
 //! ```
 //!
-//! [`find_step`] locates the step in a recorded input, so that a recording can be fitted without
-//! typing its step time.
+//! [`find_step`] and [`find_steps`] locate the steps in a recorded input, so that a recording
+//! can be fitted without typing its step time.
 
 mod first_order;
 mod step;
 
 pub use first_order::{FirstOrderFit, FirstOrderGuess, StepData, StepFitOptions, fit_first_order};
-pub use step::{StepEdge, find_step};
+pub use step::{StepEdge, find_step, find_steps};
 
 use thiserror::Error;
 

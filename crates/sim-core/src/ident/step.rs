@@ -5,6 +5,8 @@ use super::IdentError;
 /// The first step of an input record.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepEdge {
+    /// Index of the first sample of the level before the step (0 for the first step).
+    pub start: usize,
     /// Index of the first sample at the new level.
     pub index: usize,
     /// Time of that sample, s.
@@ -32,7 +34,7 @@ pub struct StepEdge {
 /// let t = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
 /// let u = [2.0, 2.0, 9.0, 9.0, 9.0, 0.0];
 /// let e = find_step(&t, &u).unwrap();
-/// assert_eq!((e.index, e.t_step_s, e.u_initial, e.u_final, e.end), (2, 0.2, 2.0, 9.0, 5));
+/// assert_eq!((e.start, e.index, e.t_step_s, e.u_initial, e.u_final, e.end), (0, 2, 0.2, 2.0, 9.0, 5));
 /// ```
 pub fn find_step(t_s: &[f64], u: &[f64]) -> Result<StepEdge, IdentError> {
     if t_s.len() != u.len() {
@@ -58,7 +60,39 @@ pub fn find_step(t_s: &[f64], u: &[f64]) -> Result<StepEdge, IdentError> {
         .skip(index)
         .find(|(_, v)| (*v - u_final).abs() > tol)
         .map_or(u.len(), |(j, _)| j);
-    Ok(StepEdge { index, t_step_s, u_initial, u_final, end })
+    Ok(StepEdge { start: 0, index, t_step_s, u_initial, u_final, end })
+}
+
+/// Every change of level in `u`, in time order: each edge's `start` is the previous edge's
+/// `index` (0 for the first) and its `end` the next edge's `index`. Pick the one to fit, for
+/// example the largest, and fit `start..end`: the level before the step is its offset.
+///
+/// # Errors
+/// As [`find_step`], except that an input without a change gives an empty list.
+///
+/// ```
+/// use sim_core::ident::find_steps;
+/// // Idle at 0, then a 2 → 9 V step: the second edge is the experiment's.
+/// let t = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
+/// let u = [0.0, 2.0, 2.0, 9.0, 9.0, 9.0];
+/// let e = find_steps(&t, &u).unwrap();
+/// assert_eq!(e.len(), 2);
+/// assert_eq!((e[1].start, e[1].index, e[1].end, e[1].u_initial, e[1].u_final), (1, 3, 6, 2.0, 9.0));
+/// ```
+pub fn find_steps(t_s: &[f64], u: &[f64]) -> Result<Vec<StepEdge>, IdentError> {
+    let mut edges = Vec::new();
+    let mut from = 0;
+    while let (Some(t_rest), Some(u_rest)) = (t_s.get(from..), u.get(from..)) {
+        match find_step(t_rest, u_rest) {
+            Ok(e) => {
+                edges.push(StepEdge { start: from, index: from + e.index, end: from + e.end, ..e });
+                from += e.index;
+            }
+            Err(IdentError::NoStep) => break,
+            Err(other) => return Err(other),
+        }
+    }
+    Ok(edges)
 }
 
 #[cfg(test)]
@@ -83,6 +117,18 @@ mod tests {
         let e = find_step(&[0.0, 0.005, 0.010], &[0.0, 7.0, 7.0]).unwrap();
         assert_eq!((e.index, e.end), (1, 3));
         assert_eq!((e.u_initial, e.u_final), (0.0, 7.0));
+    }
+
+    #[test]
+    fn every_edge_is_listed_with_its_level_before() {
+        let t: Vec<f64> = (0..8).map(f64::from).collect();
+        let u = [0.0, 15.0, 15.0, 0.0, 0.0, 15.0, 15.0, 15.0];
+        let e = find_steps(&t, &u).unwrap();
+        let spans: Vec<_> = e.iter().map(|e| (e.start, e.index, e.end)).collect();
+        assert_eq!(spans, vec![(0, 1, 3), (1, 3, 5), (3, 5, 8)]);
+        assert!(find_steps(&t, &[1.0; 8]).unwrap().is_empty());
+        assert!(find_steps(&[], &[]).unwrap().is_empty());
+        assert!(find_steps(&[0.0], &[]).is_err());
     }
 
     #[test]
