@@ -1,5 +1,6 @@
-// Loopbook bootstrap: load the wasm module and hand the page to it.
-import init, { start } from './pkg/loopbook_web.js';
+// Loopbook bootstrap: load the wasm module and hand the page to it. Pages with nothing to
+// bring to life (the contents, the 404 page) do not load it at all.
+const page = document.body.dataset.page;
 
 function banner(text) {
   const div = document.createElement('div');
@@ -9,9 +10,16 @@ function banner(text) {
   document.body.prepend(div);
 }
 
-init()
-  .then(() => start())
-  .catch((err) => {
-    banner('This page could not start its interactive parts: ' + String(err && err.message ? err.message : err));
-    console.error(err);
-  });
+if (page === 'lab') {
+  import('./pkg/loopbook_web.js')
+    .then(async (m) => {
+      await m.default();
+      m.start();
+    })
+    .catch((err) => {
+      banner('This page could not start its interactive parts: ' + String(err && err.message ? err.message : err));
+      console.error(err);
+    });
+} else {
+  document.body.dataset.ready = 'true';
+}

@@ -7,7 +7,7 @@ test('index loads cleanly', async () => {
   const browser = await launch();
   try {
     const { page, problems } = await open(browser.context, server.url + 'index.html', server.url);
-    assert.match(await page.textContent('#lb-version'), /^v\d/);
+    assert.match(await page.textContent('.lb-footer'), /v\d+\.\d+/);
     assert.deepEqual(problems, []);
   } finally {
     await browser.close();

@@ -3,22 +3,37 @@
 //! This file holds the only `#[wasm_bindgen]` items of the crate; each returns
 //! `Result<_, JsError>`. Everything below it is plain Rust:
 //! - `plot/` draws charts with plotters and never computes;
-//! - the figure and widget modules build charts from lab specs with sim-core;
+//! - `figures/` builds charts from lab specs with sim-core (and `figures::widget` puts them on
+//!   the page), `view` is the chart widget, `exercise`, `workbench` and `report` the other
+//!   widgets, `page` ties a lab page together;
 //! - `serial/` is the only module that touches Web Serial.
 
 use wasm_bindgen::prelude::*;
 
+mod dom;
+mod exercise;
+pub mod figures;
+pub mod model;
+mod page;
 mod panic;
+pub mod plot;
+mod report;
+mod store;
+pub mod view;
+mod workbench;
 
-/// Hydrates the page: called once by `main.js` after the module is loaded.
+thread_local! {
+    static PAGE: std::cell::RefCell<Option<std::rc::Rc<page::Page>>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Hydrates the page: called once by `main.js` after the module is loaded. Marks the body with
+/// `data-ready="true"` when done.
 #[wasm_bindgen]
 pub fn start() -> Result<(), JsError> {
     panic::install();
-    let document =
-        web_sys::window().and_then(|w| w.document()).ok_or_else(|| JsError::new("no document"))?;
-    if let Some(el) = document.get_element_by_id("lb-version") {
-        el.set_text_content(Some(&format!("v{}", env!("CARGO_PKG_VERSION"))));
-    }
+    let document = dom::document().map_err(|e| JsError::new(&e.0))?;
+    let page = page::hydrate().map_err(|e| JsError::new(&e.0))?;
+    PAGE.with(|p| *p.borrow_mut() = page);
     if let Some(body) = document.body() {
         body.set_attribute("data-ready", "true").map_err(|_| JsError::new("no body"))?;
     }
@@ -29,4 +44,18 @@ pub fn start() -> Result<(), JsError> {
 #[wasm_bindgen]
 pub fn version() -> Result<String, JsError> {
     Ok(env!("CARGO_PKG_VERSION").to_string())
+}
+
+/// Evaluates an expression of the Loopbook language to a number, with the variables given as a
+/// JSON object (`{"K": 2.42}`). The message of an error is the student-facing one, with a
+/// caret under the column.
+#[wasm_bindgen]
+pub fn evaluate(src: &str, variables_json: &str) -> Result<f64, JsError> {
+    let env: sim_core::expr::Env = if variables_json.trim().is_empty() {
+        sim_core::expr::Env::new()
+    } else {
+        serde_json::from_str(variables_json)
+            .map_err(|e| JsError::new(&format!("variables: {e}")))?
+    };
+    model::Expr::parse(src).and_then(|e| e.number(&env)).map_err(|e| JsError::new(&e))
 }

@@ -1,7 +1,11 @@
-//! The pages of the site: the lab index, one page per lab, the workbench and a 404 page, each
-//! written into the shell `www/_page.html`.
+//! The pages of the site, each written into the shell `www/_page.html`: the index of labs, one
+//! page per lab folder under `labs/` (rendered by `loopbook_labs::render`, the workbench
+//! included), and a 404 page. Every page sits at the top of `dist/`, so every link is a plain
+//! relative file name.
 
 use std::path::Path;
+
+use loopbook_labs::render::{RenderedLab, render_labs};
 
 /// One HTML page of the site.
 struct Page {
@@ -13,41 +17,48 @@ struct Page {
     body: String,
 }
 
-/// Renders every page into `out`.
+/// The file a lab is written to.
+fn lab_file(lab: &RenderedLab) -> String {
+    format!("{}.html", lab.slug())
+}
+
+/// Renders every page into `out`. A lab that does not render stops the build with its file and
+/// line.
 pub fn render(root: &Path, out: &Path) -> Result<(), String> {
-    let www = root.join("www");
-    let shell = read(&www.join("_page.html"))?;
-    let pages = vec![
-        Page {
-            file: "index.html".into(),
-            title: "Labs".into(),
-            description: "Interactive control-systems labs".into(),
-            kind: "index",
-            slug: String::new(),
-            body: index_body(&[]),
-        },
-        Page {
-            file: "workbench.html".into(),
-            title: "Workbench".into(),
-            description: "Type a transfer function and see its step, Bode and pole-zero plots"
-                .into(),
-            kind: "workbench",
-            slug: "workbench".into(),
-            body: read(&www.join("_workbench.html"))?,
-        },
-        Page {
-            file: "404.html".into(),
-            title: "Not found".into(),
-            description: "Page not found".into(),
-            kind: "404",
-            slug: String::new(),
-            body: "<h1>Page not found</h1>\n<p><a href=\"index.html\">Back to the labs</a></p>"
-                .into(),
-        },
-    ];
-    let nav = "<a href=\"index.html\">Labs</a> <a href=\"workbench.html\">Workbench</a>";
+    let shell = read(&root.join("www").join("_page.html"))?;
+    let labs = render_labs(&root.join("labs")).map_err(|e| format!("lab content: {e}"))?;
+    let mut pages = vec![Page {
+        file: "index.html".into(),
+        title: "Labs".into(),
+        description: "Interactive control-systems labs: read, drag, answer, export.".into(),
+        kind: "index",
+        slug: String::new(),
+        body: index_body(&labs),
+    }];
+    for lab in &labs {
+        if lab_file(lab) == "index.html" || lab_file(lab) == "404.html" {
+            return Err(format!("a lab may not be called `{}`", lab.slug()));
+        }
+        pages.push(Page {
+            file: lab_file(lab),
+            title: lab.title().to_string(),
+            description: lab.lab.summary.clone(),
+            kind: "lab",
+            slug: lab.slug().to_string(),
+            body: lab.article_html(),
+        });
+    }
+    pages.push(Page {
+        file: "404.html".into(),
+        title: "Not found".into(),
+        description: "Page not found".into(),
+        kind: "404",
+        slug: String::new(),
+        body: "<h1>Page not found</h1>\n<p><a href=\"index.html\">Back to the labs</a></p>".into(),
+    });
+    let nav = nav(&labs);
     for page in &pages {
-        let html = fill(&shell, page, nav);
+        let html = fill(&shell, page, &nav);
         let path = out.join(&page.file);
         std::fs::write(&path, html)
             .map_err(|e| format!("could not write {}: {e}", path.display()))?;
@@ -59,27 +70,28 @@ fn read(path: &Path) -> Result<String, String> {
     std::fs::read_to_string(path).map_err(|e| format!("could not read {}: {e}", path.display()))
 }
 
-/// A lab as listed on the index page.
-struct Listing {
-    file: String,
-    title: String,
-    summary: String,
+fn nav(labs: &[RenderedLab]) -> String {
+    let mut s = String::from("<a href=\"index.html\">Labs</a>");
+    for lab in labs {
+        s.push_str(&format!(" <a href=\"{}\">{}</a>", escape(&lab_file(lab)), escape(lab.title())));
+    }
+    s
 }
 
-fn index_body(labs: &[Listing]) -> String {
-    let mut s = String::from("<h1>Labs</h1>\n<ul class=\"lb-lab-list\">\n");
+fn index_body(labs: &[RenderedLab]) -> String {
+    let mut s = String::from(
+        "<h1>Loopbook</h1>\n<p class=\"lb-summary\">Control-systems labs you can run in the \
+         browser: drag the sliders, check your answers, and export what you hand in.</p>\n\
+         <ul class=\"lb-lab-list\">\n",
+    );
     for lab in labs {
         s.push_str(&format!(
             "<li><a href=\"{}\">{}</a><p>{}</p></li>\n",
-            escape(&lab.file),
-            escape(&lab.title),
-            escape(&lab.summary)
+            escape(&lab_file(lab)),
+            escape(lab.title()),
+            escape(&lab.lab.summary)
         ));
     }
-    s.push_str(
-        "<li><a href=\"workbench.html\">Workbench</a><p>Type any transfer function and see its \
-         step response, Bode plot, poles and zeros; overlay your own measurements.</p></li>\n",
-    );
     s.push_str("</ul>\n");
     s
 }
@@ -91,6 +103,7 @@ fn fill(shell: &str, page: &Page, nav: &str) -> String {
         .replace("{{kind}}", page.kind)
         .replace("{{slug}}", &escape(&page.slug))
         .replace("{{nav}}", nav)
+        .replace("{{version}}", env!("CARGO_PKG_VERSION"))
         .replace("{{body}}", &page.body)
 }
 
@@ -130,5 +143,43 @@ mod tests {
                 assert!(!rest.starts_with("http"), "remote URL in the shell: {}", &rest[..20]);
             }
         }
+    }
+
+    #[test]
+    fn the_shell_allows_no_inline_code() {
+        let shell = read(&crate::sh::root().join("www").join("_page.html")).unwrap();
+        assert!(shell.contains("script-src 'self' 'wasm-unsafe-eval'"));
+        assert!(!shell.contains("unsafe-inline") && !shell.contains("'unsafe-eval'"));
+        assert!(!shell.contains("style=") && !shell.contains("<style"));
+        for (i, _) in shell.match_indices("<script") {
+            assert!(shell[i..].starts_with("<script type=\"module\" src=\"main.js\">"));
+        }
+    }
+
+    #[test]
+    fn every_lab_renders_into_a_page() {
+        let out = std::env::temp_dir().join(format!("xtask-site-test-{}", std::process::id()));
+        std::fs::create_dir_all(&out).unwrap();
+        render(&crate::sh::root(), &out).unwrap();
+        let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+        for lab in render_labs(&crate::sh::root().join("labs")).unwrap() {
+            assert!(index.contains(&format!("href=\"{}\"", lab_file(&lab))));
+            let page = std::fs::read_to_string(out.join(lab_file(&lab))).unwrap();
+            assert!(page.contains("data-page=\"lab\""));
+            assert!(page.contains("<article class=\"lb-lab\""));
+            assert!(!page.contains(" style=\""), "{} has an inline style", lab.slug());
+            for slot in [
+                "{{title}}",
+                "{{description}}",
+                "{{kind}}",
+                "{{slug}}",
+                "{{nav}}",
+                "{{body}}",
+                "{{version}}",
+            ] {
+                assert!(!page.contains(slot), "{} has an unfilled {slot}", lab.slug());
+            }
+        }
+        std::fs::remove_dir_all(&out).unwrap();
     }
 }

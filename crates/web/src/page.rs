@@ -1,0 +1,189 @@
+//! A lab page: the student's parameters, the toolbar (student ID, export, reset), and the
+//! figures and exercises brought to life from their placeholders.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use loopbook_labs::Param;
+use sim_core::expr::Env;
+use web_sys::Element;
+
+use crate::dom::{self, Res};
+use crate::exercise::ExerciseWidget;
+use crate::figures::widget::FigureWidget;
+use crate::model::Expr;
+use crate::store::{self, LabProgress};
+
+/// Everything the widgets of one lab page share.
+pub struct Page {
+    pub slug: String,
+    pub title: String,
+    pub params: Vec<Param>,
+    /// The parameter values in use: the defaults, or the student's variant.
+    pub values: Env,
+    pub student: String,
+    pub progress: RefCell<LabProgress>,
+    pub figures: RefCell<Vec<Rc<RefCell<FigureWidget>>>>,
+    pub exercises: RefCell<Vec<Rc<RefCell<ExerciseWidget>>>>,
+    /// The workbench's current system, when the page has the box.
+    pub workbench: RefCell<Option<Expr>>,
+    pub article: Element,
+}
+
+impl std::fmt::Debug for Page {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Page").field("slug", &self.slug).field("student", &self.student).finish()
+    }
+}
+
+impl Page {
+    /// Writes the progress to localStorage.
+    pub fn save(&self) {
+        store::save(&self.slug, &self.progress.borrow());
+    }
+}
+
+/// A parameter value as the page prints it: the shortest text that reads back the same.
+pub fn show_value(x: f64) -> String {
+    if x == 0.0 { "0".into() } else { format!("{x}") }
+}
+
+/// Hydrates the lab on this page, if there is one.
+pub fn hydrate() -> Res<Option<Rc<Page>>> {
+    let doc = dom::document()?;
+    let Some(article) = doc.query_selector("article.lb-lab")? else { return Ok(None) };
+    let slug = article.get_attribute("data-lab").unwrap_or_default();
+    let params: Vec<Param> = article
+        .get_attribute("data-params")
+        .and_then(|j| serde_json::from_str(&j).ok())
+        .unwrap_or_default();
+    let student = store::student_id();
+    let values: Env = loopbook_labs::variant::param_values(
+        &params,
+        (!student.is_empty()).then_some(student.as_str()),
+    );
+    article.set_attribute("data-values", &serde_json::to_string(&values).unwrap_or_default())?;
+    article.set_attribute("data-student", &student)?;
+    for span in dom::query_all(&article, ".lb-param[data-param]")? {
+        if let Some(v) = span.get_attribute("data-param").and_then(|n| values.get(&n).copied()) {
+            span.set_text_content(Some(&show_value(v)));
+        }
+    }
+    let title = doc.title();
+    let page = Rc::new(Page {
+        progress: RefCell::new(store::load(&slug)),
+        slug,
+        title,
+        params,
+        values,
+        student,
+        figures: RefCell::new(Vec::new()),
+        exercises: RefCell::new(Vec::new()),
+        workbench: RefCell::new(None),
+        article: article.clone(),
+    });
+    toolbar(&page)?;
+    if let Some(json) = article.get_attribute("data-workbench") {
+        crate::workbench::mount(&page, &json)?;
+    }
+    for el in dom::query_all(&article, "figure.lb-figure")? {
+        match FigureWidget::mount(&page, &el) {
+            Ok(w) => page.figures.borrow_mut().push(w),
+            Err(e) => {
+                let msg = dom::text_el(
+                    "p",
+                    "lb-figure-error",
+                    &format!("This figure could not be set up: {e}"),
+                )?;
+                el.append_child(&msg)?;
+            }
+        }
+    }
+    for el in dom::query_all(&article, "section.lb-exercise")? {
+        match ExerciseWidget::mount(&page, &el) {
+            Ok(w) => page.exercises.borrow_mut().push(w),
+            Err(e) => {
+                let msg = dom::text_el(
+                    "p",
+                    "lb-figure-error",
+                    &format!("This exercise could not be set up: {e}"),
+                )?;
+                el.append_child(&msg)?;
+            }
+        }
+    }
+    Ok(Some(page))
+}
+
+/// The bar under the lab's title: student ID, export, reset.
+fn toolbar(page: &Rc<Page>) -> Res<()> {
+    let bar = dom::el("section", "lb-toolbar")?;
+    bar.set_attribute("aria-label", "Your work on this lab")?;
+    let label = dom::el("label", "lb-student")?;
+    label.append_child(dom::text_el("span", "", "Student ID")?.as_ref())?;
+    let input = dom::input(&dom::el("input", "lb-student-id")?)?;
+    input.set_type("text");
+    input.set_attribute("autocomplete", "off")?;
+    input.set_attribute("placeholder", "optional")?;
+    input.set_value(&page.student);
+    label.append_child(&input)?;
+    bar.append_child(&label)?;
+    let apply = dom::button("Use my numbers", "lb-btn lb-student-apply")?;
+    bar.append_child(&apply)?;
+    let has_variants = page.params.iter().any(|p| p.variant.is_some());
+    let status = if !has_variants {
+        "This lab uses the same numbers for everyone.".to_string()
+    } else if page.student.is_empty() {
+        "Default numbers. Type your student ID to get your own.".to_string()
+    } else {
+        format!("Numbers for student ID {}.", page.student)
+    };
+    bar.append_child(dom::text_el("span", "lb-student-status", &status)?.as_ref())?;
+    let export = dom::button("Export my answers", "lb-btn lb-export")?;
+    let reset = dom::button("Clear my answers", "lb-btn lb-reset-progress")?;
+    bar.append_child(&export)?;
+    bar.append_child(&reset)?;
+    let header = dom::query_all(&page.article, "header.lb-lab-header")?.into_iter().next();
+    match header {
+        Some(h) => h.after_with_node_1(&bar)?,
+        None => page.article.prepend_with_node_1(&bar)?,
+    }
+    let inp = input.clone();
+    dom::on(&apply, "click", move |_| {
+        store::set_student_id(&inp.value());
+        if let Ok(w) = dom::window() {
+            let _ = w.location().reload();
+        }
+    })?;
+    let inp = input.clone();
+    let apply2 = apply.clone();
+    dom::on(&input, "keydown", move |e| {
+        if let Some(k) = wasm_bindgen::JsCast::dyn_ref::<web_sys::KeyboardEvent>(&e)
+            && k.key() == "Enter"
+        {
+            let _ = inp.value();
+            if let Some(b) = wasm_bindgen::JsCast::dyn_ref::<web_sys::HtmlElement>(&apply2) {
+                b.click();
+            }
+        }
+    })?;
+    let p = page.clone();
+    dom::on(&export, "click", move |_| {
+        if let Err(e) = crate::report::export(&p) {
+            web_sys::console::warn_1(&format!("export: {e}").into());
+        }
+    })?;
+    let p = page.clone();
+    dom::on(&reset, "click", move |_| {
+        let ok = dom::window()
+            .and_then(|w| Ok(w.confirm_with_message("Clear every answer you saved on this lab?")?))
+            .unwrap_or(false);
+        if ok {
+            store::clear(&p.slug);
+            if let Ok(w) = dom::window() {
+                let _ = w.location().reload();
+            }
+        }
+    })?;
+    Ok(())
+}

@@ -1,0 +1,1076 @@
+//! Charts: a description of what to draw, and its drawing with plotters.
+//!
+//! This module draws and never computes a model: a [`Chart`] arrives with its data, and
+//! [`draw`] turns it into pixels on any plotters backend (the page's canvas, or an SVG string
+//! for export). The figure modules build charts; the `view` widget owns the canvas, the data
+//! tips and the zoom.
+//!
+//! Conventions:
+//! - every size given to [`draw`] is in CSS pixels times `scale` (the device pixel ratio), so a
+//!   chart is crisp on high-DPI screens and the same code exports an SVG at scale 1;
+//! - plotters draws the frame: caption, axes, ticks, grid and axis titles. Series, annotations
+//!   and the legend are mapped to pixels here, decimated to the pixel width, clipped to the
+//!   plotting area and drawn as paths;
+//! - non-finite samples break a line rather than end it.
+
+pub mod backend;
+pub mod beam;
+pub mod decimate;
+pub mod format;
+pub mod overlay;
+pub mod palette;
+
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::prelude::*;
+use plotters_backend::text_anchor::{HPos, Pos, VPos};
+
+pub use palette::Colour;
+
+/// How an axis maps values to pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    Linear,
+    /// Base-10 logarithmic; only positive values are drawn.
+    Log,
+}
+
+/// An axis: what it shows, in which unit, on which scale.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub label: String,
+    pub unit: String,
+    pub scale: Scale,
+    /// A fixed range; `None` fits the data.
+    pub range: Option<(f64, f64)>,
+    /// When fitting the data, make the range include zero (linear axes only).
+    pub include_zero: bool,
+}
+
+impl Axis {
+    /// A linear axis fitted to the data.
+    pub fn linear(label: &str, unit: &str) -> Axis {
+        Axis {
+            label: label.into(),
+            unit: unit.into(),
+            scale: Scale::Linear,
+            range: None,
+            include_zero: false,
+        }
+    }
+
+    /// A logarithmic axis fitted to the data.
+    pub fn log(label: &str, unit: &str) -> Axis {
+        Axis { scale: Scale::Log, ..Axis::linear(label, unit) }
+    }
+
+    /// The axis title, `label (unit)`.
+    pub fn title(&self) -> String {
+        if self.unit.is_empty() {
+            self.label.clone()
+        } else {
+            format!("{} ({})", self.label, self.unit)
+        }
+    }
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    Line,
+    Dashed,
+    /// Unjoined markers, for poles, measured rows and imported samples.
+    Points(Shape),
+}
+
+/// A marker shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shape {
+    Circle,
+    Cross,
+    Dot,
+}
+
+/// One data series.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Name in the legend, the data tip and the CSV header.
+    pub name: String,
+    pub colour: Colour,
+    pub style: Style,
+    pub points: Vec<(f64, f64)>,
+    /// Whether it appears in the legend.
+    pub legend: bool,
+}
+
+impl Series {
+    /// A solid line.
+    pub fn line(name: &str, colour: Colour, points: Vec<(f64, f64)>) -> Series {
+        Series { name: name.into(), colour, style: Style::Line, points, legend: true }
+    }
+
+    /// Unjoined markers.
+    pub fn points(name: &str, colour: Colour, shape: Shape, points: Vec<(f64, f64)>) -> Series {
+        Series { name: name.into(), colour, style: Style::Points(shape), points, legend: true }
+    }
+}
+
+/// Something drawn on top of the data to point at a feature.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Annotation {
+    /// A dashed horizontal line across the plot, labelled at the right.
+    HLine { y: f64, colour: Colour, label: String },
+    /// A dashed vertical line, labelled at the top.
+    VLine { x: f64, colour: Colour, label: String },
+    /// A translucent horizontal band (a settling band).
+    Band { y0: f64, y1: f64, colour: Colour, label: String },
+    /// A marked point with a label beside it.
+    Point { x: f64, y: f64, colour: Colour, label: String },
+    /// A two-headed measurement segment (a rise time, a delay).
+    Span { from: (f64, f64), to: (f64, f64), colour: Colour, label: String },
+    /// Lines of text in a box in the top-left corner of the plot.
+    Note { lines: Vec<String> },
+}
+
+/// A chart: title, axes, data, annotations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chart {
+    pub title: String,
+    pub x: Axis,
+    pub y: Axis,
+    pub series: Vec<Series>,
+    pub annotations: Vec<Annotation>,
+}
+
+impl Chart {
+    /// An empty chart with the given title and axes.
+    pub fn new(title: &str, x: Axis, y: Axis) -> Chart {
+        Chart { title: title.into(), x, y, series: Vec::new(), annotations: Vec::new() }
+    }
+}
+
+/// The visible ranges of both axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct View {
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+}
+
+fn valid(scale: Scale, v: f64) -> bool {
+    v.is_finite() && (scale == Scale::Linear || v > 0.0)
+}
+
+fn pad(scale: Scale, lo: f64, hi: f64, fraction: f64) -> (f64, f64) {
+    match scale {
+        Scale::Linear => {
+            let span = hi - lo;
+            if span <= f64::EPSILON * lo.abs().max(hi.abs()).max(1e-300) {
+                let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+                (lo - d, hi + d)
+            } else {
+                (lo - fraction * span, hi + fraction * span)
+            }
+        }
+        Scale::Log => {
+            let (a, b) = (lo.log10(), hi.log10());
+            let span = (b - a).max(0.0);
+            let d = if span < 1e-9 { 0.5 } else { fraction * span };
+            (10f64.powf(a - d), 10f64.powf(b + d))
+        }
+    }
+}
+
+fn fit_axis(axis: &Axis, values: impl Iterator<Item = f64>, fraction: f64) -> (f64, f64) {
+    if let Some((lo, hi)) = axis.range
+        && valid(axis.scale, lo)
+        && valid(axis.scale, hi)
+        && lo < hi
+    {
+        return (lo, hi);
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| valid(axis.scale, *v)) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if axis.include_zero && axis.scale == Scale::Linear {
+        lo = lo.min(0.0);
+        hi = hi.max(0.0);
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        return match axis.scale {
+            Scale::Linear => (0.0, 1.0),
+            Scale::Log => (0.1, 10.0),
+        };
+    }
+    // Keep the range inside what f64 pixel arithmetic handles (an unstable response grows
+    // without bound; the plot shows it leaving the frame).
+    let (lo, hi) = (lo.max(-1e12), hi.min(1e12));
+    pad(axis.scale, lo.min(hi), hi.max(lo), fraction)
+}
+
+impl View {
+    /// The ranges that show all the data (and the annotations' positions) with a margin.
+    pub fn fit(chart: &Chart) -> View {
+        let mut xs: Vec<f64> = Vec::new();
+        let mut ys: Vec<f64> = Vec::new();
+        for s in &chart.series {
+            for &(x, y) in &s.points {
+                if x.is_finite() && y.is_finite() {
+                    xs.push(x);
+                    ys.push(y);
+                }
+            }
+        }
+        for a in &chart.annotations {
+            match a {
+                Annotation::HLine { y, .. } => ys.push(*y),
+                Annotation::VLine { x, .. } => xs.push(*x),
+                Annotation::Band { y0, y1, .. } => ys.extend([*y0, *y1]),
+                Annotation::Point { x, y, .. } => {
+                    xs.push(*x);
+                    ys.push(*y);
+                }
+                Annotation::Span { from, to, .. } => {
+                    xs.extend([from.0, to.0]);
+                    ys.extend([from.1, to.1]);
+                }
+                Annotation::Note { .. } => {}
+            }
+        }
+        // Time and frequency axes end at the data; values get a margin.
+        View {
+            x: fit_axis(&chart.x, xs.into_iter(), 0.0),
+            y: fit_axis(&chart.y, ys.into_iter(), 0.06),
+        }
+    }
+}
+
+/// Where a chart landed on its canvas: the plotting area in pixels and the ranges it shows.
+/// Interaction maps mouse positions with it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    pub left: f64,
+    pub top: f64,
+    pub right: f64,
+    pub bottom: f64,
+    pub view: View,
+    pub x_scale: Scale,
+    pub y_scale: Scale,
+}
+
+fn to_unit(scale: Scale, (a, b): (f64, f64), v: f64) -> f64 {
+    match scale {
+        Scale::Linear => (v - a) / (b - a),
+        Scale::Log => (v.log10() - a.log10()) / (b.log10() - a.log10()),
+    }
+}
+
+fn from_unit(scale: Scale, (a, b): (f64, f64), u: f64) -> f64 {
+    match scale {
+        Scale::Linear => a + u * (b - a),
+        Scale::Log => 10f64.powf(a.log10() + u * (b.log10() - a.log10())),
+    }
+}
+
+impl Frame {
+    /// Pixel position of a data point (NaN for values a log axis cannot show).
+    pub fn to_px(&self, x: f64, y: f64) -> (f64, f64) {
+        let ux = to_unit(self.x_scale, self.view.x, x);
+        let uy = to_unit(self.y_scale, self.view.y, y);
+        (self.left + ux * (self.right - self.left), self.bottom - uy * (self.bottom - self.top))
+    }
+
+    /// Data coordinates of a pixel position.
+    pub fn from_px(&self, px: f64, py: f64) -> (f64, f64) {
+        let ux = (px - self.left) / (self.right - self.left);
+        let uy = (self.bottom - py) / (self.bottom - self.top);
+        (from_unit(self.x_scale, self.view.x, ux), from_unit(self.y_scale, self.view.y, uy))
+    }
+
+    /// Whether a pixel position lies inside the plotting area.
+    pub fn contains(&self, px: f64, py: f64) -> bool {
+        px >= self.left && px <= self.right && py >= self.top && py <= self.bottom
+    }
+}
+
+/// A drawing failure, as text (they come from the canvas and are not the student's doing).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlotError(pub String);
+
+impl std::fmt::Display for PlotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "drawing failed: {}", self.0)
+    }
+}
+
+fn err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError(format!("{e:?}"))
+}
+
+pub(crate) const FONT: &str = "sans-serif";
+
+/// The drawing area every chart is drawn on.
+pub(crate) type Area = DrawingArea<backend::Recorder, Shift>;
+
+/// A chart drawn into a list of operations, and where its plotting area landed.
+#[derive(Debug, Clone)]
+pub struct Drawing {
+    pub ops: Vec<backend::Op>,
+    pub frame: Frame,
+}
+
+/// Draws `chart` showing `view` on a `size` pixel surface, with every size multiplied by
+/// `scale`. Only the x axis may be logarithmic.
+pub fn draw(
+    chart: &Chart,
+    view: &View,
+    scale: f64,
+    size: (u32, u32),
+    measure: Box<dyn backend::TextMeasure>,
+) -> Result<Drawing, PlotError> {
+    if chart.y.scale == Scale::Log {
+        return Err(PlotError("a logarithmic y axis is not supported".into()));
+    }
+    let (rec, ops) = backend::Recorder::new(size, measure);
+    let root = rec.into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (x0, x1) = view.x;
+    let (y0, y1) = view.y;
+    let frame = match chart.x.scale {
+        Scale::Linear => frame_in(&root, chart, view, scale, x0..x1, y0..y1),
+        Scale::Log => frame_in(&root, chart, view, scale, (x0..x1).log_scale(), y0..y1),
+    }?;
+    draw_data(&root, chart, &frame, scale)?;
+    root.present().map_err(err)?;
+    drop(root);
+    let ops = ops.take();
+    Ok(Drawing { ops, frame })
+}
+
+/// Plays a drawing onto a canvas element (its size is the canvas's pixel size).
+pub fn paint(canvas: &web_sys::HtmlCanvasElement, ops: &[backend::Op]) -> Result<(), PlotError> {
+    let mut b = plotters_canvas::CanvasBackend::with_canvas_object(canvas.clone())
+        .ok_or_else(|| PlotError("the canvas has no 2D context".into()))?;
+    backend::replay(ops, &mut b).map_err(err)
+}
+
+fn px(v: f64, scale: f64) -> u32 {
+    (v * scale).round().max(0.0) as u32
+}
+
+/// The axes, grid, ticks, caption and axis titles, by plotters. Returns the plotting area.
+fn frame_in<X, Y>(
+    root: &Area,
+    chart: &Chart,
+    view: &View,
+    scale: f64,
+    xr: X,
+    yr: Y,
+) -> Result<Frame, PlotError>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let mut builder = ChartBuilder::on(root);
+    builder
+        .margin_top(px(8.0, scale))
+        .margin_right(px(16.0, scale))
+        .margin_left(px(6.0, scale))
+        .margin_bottom(px(4.0, scale))
+        .x_label_area_size(px(42.0, scale))
+        .y_label_area_size(px(62.0, scale));
+    if !chart.title.is_empty() {
+        builder.caption(&chart.title, (FONT, 15.0 * scale).into_font().color(&BLACK));
+    }
+    let mut cc = builder.build_cartesian_2d(xr, yr).map_err(err)?;
+    let x_step = (view.x.1 - view.x.0) / 8.0;
+    let y_step = (view.y.1 - view.y.0) / 6.0;
+    let x_log = chart.x.scale == Scale::Log;
+    let y_log = chart.y.scale == Scale::Log;
+    let x_fmt = move |v: &f64| if x_log { format::num(*v, 3) } else { format::tick(*v, x_step) };
+    let y_fmt = move |v: &f64| if y_log { format::num(*v, 3) } else { format::tick(*v, y_step) };
+    let grey = RGBColor(0, 0, 0);
+    cc.configure_mesh()
+        .x_desc(chart.x.title())
+        .y_desc(chart.y.title())
+        .x_labels(9)
+        .y_labels(7)
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
+        .label_style((FONT, 12.0 * scale).into_font().color(&RGBColor(0x33, 0x33, 0x33)))
+        .axis_desc_style((FONT, 13.0 * scale).into_font().color(&BLACK))
+        .bold_line_style(grey.mix(0.14).stroke_width(px(1.0, scale).max(1)))
+        .light_line_style(grey.mix(0.05).stroke_width(px(1.0, scale).max(1)))
+        .axis_style(grey.mix(0.6).stroke_width(px(1.0, scale).max(1)))
+        .set_all_tick_mark_size(px(4.0, scale))
+        .draw()
+        .map_err(err)?;
+    let (xs, ys) = cc.plotting_area().get_pixel_range();
+    Ok(Frame {
+        left: f64::from(xs.start),
+        right: f64::from(xs.end - 1),
+        top: f64::from(ys.start),
+        bottom: f64::from(ys.end - 1),
+        view: *view,
+        x_scale: chart.x.scale,
+        y_scale: chart.y.scale,
+    })
+}
+
+/// Clips the segment `a`–`b` to the rectangle (Liang–Barsky). `None` when it misses.
+fn clip_segment(
+    a: (f64, f64),
+    b: (f64, f64),
+    r: (f64, f64, f64, f64),
+) -> Option<((f64, f64), (f64, f64))> {
+    let (l, t, rt, bt) = r;
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (mut u0, mut u1) = (0.0f64, 1.0f64);
+    for (p, q) in [(-dx, a.0 - l), (dx, rt - a.0), (-dy, a.1 - t), (dy, bt - a.1)] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let u = q / p;
+            if p < 0.0 {
+                u0 = u0.max(u);
+            } else {
+                u1 = u1.min(u);
+            }
+            if u0 > u1 {
+                return None;
+            }
+        }
+    }
+    Some(((a.0 + u0 * dx, a.1 + u0 * dy), (a.0 + u1 * dx, a.1 + u1 * dy)))
+}
+
+/// Splits a pixel polyline into the runs that lie inside the rectangle.
+pub(crate) fn clip_polyline(
+    points: &[(f64, f64)],
+    r: (f64, f64, f64, f64),
+) -> Vec<Vec<(i32, i32)>> {
+    let mut runs: Vec<Vec<(i32, i32)>> = Vec::new();
+    let mut current: Vec<(i32, i32)> = Vec::new();
+    let ip = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
+    let mut prev: Option<(f64, f64)> = None;
+    for &p in points {
+        if !(p.0.is_finite() && p.1.is_finite()) {
+            if current.len() > 1 {
+                runs.push(std::mem::take(&mut current));
+            }
+            current.clear();
+            prev = None;
+            continue;
+        }
+        if let Some(a) = prev {
+            match clip_segment(a, p, r) {
+                Some((c0, c1)) => {
+                    let c0i = ip(c0);
+                    if current.last() != Some(&c0i) {
+                        if current.len() > 1 {
+                            runs.push(std::mem::take(&mut current));
+                        }
+                        current.clear();
+                        current.push(c0i);
+                    }
+                    let c1i = ip(c1);
+                    if current.last() != Some(&c1i) {
+                        current.push(c1i);
+                    }
+                    // The segment left the rectangle: end the run.
+                    if c1 != p {
+                        if current.len() > 1 {
+                            runs.push(std::mem::take(&mut current));
+                        }
+                        current.clear();
+                    }
+                }
+                None => {
+                    if current.len() > 1 {
+                        runs.push(std::mem::take(&mut current));
+                    }
+                    current.clear();
+                }
+            }
+        }
+        prev = Some(p);
+    }
+    if current.len() > 1 {
+        runs.push(current);
+    }
+    runs
+}
+
+fn text_style(size: f64, colour: RGBColor, h: HPos, v: VPos) -> TextStyle<'static> {
+    TextStyle {
+        font: (FONT, size).into_font(),
+        color: colour.to_backend_color(),
+        pos: Pos::new(h, v),
+    }
+}
+
+fn dashed(
+    root: &Area,
+    a: (f64, f64),
+    b: (f64, f64),
+    style: ShapeStyle,
+    scale: f64,
+) -> Result<(), PlotError> {
+    let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
+    if !(len.is_finite() && len > 0.0) {
+        return Ok(());
+    }
+    let (dash, gap) = (6.0 * scale, 4.0 * scale);
+    let mut s = 0.0;
+    while s < len {
+        let e = (s + dash).min(len);
+        let p = |u: f64| {
+            (
+                (a.0 + (b.0 - a.0) * u / len).round() as i32,
+                (a.1 + (b.1 - a.1) * u / len).round() as i32,
+            )
+        };
+        root.draw(&PathElement::new(vec![p(s), p(e)], style)).map_err(err)?;
+        s = e + gap;
+    }
+    Ok(())
+}
+
+/// Cuts a polyline into dashes of length `dash` separated by `gap`, the pattern running on
+/// across its vertices.
+pub(crate) fn dash_runs(run: &[(i32, i32)], dash: f64, gap: f64) -> Vec<Vec<(i32, i32)>> {
+    let mut out = Vec::new();
+    let mut current: Vec<(i32, i32)> = Vec::new();
+    let period = dash + gap;
+    let mut phase = 0.0f64; // distance into the current period
+    for w in run.windows(2) {
+        let [a, b] = w else { continue };
+        let (ax, ay) = (f64::from(a.0), f64::from(a.1));
+        let (dx, dy) = (f64::from(b.0) - ax, f64::from(b.1) - ay);
+        let len = (dx * dx + dy * dy).sqrt();
+        let mut s = 0.0;
+        while s < len {
+            let on = phase < dash;
+            let left = if on { dash - phase } else { period - phase };
+            let step = left.min(len - s);
+            let p =
+                |u: f64| ((ax + dx * u / len).round() as i32, (ay + dy * u / len).round() as i32);
+            if on {
+                if current.is_empty() {
+                    current.push(p(s));
+                }
+                current.push(p(s + step));
+            }
+            s += step;
+            phase += step;
+            if phase >= period - 1e-9 {
+                phase = 0.0;
+            }
+            if phase >= dash - 1e-9 && on && !current.is_empty() {
+                out.push(std::mem::take(&mut current));
+            }
+        }
+    }
+    if current.len() > 1 {
+        out.push(current);
+    }
+    out
+}
+
+/// The series, annotations and legend, mapped to pixels, decimated and clipped.
+fn draw_data(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result<(), PlotError> {
+    let rect = (f.left, f.top, f.right, f.bottom);
+    let columns = (f.right - f.left).max(1.0) as usize;
+    let line_w = px(2.0, scale).max(1);
+    // Bands first, under the data.
+    for a in &chart.annotations {
+        if let Annotation::Band { y0, y1, colour, .. } = a {
+            let (_, p0) = f.to_px(f.view.x.0, *y0);
+            let (_, p1) = f.to_px(f.view.x.0, *y1);
+            let (top, bottom) = (p0.min(p1).max(f.top), p0.max(p1).min(f.bottom));
+            if top < bottom {
+                root.draw(&Rectangle::new(
+                    [(f.left as i32, top as i32), (f.right as i32, bottom as i32)],
+                    colour.rgb().mix(0.12).filled(),
+                ))
+                .map_err(err)?;
+            }
+        }
+    }
+    for s in &chart.series {
+        let mapped: Vec<(f64, f64)> = s.points.iter().map(|&(x, y)| f.to_px(x, y)).collect();
+        let colour = s.colour.rgb();
+        match s.style {
+            Style::Line | Style::Dashed => {
+                let pts = if decimate::is_sorted_by_x(&mapped) {
+                    decimate::min_max(&mapped, f.left, f.right, columns)
+                } else {
+                    mapped
+                };
+                for run in clip_polyline(&pts, rect) {
+                    if s.style == Style::Line {
+                        root.draw(&PathElement::new(run, colour.stroke_width(line_w)))
+                            .map_err(err)?;
+                    } else {
+                        for dash in dash_runs(&run, 7.0 * scale, 5.0 * scale) {
+                            root.draw(&PathElement::new(dash, colour.stroke_width(line_w)))
+                                .map_err(err)?;
+                        }
+                    }
+                }
+            }
+            Style::Points(shape) => {
+                let r = (4.0 * scale).round() as i32;
+                for &(x, y) in &mapped {
+                    if !(x.is_finite() && y.is_finite() && f.contains(x, y)) {
+                        continue;
+                    }
+                    let (xi, yi) = (x.round() as i32, y.round() as i32);
+                    match shape {
+                        Shape::Circle => root
+                            .draw(&Circle::new((xi, yi), r, colour.stroke_width(line_w)))
+                            .map_err(err)?,
+                        Shape::Dot => root
+                            .draw(&Circle::new((xi, yi), (r / 2).max(1), colour.filled()))
+                            .map_err(err)?,
+                        Shape::Cross => {
+                            let st = colour.stroke_width(line_w);
+                            root.draw(&PathElement::new(
+                                vec![(xi - r, yi - r), (xi + r, yi + r)],
+                                st,
+                            ))
+                            .map_err(err)?;
+                            root.draw(&PathElement::new(
+                                vec![(xi - r, yi + r), (xi + r, yi - r)],
+                                st,
+                            ))
+                            .map_err(err)?;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    draw_annotations(root, chart, f, scale)?;
+    draw_legend(root, chart, f, scale)
+}
+
+fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result<(), PlotError> {
+    let size = 11.5 * scale;
+    let thin = px(1.5, scale).max(1);
+    let gap = 4.0 * scale;
+    for a in &chart.annotations {
+        match a {
+            Annotation::HLine { y, colour, label }
+            | Annotation::Band { y1: y, colour, label, .. } => {
+                let (_, py) = f.to_px(f.view.x.0, *y);
+                if !(py.is_finite() && py >= f.top && py <= f.bottom) {
+                    continue;
+                }
+                if matches!(a, Annotation::HLine { .. }) {
+                    dashed(
+                        root,
+                        (f.left, py),
+                        (f.right, py),
+                        colour.rgb().stroke_width(thin),
+                        scale,
+                    )?;
+                }
+                if !label.is_empty() {
+                    let st = text_style(size, colour.rgb(), HPos::Right, VPos::Bottom);
+                    root.draw(&Text::new(
+                        label.clone(),
+                        ((f.right - gap) as i32, (py - 2.0) as i32),
+                        st,
+                    ))
+                    .map_err(err)?;
+                }
+            }
+            Annotation::VLine { x, colour, label } => {
+                let (pxx, _) = f.to_px(*x, f.view.y.0);
+                if !(pxx.is_finite() && pxx >= f.left && pxx <= f.right) {
+                    continue;
+                }
+                dashed(
+                    root,
+                    (pxx, f.top),
+                    (pxx, f.bottom),
+                    colour.rgb().stroke_width(thin),
+                    scale,
+                )?;
+                if !label.is_empty() {
+                    let st = text_style(size, colour.rgb(), HPos::Left, VPos::Top);
+                    root.draw(&Text::new(
+                        label.clone(),
+                        ((pxx + gap) as i32, (f.top + gap) as i32),
+                        st,
+                    ))
+                    .map_err(err)?;
+                }
+            }
+            Annotation::Point { x, y, colour, label } => {
+                let (a, b) = f.to_px(*x, *y);
+                if !(a.is_finite() && b.is_finite() && f.contains(a, b)) {
+                    continue;
+                }
+                let (ai, bi) = (a.round() as i32, b.round() as i32);
+                let r = (4.5 * scale).round() as i32;
+                root.draw(&Circle::new((ai, bi), r, WHITE.filled())).map_err(err)?;
+                root.draw(&Circle::new((ai, bi), r, colour.rgb().stroke_width(thin)))
+                    .map_err(err)?;
+                if !label.is_empty() {
+                    // Keep the label inside the plot: left of the point near the right edge.
+                    let right_half = a > (f.left + f.right) / 2.0;
+                    let (h, dx) = if right_half {
+                        (HPos::Right, -gap - 3.0)
+                    } else {
+                        (HPos::Left, gap + 3.0)
+                    };
+                    let v = if b < f.top + 20.0 * scale { VPos::Top } else { VPos::Bottom };
+                    let dy = if matches!(v, VPos::Top) { gap } else { -gap };
+                    let st = text_style(size, colour.rgb(), h, v);
+                    root.draw(&Text::new(label.clone(), ((a + dx) as i32, (b + dy) as i32), st))
+                        .map_err(err)?;
+                }
+            }
+            Annotation::Span { from, to, colour, label } => {
+                let a = f.to_px(from.0, from.1);
+                let b = f.to_px(to.0, to.1);
+                let runs = clip_polyline(&[a, b], (f.left, f.top, f.right, f.bottom));
+                for run in runs {
+                    root.draw(&PathElement::new(run, colour.rgb().stroke_width(thin)))
+                        .map_err(err)?;
+                }
+                for p in [a, b] {
+                    if p.0.is_finite() && p.1.is_finite() && f.contains(p.0, p.1) {
+                        let (pi, qi) = (p.0.round() as i32, p.1.round() as i32);
+                        let t = (4.0 * scale) as i32;
+                        let tick = if (a.1 - b.1).abs() < (a.0 - b.0).abs() {
+                            vec![(pi, qi - t), (pi, qi + t)]
+                        } else {
+                            vec![(pi - t, qi), (pi + t, qi)]
+                        };
+                        root.draw(&PathElement::new(tick, colour.rgb().stroke_width(thin)))
+                            .map_err(err)?;
+                    }
+                }
+                let mid = ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0);
+                if !label.is_empty()
+                    && mid.0.is_finite()
+                    && mid.1.is_finite()
+                    && f.contains(mid.0, mid.1)
+                {
+                    let st = text_style(size, colour.rgb(), HPos::Center, VPos::Bottom);
+                    root.draw(&Text::new(label.clone(), (mid.0 as i32, (mid.1 - gap) as i32), st))
+                        .map_err(err)?;
+                }
+            }
+            Annotation::Note { lines } => {
+                if lines.is_empty() {
+                    continue;
+                }
+                let st = text_style(size, BLACK, HPos::Left, VPos::Top);
+                let line_h = (size * 1.3).round();
+                let width = lines
+                    .iter()
+                    .map(|l| root.estimate_text_size(l, &st).map(|s| s.0).unwrap_or(0))
+                    .max()
+                    .unwrap_or(0);
+                let (x0, y0) = (f.left + 8.0 * scale, f.top + 8.0 * scale);
+                let h = line_h * lines.len() as f64 + 8.0 * scale;
+                root.draw(&Rectangle::new(
+                    [
+                        (x0 as i32, y0 as i32),
+                        ((x0 + f64::from(width) + 12.0 * scale) as i32, (y0 + h) as i32),
+                    ],
+                    WHITE.mix(0.88).filled(),
+                ))
+                .map_err(err)?;
+                for (i, l) in lines.iter().enumerate() {
+                    let y = y0 + 4.0 * scale + line_h * i as f64;
+                    root.draw(&Text::new(
+                        l.clone(),
+                        ((x0 + 6.0 * scale) as i32, y as i32),
+                        st.clone(),
+                    ))
+                    .map_err(err)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn draw_legend(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result<(), PlotError> {
+    let entries: Vec<&Series> =
+        chart.series.iter().filter(|s| s.legend && !s.name.is_empty()).collect();
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let size = 12.0 * scale;
+    let st = text_style(size, BLACK, HPos::Left, VPos::Center);
+    let line_h = (size * 1.45).round();
+    let swatch = 22.0 * scale;
+    let pad = 6.0 * scale;
+    let text_w = entries
+        .iter()
+        .map(|s| root.estimate_text_size(&s.name, &st).map(|t| t.0).unwrap_or(0))
+        .max()
+        .unwrap_or(0);
+    let w = pad * 3.0 + swatch + f64::from(text_w);
+    let h = pad * 2.0 + line_h * entries.len() as f64;
+    // The corner where the fewest samples (and no note box) would be covered.
+    let m = 6.0 * scale;
+    let corners = [
+        (f.right - w - m, f.top + m),
+        (f.right - w - m, f.bottom - h - m),
+        (f.left + m, f.bottom - h - m),
+        (f.left + m, f.top + m),
+    ];
+    let has_note = chart.annotations.iter().any(|a| matches!(a, Annotation::Note { .. }));
+    let covered = |(x, y): (f64, f64)| -> usize {
+        let mut n = 0;
+        for s in &chart.series {
+            let step = (s.points.len() / 400).max(1);
+            for &(px_, py_) in s.points.iter().step_by(step) {
+                let (a, b) = f.to_px(px_, py_);
+                if a >= x && a <= x + w && b >= y && b <= y + h {
+                    n += step;
+                }
+            }
+        }
+        n
+    };
+    let (x0, y0) = corners
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !(has_note && *i == 3))
+        .map(|(i, c)| (covered(*c) * 4 + i, *c))
+        .min_by_key(|(k, _)| *k)
+        .map(|(_, c)| c)
+        .unwrap_or(corners[0]);
+    root.draw(&Rectangle::new(
+        [(x0 as i32, y0 as i32), ((x0 + w) as i32, (y0 + h) as i32)],
+        WHITE.mix(0.9).filled(),
+    ))
+    .map_err(err)?;
+    root.draw(&Rectangle::new(
+        [(x0 as i32, y0 as i32), ((x0 + w) as i32, (y0 + h) as i32)],
+        RGBColor(0, 0, 0).mix(0.25).stroke_width(1),
+    ))
+    .map_err(err)?;
+    for (i, s) in entries.iter().enumerate() {
+        let cy = y0 + pad + line_h * (i as f64 + 0.5);
+        let sx = x0 + pad;
+        let colour = s.colour.rgb();
+        let w2 = px(2.0, scale).max(1);
+        match s.style {
+            Style::Line => root
+                .draw(&PathElement::new(
+                    vec![(sx as i32, cy as i32), ((sx + swatch) as i32, cy as i32)],
+                    colour.stroke_width(w2),
+                ))
+                .map_err(err)?,
+            Style::Dashed => {
+                dashed(root, (sx, cy), (sx + swatch, cy), colour.stroke_width(w2), scale)?
+            }
+            Style::Points(Shape::Cross) => {
+                let (c, r) = ((sx + swatch / 2.0) as i32, (4.0 * scale) as i32);
+                let cyi = cy as i32;
+                root.draw(&PathElement::new(
+                    vec![(c - r, cyi - r), (c + r, cyi + r)],
+                    colour.stroke_width(w2),
+                ))
+                .map_err(err)?;
+                root.draw(&PathElement::new(
+                    vec![(c - r, cyi + r), (c + r, cyi - r)],
+                    colour.stroke_width(w2),
+                ))
+                .map_err(err)?;
+            }
+            Style::Points(Shape::Circle) => root
+                .draw(&Circle::new(
+                    ((sx + swatch / 2.0) as i32, cy as i32),
+                    (4.0 * scale) as i32,
+                    colour.stroke_width(w2),
+                ))
+                .map_err(err)?,
+            Style::Points(Shape::Dot) => root
+                .draw(&Circle::new(
+                    ((sx + swatch / 2.0) as i32, cy as i32),
+                    (2.5 * scale) as i32,
+                    colour.filled(),
+                ))
+                .map_err(err)?,
+        }
+        root.draw(&Text::new(s.name.clone(), ((sx + swatch + pad) as i32, cy as i32), st.clone()))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The chart as an SVG document (for export), drawn at scale 1 on a `width`×`height` canvas.
+pub fn to_svg(chart: &Chart, view: &View, width: u32, height: u32) -> Result<String, PlotError> {
+    to_svg_with(chart, view, width, height, Box::new(backend::ApproxMeasure))
+}
+
+/// [`to_svg`] with a given way to measure text.
+pub fn to_svg_with(
+    chart: &Chart,
+    view: &View,
+    width: u32,
+    height: u32,
+    measure: Box<dyn backend::TextMeasure>,
+) -> Result<String, PlotError> {
+    let d = draw(chart, view, 1.0, (width, height), measure)?;
+    let mut out = String::new();
+    {
+        let mut svg = SVGBackend::with_string(&mut out, (width, height));
+        backend::replay(&d.ops, &mut svg).map_err(err)?;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::float_cmp)]
+    use super::*;
+
+    fn chart() -> Chart {
+        let mut c =
+            Chart::new("Step response", Axis::linear("time t", "s"), Axis::linear("ω", "rad/s"));
+        let pts: Vec<(f64, f64)> = (0..2000)
+            .map(|k| k as f64 * 0.001)
+            .map(|t| (t, 2.42 * (1.0 - (-t / 0.0705).exp())))
+            .collect();
+        c.series.push(Series::line("output y", Colour::Blue, pts));
+        c.annotations.push(Annotation::HLine {
+            y: 2.42,
+            colour: Colour::Grey,
+            label: "K = 2.42".into(),
+        });
+        c.annotations.push(Annotation::Point {
+            x: 0.0705,
+            y: 0.632 * 2.42,
+            colour: Colour::Vermillion,
+            label: "τ".into(),
+        });
+        c
+    }
+
+    #[test]
+    fn fit_covers_data_and_annotations() {
+        let c = chart();
+        let v = View::fit(&c);
+        assert!(v.x.0 <= 0.0 && v.x.1 >= 1.999);
+        assert!(v.y.0 < 0.0 && v.y.1 > 2.42);
+    }
+
+    #[test]
+    fn log_fit_ignores_non_positive() {
+        let mut c = Chart::new("", Axis::log("ω", "rad/s"), Axis::linear("|G|", "dB"));
+        c.series.push(Series::line(
+            "m",
+            Colour::Blue,
+            vec![(0.0, 1.0), (0.1, 0.0), (100.0, -40.0)],
+        ));
+        let v = View::fit(&c);
+        assert!(v.x.0 > 0.0 && v.x.0 <= 0.1 && v.x.1 >= 100.0, "{v:?}");
+    }
+
+    #[test]
+    fn recorded_ops_cover_the_data() {
+        let c = chart();
+        let d =
+            draw(&c, &View::fit(&c), 1.0, (640, 360), Box::new(backend::ApproxMeasure)).unwrap();
+        let texts = d.ops.iter().filter(|o| matches!(o, backend::Op::Text(..))).count();
+        let paths = d.ops.iter().filter(|o| matches!(o, backend::Op::Path(..))).count();
+        assert!(texts > 10 && paths > 3, "{texts} texts, {paths} paths");
+        assert!(d.frame.right > d.frame.left);
+        let mut log = c.clone();
+        log.y.scale = Scale::Log;
+        assert!(
+            draw(&log, &View::fit(&c), 1.0, (640, 360), Box::new(backend::ApproxMeasure)).is_err()
+        );
+    }
+
+    #[test]
+    fn frame_maps_both_ways() {
+        let f = Frame {
+            left: 60.0,
+            top: 20.0,
+            right: 560.0,
+            bottom: 320.0,
+            view: View { x: (0.1, 1000.0), y: (-40.0, 20.0) },
+            x_scale: Scale::Log,
+            y_scale: Scale::Linear,
+        };
+        let (a, b) = f.to_px(10.0, 0.0);
+        assert!((a - 310.0).abs() < 1e-9 && (b - 120.0).abs() < 1e-9);
+        let (x, y) = f.from_px(a, b);
+        assert!((x - 10.0).abs() < 1e-9 && y.abs() < 1e-9);
+    }
+
+    #[test]
+    fn dashes_run_across_vertices() {
+        // A 100 px line in 1 px steps: dashes of 7 and gaps of 5 give 9 dashes, not one per
+        // segment.
+        let run: Vec<(i32, i32)> = (0..=100).map(|x| (x, 0)).collect();
+        let d = dash_runs(&run, 7.0, 5.0);
+        assert_eq!(d.len(), 9, "{d:?}");
+        assert_eq!(d[0].first(), Some(&(0, 0)));
+        assert_eq!(d[0].last(), Some(&(7, 0)));
+        assert_eq!(d[1].first(), Some(&(12, 0)));
+    }
+
+    #[test]
+    fn clipping_splits_runs_at_the_frame() {
+        let r = (0.0, 0.0, 100.0, 100.0);
+        let runs = clip_polyline(&[(10.0, 50.0), (50.0, 150.0), (90.0, 50.0)], r);
+        assert_eq!(runs.len(), 2);
+        assert_eq!(runs[0], vec![(10, 50), (30, 100)]);
+        assert_eq!(runs[1], vec![(70, 100), (90, 50)]);
+        assert!(clip_polyline(&[(200.0, 0.0), (300.0, 50.0)], r).is_empty());
+        let broken = clip_polyline(
+            &[(10.0, 10.0), (20.0, 20.0), (f64::NAN, 0.0), (30.0, 30.0), (40.0, 40.0)],
+            r,
+        );
+        assert_eq!(broken.len(), 2);
+    }
+
+    #[test]
+    fn svg_export_has_title_axes_and_data() {
+        let c = chart();
+        let svg = to_svg(&c, &View::fit(&c), 640, 360).unwrap();
+        assert!(svg.starts_with("<svg"), "{}", &svg[..60]);
+        assert!(svg.contains("Step response"));
+        assert!(svg.contains("time t (s)"));
+        assert!(svg.contains("ω (rad/s)"));
+        assert!(svg.contains("K = 2.42"));
+        assert!(svg.contains("output y"));
+        // The 2000-point line is decimated to the plot width.
+        let polylines = svg.matches("<polyline").count();
+        assert!(polylines >= 1);
+        let longest = svg.split("<polyline").skip(1).map(|p| p.split(' ').count()).max().unwrap();
+        assert!(longest < 2500, "{longest}");
+    }
+
+    #[test]
+    fn unstable_data_does_not_break_the_drawing() {
+        let mut c = Chart::new("unstable", Axis::linear("t", "s"), Axis::linear("y", ""));
+        let pts = (0..500).map(|k| (k as f64, (k as f64).exp())).collect();
+        c.series.push(Series::line("y", Colour::Blue, pts));
+        c.series.push(Series::line(
+            "nan",
+            Colour::Orange,
+            vec![(0.0, f64::NAN), (1.0, f64::INFINITY)],
+        ));
+        let svg = to_svg(&c, &View::fit(&c), 300, 200).unwrap();
+        assert!(svg.contains("unstable"));
+    }
+}

@@ -1,0 +1,94 @@
+//! Progress in localStorage: the student ID, each lab's answers and each figure's settings.
+//!
+//! Keys: `loopbook:v1:student` (the ID, shared by every lab) and `loopbook:v1:lab:<slug>` (a
+//! [`LabProgress`] as JSON). Storage can be missing or full (private windows, quotas): reading
+//! then gives defaults and writing reports nothing, so the page keeps working without it.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+const PREFIX: &str = "loopbook:v1:";
+
+/// What a student did with one exercise.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ExerciseProgress {
+    /// The text in the answer box (answer form), as typed.
+    #[serde(default)]
+    pub answer: String,
+    /// The numbers typed in the boxes (design form), by input name.
+    #[serde(default)]
+    pub inputs: BTreeMap<String, String>,
+    /// How many times the student pressed "Check".
+    #[serde(default)]
+    pub attempts: u32,
+    /// Whether the last check passed.
+    #[serde(default)]
+    pub correct: bool,
+    /// Whether the worked solution was opened.
+    #[serde(default)]
+    pub revealed: bool,
+}
+
+/// Everything saved for one lab.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct LabProgress {
+    #[serde(default)]
+    pub exercises: BTreeMap<String, ExerciseProgress>,
+    /// Slider values by figure id, then slider name.
+    #[serde(default)]
+    pub sliders: BTreeMap<String, BTreeMap<String, f64>>,
+    /// Rows of frequency tables by figure id (rad/s).
+    #[serde(default)]
+    pub rows: BTreeMap<String, Vec<f64>>,
+    /// The workbench's expression.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub workbench: String,
+}
+
+fn storage() -> Option<web_sys::Storage> {
+    web_sys::window().and_then(|w| w.local_storage().ok().flatten())
+}
+
+fn get(key: &str) -> Option<String> {
+    storage().and_then(|s| s.get_item(&format!("{PREFIX}{key}")).ok().flatten())
+}
+
+fn set(key: &str, value: &str) {
+    if let Some(s) = storage() {
+        let _ = s.set_item(&format!("{PREFIX}{key}"), value);
+    }
+}
+
+fn remove(key: &str) {
+    if let Some(s) = storage() {
+        let _ = s.remove_item(&format!("{PREFIX}{key}"));
+    }
+}
+
+/// The saved student ID (empty when none).
+pub fn student_id() -> String {
+    get("student").unwrap_or_default()
+}
+
+/// Saves the student ID (an empty one clears it).
+pub fn set_student_id(id: &str) {
+    let id = id.trim();
+    if id.is_empty() { remove("student") } else { set("student", id) }
+}
+
+/// The saved progress of a lab (defaults when nothing or something unreadable is stored).
+pub fn load(slug: &str) -> LabProgress {
+    get(&format!("lab:{slug}")).and_then(|s| serde_json::from_str(&s).ok()).unwrap_or_default()
+}
+
+/// Saves the progress of a lab.
+pub fn save(slug: &str, progress: &LabProgress) {
+    if let Ok(json) = serde_json::to_string(progress) {
+        set(&format!("lab:{slug}"), &json);
+    }
+}
+
+/// Forgets the progress of a lab.
+pub fn clear(slug: &str) {
+    remove(&format!("lab:{slug}"));
+}

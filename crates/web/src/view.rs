@@ -1,0 +1,550 @@
+//! The chart widget: a canvas with its plot, an overlay canvas for the interaction, and a
+//! toolbar. Every figure draws through it.
+//!
+//! - Hover shows a data tip at the nearest sample; a click pins it; Shift-click a second point
+//!   shows Δx and Δy between the two pins; a click on empty space clears the pins.
+//! - Dragging a box zooms into it; double-click or "Reset zoom" returns to the full view.
+//! - "PNG", "SVG" and "CSV" export what is shown (the CSV holds every sample, not the
+//!   decimated line).
+//! - New data is drawn at the next animation frame, once, however many times it was set.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use wasm_bindgen::JsCast;
+use web_sys::{Element, HtmlCanvasElement, MouseEvent};
+
+use crate::dom::{self, Fail, Res};
+use crate::plot::backend::CanvasMeasure;
+use crate::plot::format;
+use crate::plot::overlay::{Overlay, Tip};
+use crate::plot::{self, Chart, Frame, View};
+
+/// A point of a series the pointer is on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Hit {
+    series: usize,
+    x: f64,
+    y: f64,
+}
+
+/// The chart widget.
+pub struct ChartView {
+    pub root: Element,
+    canvas: HtmlCanvasElement,
+    overlay: HtmlCanvasElement,
+    chart: Chart,
+    zoom: Option<View>,
+    frame: Option<Frame>,
+    scale: f64,
+    hover: Option<Hit>,
+    pins: Vec<Hit>,
+    drag: Option<((f64, f64), (f64, f64))>,
+    pending: bool,
+    /// Height over width of the plot.
+    aspect: f64,
+    /// File name stem for exports.
+    name: String,
+    /// Called after every draw with the time the draw took, in ms.
+    on_drawn: Option<Rc<dyn Fn(f64)>>,
+    draws: u32,
+}
+
+impl std::fmt::Debug for ChartView {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ChartView").field("name", &self.name).field("draws", &self.draws).finish()
+    }
+}
+
+pub type ViewRef = Rc<RefCell<ChartView>>;
+
+fn canvas_el(class: &str) -> Res<HtmlCanvasElement> {
+    dom::el("canvas", class)?.dyn_into::<HtmlCanvasElement>().map_err(|_| Fail("no canvas".into()))
+}
+
+fn context(c: &HtmlCanvasElement) -> Res<web_sys::CanvasRenderingContext2d> {
+    c.get_context("2d")?
+        .ok_or("no 2D context")?
+        .dyn_into::<web_sys::CanvasRenderingContext2d>()
+        .map_err(|_| Fail("no 2D context".into()))
+}
+
+impl ChartView {
+    /// Creates the widget at the end of `parent`. `name` names exported files.
+    pub fn new(parent: &Element, name: &str, aspect: f64) -> Res<ViewRef> {
+        let root = dom::el("div", "lb-chart")?;
+        let stack = dom::el("div", "lb-chart-stack")?;
+        let canvas = canvas_el("lb-plot")?;
+        canvas.set_attribute("role", "img")?;
+        let overlay = canvas_el("lb-overlay")?;
+        overlay.set_attribute("aria-hidden", "true")?;
+        stack.append_child(&canvas)?;
+        stack.append_child(&overlay)?;
+        root.append_child(&stack)?;
+        let bar = dom::el("div", "lb-chart-tools")?;
+        let reset = dom::button("Reset zoom", "lb-btn lb-btn-reset")?;
+        let png = dom::button("PNG", "lb-btn lb-btn-png")?;
+        let svg = dom::button("SVG", "lb-btn lb-btn-svg")?;
+        let csv = dom::button("CSV", "lb-btn lb-btn-csv")?;
+        for b in [&reset, &png, &svg, &csv] {
+            bar.append_child(b)?;
+        }
+        let help = dom::text_el(
+            "span",
+            "lb-chart-help",
+            "hover: read values · click: pin · shift-click: Δ · drag: zoom",
+        )?;
+        bar.append_child(&help)?;
+        root.append_child(&bar)?;
+        parent.append_child(&root)?;
+        let this = Rc::new(RefCell::new(ChartView {
+            root,
+            canvas,
+            overlay: overlay.clone(),
+            chart: Chart::new("", plot::Axis::linear("", ""), plot::Axis::linear("", "")),
+            zoom: None,
+            frame: None,
+            scale: 1.0,
+            hover: None,
+            pins: Vec::new(),
+            drag: None,
+            pending: false,
+            aspect,
+            name: name.to_string(),
+            on_drawn: None,
+            draws: 0,
+        }));
+        Self::wire(&this, &overlay, &reset, &png, &svg, &csv)?;
+        Ok(this)
+    }
+
+    fn wire(
+        this: &ViewRef,
+        overlay: &HtmlCanvasElement,
+        reset: &Element,
+        png: &Element,
+        svg: &Element,
+        csv: &Element,
+    ) -> Res<()> {
+        let t = this.clone();
+        dom::on(overlay, "pointermove", move |e| {
+            if let Some(m) = e.dyn_ref::<MouseEvent>() {
+                let _ = t.borrow_mut().pointer_move(m);
+            }
+        })?;
+        let t = this.clone();
+        dom::on(overlay, "pointerdown", move |e| {
+            if let Some(m) = e.dyn_ref::<MouseEvent>() {
+                if m.button() != 0 {
+                    return;
+                }
+                let mut v = t.borrow_mut();
+                let p = v.device_px(m);
+                v.drag = Some((p, p));
+            }
+        })?;
+        let t = this.clone();
+        dom::on(overlay, "pointerup", move |e| {
+            if let Some(m) = e.dyn_ref::<MouseEvent>() {
+                let redraw = t.borrow_mut().pointer_up(m);
+                if redraw {
+                    ChartView::request_draw(&t);
+                }
+            }
+        })?;
+        let t = this.clone();
+        dom::on(overlay, "pointerleave", move |_| {
+            let mut v = t.borrow_mut();
+            v.hover = None;
+            v.drag = None;
+            let _ = v.draw_overlay();
+        })?;
+        let t = this.clone();
+        dom::on(overlay, "dblclick", move |_| {
+            t.borrow_mut().zoom = None;
+            ChartView::request_draw(&t);
+        })?;
+        let t = this.clone();
+        dom::on(reset, "click", move |_| {
+            t.borrow_mut().zoom = None;
+            ChartView::request_draw(&t);
+        })?;
+        let t = this.clone();
+        dom::on(png, "click", move |_| {
+            let _ = t.borrow().export_png();
+        })?;
+        let t = this.clone();
+        dom::on(svg, "click", move |_| {
+            let _ = t.borrow().export_svg();
+        })?;
+        let t = this.clone();
+        dom::on(csv, "click", move |_| {
+            let v = t.borrow();
+            let _ = dom::download_bytes(
+                &format!("{}.csv", v.name),
+                "text/csv",
+                csv_of(&v.chart).as_bytes(),
+            );
+        })?;
+        Ok(())
+    }
+
+    /// Replaces the data and schedules a draw. Zoom and pins stay; pins follow their series.
+    pub fn set_chart(this: &ViewRef, chart: Chart) {
+        {
+            let mut v = this.borrow_mut();
+            let same_axes = v.chart.x == chart.x && v.chart.y.label == chart.y.label;
+            if !same_axes {
+                v.zoom = None;
+                v.pins.clear();
+            }
+            v.chart = chart;
+            let pins: Vec<Hit> = v.pins.iter().filter_map(|p| v.snap(p.series, p.x)).collect();
+            v.pins = pins;
+            v.hover = None;
+        }
+        Self::request_draw(this);
+    }
+
+    /// The chart being shown.
+    pub fn chart(&self) -> &Chart {
+        &self.chart
+    }
+
+    /// Sets the callback run after each draw.
+    pub fn set_on_drawn(&mut self, f: Rc<dyn Fn(f64)>) {
+        self.on_drawn = Some(f);
+    }
+
+    /// Draws at the next animation frame (once, however often it is asked).
+    pub fn request_draw(this: &ViewRef) {
+        if std::mem::replace(&mut this.borrow_mut().pending, true) {
+            return;
+        }
+        let t = this.clone();
+        let scheduled = dom::next_frame(move || {
+            let started = dom::now_ms();
+            let cb = {
+                let mut v = t.borrow_mut();
+                v.pending = false;
+                if let Err(e) = v.draw_now() {
+                    web_sys::console::warn_1(&format!("chart `{}`: {e}", v.name).into());
+                }
+                v.on_drawn.clone()
+            };
+            if let Some(cb) = cb {
+                cb(dom::now_ms() - started);
+            }
+        });
+        if scheduled.is_err() {
+            this.borrow_mut().pending = false;
+        }
+    }
+
+    fn draw_now(&mut self) -> Res<()> {
+        let css_w = f64::from(self.root.client_width()).max(240.0);
+        let css_h = (css_w * self.aspect).clamp(160.0, 520.0);
+        self.scale = dom::device_pixel_ratio();
+        let w = (css_w * self.scale).round() as u32;
+        let h = (css_h * self.scale).round() as u32;
+        for c in [&self.canvas, &self.overlay] {
+            if c.width() != w || c.height() != h {
+                c.set_width(w);
+                c.set_height(h);
+            }
+        }
+        let view = self.zoom.unwrap_or_else(|| View::fit(&self.chart));
+        let ctx = context(&self.canvas)?;
+        let d = plot::draw(&self.chart, &view, self.scale, (w, h), Box::new(CanvasMeasure(ctx)))?;
+        plot::paint(&self.canvas, &d.ops)?;
+        self.frame = Some(d.frame);
+        self.canvas.set_attribute("aria-label", &self.chart.title)?;
+        self.draws = self.draws.wrapping_add(1);
+        self.root.set_attribute("data-draws", &self.draws.to_string())?;
+        self.draw_overlay()
+    }
+
+    fn device_px(&self, m: &MouseEvent) -> (f64, f64) {
+        let cw = f64::from(self.overlay.client_width()).max(1.0);
+        let k = f64::from(self.overlay.width()) / cw;
+        (float(m.offset_x()) * k, float(m.offset_y()) * k)
+    }
+
+    /// The sample of series `i` nearest to `x` (for pins after new data).
+    fn snap(&self, i: usize, x: f64) -> Option<Hit> {
+        let s = self.chart.series.get(i)?;
+        let p = s
+            .points
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))?;
+        Some(Hit { series: i, x: p.0, y: p.1 })
+    }
+
+    /// The sample nearest to the pixel position, within reach.
+    fn hit(&self, at: (f64, f64)) -> Option<Hit> {
+        let f = self.frame?;
+        let reach = 40.0 * self.scale;
+        let mut best: Option<(f64, Hit)> = None;
+        for (i, s) in self.chart.series.iter().enumerate() {
+            let sorted = plot::decimate::is_sorted_by_x(&s.points);
+            let candidates: Box<dyn Iterator<Item = &(f64, f64)>> = if sorted && s.points.len() > 64
+            {
+                let (x, _) = f.from_px(at.0, at.1);
+                let k = s.points.partition_point(|p| p.0 < x);
+                let lo = k.saturating_sub(24);
+                let hi = (k + 24).min(s.points.len());
+                Box::new(s.points.get(lo..hi).unwrap_or(&[]).iter())
+            } else {
+                Box::new(s.points.iter())
+            };
+            for &(x, y) in candidates {
+                let (px, py) = f.to_px(x, y);
+                if !(px.is_finite() && py.is_finite() && f.contains(px, py)) {
+                    continue;
+                }
+                let d = ((px - at.0).powi(2) + (py - at.1).powi(2)).sqrt();
+                if d <= reach && best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, Hit { series: i, x, y }));
+                }
+            }
+        }
+        best.map(|(_, h)| h)
+    }
+
+    fn pointer_move(&mut self, m: &MouseEvent) -> Res<()> {
+        let p = self.device_px(m);
+        if let Some((a, _)) = self.drag {
+            self.drag = Some((a, p));
+        }
+        self.hover = self.hit(p);
+        self.draw_overlay()
+    }
+
+    /// Ends a drag: a box zooms, a click pins. Returns whether the plot must be redrawn.
+    fn pointer_up(&mut self, m: &MouseEvent) -> bool {
+        let p = self.device_px(m);
+        let Some((a, _)) = self.drag.take() else { return false };
+        let min = 8.0 * self.scale;
+        if let Some(f) = self.frame
+            && (p.0 - a.0).abs() > min
+            && (p.1 - a.1).abs() > min
+        {
+            let (x0, y0) = f.from_px(a.0.min(p.0).max(f.left), a.1.max(p.1).min(f.bottom));
+            let (x1, y1) = f.from_px(a.0.max(p.0).min(f.right), a.1.min(p.1).max(f.top));
+            if x1 > x0 && y1 > y0 && x0.is_finite() && y1.is_finite() {
+                self.zoom = Some(View { x: (x0, x1), y: (y0, y1) });
+                self.hover = None;
+                return true;
+            }
+        }
+        match self.hit(p) {
+            Some(h) if m.shift_key() && !self.pins.is_empty() => {
+                self.pins.truncate(1);
+                self.pins.push(h);
+            }
+            Some(h) => self.pins = vec![h],
+            None => self.pins.clear(),
+        }
+        let _ = self.draw_overlay();
+        false
+    }
+
+    fn tip_lines(&self, h: &Hit) -> Vec<String> {
+        let c = &self.chart;
+        let name = c.series.get(h.series).map(|s| s.name.clone()).unwrap_or_default();
+        let axis = |a: &plot::Axis, v: f64| {
+            let label = if a.label.is_empty() { "value".to_string() } else { a.label.clone() };
+            let unit = if a.unit.is_empty() { String::new() } else { format!(" {}", a.unit) };
+            format!("{label} = {}{unit}", format::num(v, 4))
+        };
+        let mut lines = Vec::new();
+        if !name.is_empty() {
+            lines.push(name);
+        }
+        lines.push(axis(&c.x, h.x));
+        lines.push(axis(&c.y, h.y));
+        lines
+    }
+
+    fn tip(&self, h: &Hit, f: &Frame) -> Tip {
+        let colour = self
+            .chart
+            .series
+            .get(h.series)
+            .map(|s| s.colour.rgb())
+            .unwrap_or(plotters::style::BLACK);
+        Tip { at: f.to_px(h.x, h.y), colour, lines: self.tip_lines(h) }
+    }
+
+    fn draw_overlay(&self) -> Res<()> {
+        let ctx = context(&self.overlay)?;
+        ctx.clear_rect(0.0, 0.0, f64::from(self.overlay.width()), f64::from(self.overlay.height()));
+        let Some(f) = self.frame else { return Ok(()) };
+        let mut o = Overlay {
+            hover: self.hover.map(|h| self.tip(&h, &f)),
+            pinned: self.pins.iter().map(|h| self.tip(h, &f)).collect(),
+            ..Overlay::default()
+        };
+        if let [a, b] = self.pins.as_slice() {
+            let unit = |u: &str| if u.is_empty() { String::new() } else { format!(" {u}") };
+            o.delta = Some((
+                f.to_px(a.x, a.y),
+                f.to_px(b.x, b.y),
+                vec![
+                    format!(
+                        "Δ{} = {}{}",
+                        short(&self.chart.x.label),
+                        format::num(b.x - a.x, 4),
+                        unit(&self.chart.x.unit)
+                    ),
+                    format!(
+                        "Δ{} = {}{}",
+                        short(&self.chart.y.label),
+                        format::num(b.y - a.y, 4),
+                        unit(&self.chart.y.unit)
+                    ),
+                ],
+            ));
+        }
+        if let Some((a, b)) = self.drag
+            && (a.0 - b.0).abs() > 2.0
+        {
+            o.zoom_box = Some((a, b));
+        }
+        if o == Overlay::default() {
+            return Ok(());
+        }
+        let size = (self.overlay.width(), self.overlay.height());
+        let ops = plot::overlay::draw(size, Box::new(CanvasMeasure(ctx)), &f, &o, self.scale)?;
+        plot::paint(&self.overlay, &ops)?;
+        Ok(())
+    }
+
+    /// The plot as a PNG data URL (for the report page).
+    pub fn png_data_url(&self) -> Res<String> {
+        Ok(self.canvas.to_data_url_with_type("image/png")?)
+    }
+
+    fn export_png(&self) -> Res<()> {
+        let url = self.png_data_url()?;
+        let a: web_sys::HtmlAnchorElement =
+            dom::el("a", "")?.dyn_into().map_err(|_| Fail("no <a>".into()))?;
+        a.set_href(&url);
+        a.set_download(&format!("{}.png", self.name));
+        let body = dom::document()?.body().ok_or("no body")?;
+        body.append_child(&a)?;
+        a.click();
+        a.remove();
+        Ok(())
+    }
+
+    fn export_svg(&self) -> Res<()> {
+        let view = self.zoom.unwrap_or_else(|| View::fit(&self.chart));
+        let w = (f64::from(self.canvas.width()) / self.scale).round() as u32;
+        let h = (f64::from(self.canvas.height()) / self.scale).round() as u32;
+        let measure = Box::new(CanvasMeasure(context(&self.overlay)?));
+        let svg = plot::to_svg_with(&self.chart, &view, w.max(200), h.max(120), measure)?;
+        let result =
+            dom::download_bytes(&format!("{}.svg", self.name), "image/svg+xml", svg.as_bytes());
+        // The overlay's context measured the text: repaint it.
+        let _ = self.draw_overlay();
+        result
+    }
+}
+
+/// `offsetX` is an `i32` in web-sys's stable API and an `f64` behind its unstable-API gate,
+/// which the wasm build enables for Web Serial.
+fn float<T: Into<f64>>(v: T) -> f64 {
+    v.into()
+}
+
+/// The first word of an axis label's last part, for Δ labels: "time t" → "t".
+fn short(label: &str) -> String {
+    label.split_whitespace().last().unwrap_or("").to_string()
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// The chart's data as CSV: one x column and one column per series when every series has the
+/// same x values, else one row per sample with the series name.
+pub fn csv_of(chart: &Chart) -> String {
+    let x_title = chart.x.title();
+    let y_unit = |name: &str| {
+        if chart.y.unit.is_empty() {
+            name.to_string()
+        } else {
+            format!("{name} ({})", chart.y.unit)
+        }
+    };
+    let mut out = String::new();
+    let first = chart.series.first();
+    let shared = first.is_some_and(|f| {
+        chart.series.iter().all(|s| {
+            s.points.len() == f.points.len()
+                && s.points.iter().zip(&f.points).all(|(a, b)| a.0.to_bits() == b.0.to_bits())
+        })
+    });
+    if let (true, Some(f)) = (shared, first) {
+        let mut head = vec![csv_field(&x_title)];
+        head.extend(chart.series.iter().map(|s| csv_field(&y_unit(&s.name))));
+        out.push_str(&head.join(","));
+        out.push('\n');
+        for (k, p) in f.points.iter().enumerate() {
+            let mut row = vec![format::csv(p.0)];
+            for s in &chart.series {
+                row.push(s.points.get(k).map(|q| format::csv(q.1)).unwrap_or_default());
+            }
+            out.push_str(&row.join(","));
+            out.push('\n');
+        }
+    } else {
+        out.push_str(&format!("series,{},{}\n", csv_field(&x_title), csv_field(&chart.y.title())));
+        for s in &chart.series {
+            for p in &s.points {
+                out.push_str(&format!(
+                    "{},{},{}\n",
+                    csv_field(&s.name),
+                    format::csv(p.0),
+                    format::csv(p.1)
+                ));
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use crate::plot::{Axis, Colour, Series};
+
+    #[test]
+    fn csv_is_wide_when_series_share_x() {
+        let mut c = Chart::new("t", Axis::linear("time t", "s"), Axis::linear("ω", "rad/s"));
+        c.series.push(Series::line("model", Colour::Blue, vec![(0.0, 0.0), (0.1, 1.5)]));
+        c.series.push(Series::line("input, V", Colour::Orange, vec![(0.0, 7.0), (0.1, 7.0)]));
+        assert_eq!(csv_of(&c), "time t (s),model (rad/s),\"input, V (rad/s)\"\n0,0,7\n0.1,1.5,7\n");
+    }
+
+    #[test]
+    fn csv_is_long_otherwise() {
+        let mut c = Chart::new("t", Axis::log("ω", "rad/s"), Axis::linear("|G|", "dB"));
+        c.series.push(Series::line("model", Colour::Blue, vec![(1.0, 0.0), (10.0, -3.0)]));
+        c.series.push(Series::line("rows", Colour::Orange, vec![(2.0, f64::NAN)]));
+        assert_eq!(csv_of(&c), "series,ω (rad/s),|G| (dB)\nmodel,1,0\nmodel,10,-3\nrows,2,\n");
+    }
+
+    #[test]
+    fn short_labels() {
+        assert_eq!(short("time t"), "t");
+        assert_eq!(short(""), "");
+    }
+}

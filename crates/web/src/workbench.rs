@@ -1,0 +1,188 @@
+//! The workbench: an expression box that the page's `editable` figures follow, with the
+//! system's numbers (DC gain, poles, zeros, step characteristics, margins, bandwidth) beside it.
+//! An expression the language cannot read shows the message with a caret under the column and
+//! leaves the figures on the last system that worked.
+
+use std::rc::Rc;
+
+use loopbook_labs::Workbench;
+use sim_core::TransferFunction;
+use sim_core::analysis::{dcgain, is_stable, poles, zeros};
+use sim_core::response::{StepInfoOptions, bandwidth, margin, stepinfo};
+
+use crate::dom::{self, Fail, Res};
+use crate::figures::widget::FigureWidget;
+use crate::model::Expr;
+use crate::page::Page;
+use crate::plot::format::num;
+
+fn c(z: &sim_core::Complex64) -> String {
+    if z.im.abs() < 1e-9 * z.norm().max(1.0) {
+        num(z.re, 4)
+    } else {
+        format!("{} {} {}j", num(z.re, 4), if z.im < 0.0 { "−" } else { "+" }, num(z.im.abs(), 4))
+    }
+}
+
+/// The numbers shown beside the box, as (what, value) pairs.
+pub fn facts(g: &TransferFunction) -> Vec<(String, String)> {
+    let mut f = Vec::new();
+    let opt = |v: Option<f64>, unit: &str| {
+        v.map_or("none".to_string(), |v| format!("{} {unit}", num(v, 4)).trim().to_string())
+    };
+    let stable = is_stable(g).unwrap_or(false);
+    f.push(("stable".into(), if stable { "yes".into() } else { "no".into() }));
+    f.push(("DC gain".into(), dcgain(g).map(|k| num(k, 4)).unwrap_or_else(|e| e.to_string())));
+    f.push((
+        "poles".into(),
+        poles(g)
+            .map(|p| {
+                if p.is_empty() {
+                    "none".into()
+                } else {
+                    p.iter().map(c).collect::<Vec<_>>().join(", ")
+                }
+            })
+            .unwrap_or_else(|e| e.to_string()),
+    ));
+    f.push((
+        "zeros".into(),
+        zeros(g)
+            .map(|p| {
+                if p.is_empty() {
+                    "none".into()
+                } else {
+                    p.iter().map(c).collect::<Vec<_>>().join(", ")
+                }
+            })
+            .unwrap_or_else(|e| e.to_string()),
+    ));
+    match stepinfo(g, &StepInfoOptions::default()) {
+        Ok(i) if stable => {
+            f.push(("rise time (10→90 %)".into(), opt(i.rise_time, "s")));
+            f.push(("settling time (±2 %)".into(), opt(i.settling_time, "s")));
+            f.push(("overshoot".into(), opt(i.overshoot, "%")));
+            f.push(("peak".into(), format!("{} at {}", opt(i.peak, ""), opt(i.peak_time, "s"))));
+        }
+        Ok(_) => f.push(("step characteristics".into(), "none: the system is not stable".into())),
+        Err(e) => f.push(("step characteristics".into(), e.to_string())),
+    }
+    match margin(g) {
+        Ok(m) => {
+            f.push((
+                "gain margin".into(),
+                match (m.gain_margin_db, m.w_phase_crossover) {
+                    (Some(gm), Some(w)) => format!("{} dB at {} rad/s", num(gm, 4), num(w, 4)),
+                    _ => "infinite".into(),
+                },
+            ));
+            f.push((
+                "phase margin".into(),
+                match (m.phase_margin_deg, m.w_gain_crossover) {
+                    (Some(pm), Some(w)) => format!("{}° at {} rad/s", num(pm, 4), num(w, 4)),
+                    _ => "none (no 0 dB crossing)".into(),
+                },
+            ));
+        }
+        Err(e) => f.push(("margins".into(), e.to_string())),
+    }
+    f.push((
+        "bandwidth (−3 dB)".into(),
+        match bandwidth(g) {
+            Ok(Some(w)) => format!("{} rad/s", num(w, 4)),
+            Ok(None) => "none".into(),
+            Err(e) => e.to_string(),
+        },
+    ));
+    f
+}
+
+/// Adds the box to the page and sets its starting system.
+pub fn mount(page: &Rc<Page>, json: &str) -> Res<()> {
+    let wb: Workbench =
+        serde_json::from_str(json).map_err(|e| Fail(format!("workbench settings: {e}")))?;
+    let saved = page.progress.borrow().workbench.clone();
+    let start = if saved.trim().is_empty() { wb.expression.clone() } else { saved };
+    let section = dom::el("section", "lb-workbench")?;
+    let label = dom::el("label", "lb-wb-label")?;
+    label.append_child(
+        dom::text_el("span", "lb-label", if wb.label.is_empty() { "System" } else { &wb.label })?
+            .as_ref(),
+    )?;
+    let area = dom::el("textarea", "lb-wb-input")?;
+    area.set_attribute("rows", "3")?;
+    area.set_attribute("spellcheck", "false")?;
+    area.set_attribute("autocomplete", "off")?;
+    let area: web_sys::HtmlTextAreaElement =
+        wasm_bindgen::JsCast::dyn_into(area).map_err(|_| Fail("no textarea".into()))?;
+    area.set_value(&start);
+    label.append_child(&area)?;
+    section.append_child(&label)?;
+    let reset = dom::button("Back to the example", "lb-btn lb-wb-reset")?;
+    section.append_child(&reset)?;
+    let error = dom::el("pre", "lb-wb-error")?;
+    error.set_attribute("role", "alert")?;
+    dom::set_hidden(&error, true)?;
+    section.append_child(&error)?;
+    let facts_el = dom::el("dl", "lb-wb-facts")?;
+    section.append_child(&facts_el)?;
+    let header = dom::query_all(&page.article, ".lb-toolbar")?.into_iter().next();
+    match header {
+        Some(h) => h.after_with_node_1(&section)?,
+        None => page.article.prepend_with_node_1(&section)?,
+    }
+    let apply = {
+        let page = page.clone();
+        let error = error.clone();
+        move |src: &str| -> Res<()> {
+            let parsed = Expr::parse(src).and_then(|e| e.system(&page.values).map(|g| (e, g)));
+            match parsed {
+                Ok((expr, g)) => {
+                    error.set_text_content(None);
+                    dom::set_hidden(&error, true)?;
+                    facts_el.set_inner_html("");
+                    for (k, v) in facts(&g) {
+                        facts_el.append_child(dom::text_el("dt", "", &k)?.as_ref())?;
+                        facts_el.append_child(dom::text_el("dd", "", &v)?.as_ref())?;
+                    }
+                    *page.workbench.borrow_mut() = Some(expr);
+                    page.progress.borrow_mut().workbench = src.to_string();
+                    page.save();
+                    let figures: Vec<_> = page
+                        .figures
+                        .borrow()
+                        .iter()
+                        .filter(|f| f.borrow().editable())
+                        .cloned()
+                        .collect();
+                    for f in figures {
+                        FigureWidget::refresh(&f);
+                    }
+                }
+                Err(msg) => {
+                    error.set_text_content(Some(&msg));
+                    dom::set_hidden(&error, false)?;
+                }
+            }
+            Ok(())
+        }
+    };
+    let apply = Rc::new(apply);
+    // Set the starting system before the figures are built, so they draw it first.
+    let first = apply(&start);
+    if first.is_err() || page.workbench.borrow().is_none() {
+        area.set_value(&wb.expression);
+        let _ = apply(&wb.expression);
+    }
+    let a = apply.clone();
+    let area2 = area.clone();
+    dom::on(&area, "input", move |_| {
+        let _ = a(&area2.value());
+    })?;
+    let area3 = area.clone();
+    dom::on(&reset, "click", move |_| {
+        area3.set_value(&wb.expression);
+        let _ = apply(&wb.expression);
+    })?;
+    Ok(())
+}
