@@ -11,10 +11,9 @@
 
 // After a watchdog reset WDRF keeps the watchdog running: clear MCUSR and disable it before
 // anything else runs (.init3 runs before the C++ constructors and main).
-uint8_t loopbook_reset_cause __attribute__((section(".noinit")));
+// (avr-libc FAQ: r1 is already zero in .init3, and a naked function falls through to .init4.)
 extern "C" void loopbook_wdt_off() __attribute__((naked, used, section(".init3")));
 extern "C" void loopbook_wdt_off() {
-  loopbook_reset_cause = MCUSR;
   MCUSR = 0;
   wdt_disable();
 }

@@ -74,6 +74,10 @@ void loopbook_setup() {
 void loopbook_loop() {
   while (Serial.available() > 0) g_device.receive(static_cast<uint8_t>(Serial.read()));
   g_device.service();
+  if (!Serial) {
+    // No host has the port open (DTR low): a USB write would wait for one, so discard instead.
+    while (g_device.tx_pending() > 0) g_device.tx_pop();
+  }
   int room = Serial.availableForWrite();
   while (room > 0 && g_device.tx_pending() > 0) {
     Serial.write(g_device.tx_pop());

@@ -18,7 +18,9 @@
  *   pwm t_us=T duty=D dir=S v=V a change of the voltage applied to the motor
  *   rx0 t_us=T                  a 0x00 (a frame delimiter from the host) reached the AVR's pin
  *   motor t_us=T w=W counts=C   the model's state, every 100 ms
- *   end t_us=T reason=R         the harness stops (stdin closed, quit, time limit)
+ *   end t_us=T reason=R ... stack_gap=N
+ *                               the harness stops (stdin closed, quit, time limit); N is the
+ *                               RAM (bytes) the stack never reached, measured by painting
  *
  * Commands on stdin, one per line: "lock" (block the rotor), "free", "quit". Closing stdin
  * also quits, so the harness never outlives the test that started it.
@@ -269,6 +271,9 @@ int main(int argc, char **argv) {
   avr_init(avr);
   avr->log = LOG_ERROR;
   avr_load_firmware(avr, &fw);
+  /* Stack painting: the start-up code fills .data and .bss and the firmware never allocates, so
+   * the bytes that still hold the paint at the end are the RAM the stack never reached. */
+  for (uint32_t a = 0x100; a <= avr->ramend; ++a) avr->data[a] = 0xA5;
 
   /* The UART on a raw pseudo-terminal. The slave side is closed here, so the master reports
    * POLLHUP until the test opens it. */
@@ -336,7 +341,13 @@ int main(int argc, char **argv) {
       }
     }
   }
-  printf("end t_us=%llu reason=%s wall_s=%.3f tx_dropped=%lu\n", (unsigned long long)sim_us(), quit_reason,
-         wall_s() - t0, tx_dropped);
+  /* The longest run of untouched paint: the gap between the static data and the deepest stack. */
+  uint32_t run = 0, best = 0;
+  for (uint32_t a = 0x100; a <= avr->ramend; ++a) {
+    run = avr->data[a] == 0xA5 ? run + 1 : 0;
+    if (run > best) best = run;
+  }
+  printf("end t_us=%llu reason=%s wall_s=%.3f tx_dropped=%lu stack_gap=%u\n", (unsigned long long)sim_us(),
+         quit_reason, wall_s() - t0, tx_dropped, best);
   return 0;
 }

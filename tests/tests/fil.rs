@@ -95,6 +95,8 @@ struct Bench {
     samples: Vec<Sample>,
     /// Every other event, in order.
     events: Vec<Event>,
+    /// Every byte received, for the text mode.
+    raw: Vec<u8>,
     pwm: Vec<(u64, f64)>,
     rx0: Vec<u64>,
     locked_at: Option<u64>,
@@ -158,6 +160,7 @@ impl Bench {
             seq: 0x4000,
             samples: Vec::new(),
             events: Vec::new(),
+            raw: Vec::new(),
             pwm: Vec::new(),
             rx0: Vec::new(),
             locked_at: None,
@@ -228,6 +231,7 @@ impl Bench {
     }
 
     fn decode(&mut self, chunk: &[u8]) {
+        self.raw.extend_from_slice(chunk);
         let mut got = Vec::new();
         for frame in self.decoder.push(chunk) {
             match frame {
@@ -314,8 +318,23 @@ impl Bench {
         from
     }
 
+    /// Stops the harness and returns its final report line.
+    fn finish(&mut self) -> String {
+        self.harness_command("quit");
+        loop {
+            match self.harness.recv_timeout(Duration::from_secs(30)) {
+                Ok(HarnessEvent::End(line)) => return line,
+                Ok(_) => {}
+                Err(e) => panic!("the harness did not stop: {e}"),
+            }
+        }
+    }
+
+    /// SetParams from the boot defaults, but with a 2 s heartbeat timeout: the host side of this
+    /// test shares the machine with the simulator, and only the watchdog stage needs 500 ms.
     fn set_params(&mut self, f: impl FnOnce(&mut Params)) {
         let mut p = Params::boot_defaults(12.0);
+        p.heartbeat_timeout_ms = 2000;
         f(&mut p);
         self.ok(&Command::SetParams(p));
     }
@@ -491,7 +510,15 @@ fn firmware_in_the_loop() {
     // final byte on the AVR's RX pin, and the PWM change).
     let moving = bench.pwm.last().copied().unwrap();
     assert!(moving.1 > 3.0, "the motor should be driven here: {moving:?}");
+    // Back to the boot default of 500 ms (a live retune: the loop keeps running).
+    bench.set_params(|p| {
+        p.kp = 1.0;
+        p.heartbeat_timeout_ms = 500;
+    });
+    // The last frame the host sends is this heartbeat; its delimiter's arrival on the RX pin
+    // is the reference time.
     bench.heartbeat = None;
+    bench.ok(&Command::Heartbeat { nonce });
     let rx_before = bench.rx0.len();
     bench.wait_for("the watchdog to stop the motor", |b| {
         b.pwm.last().filter(|(_, v)| *v == 0.0).map(|_| ())
@@ -664,6 +691,30 @@ fn firmware_in_the_loop() {
     assert!((w_mean - 10.0).abs() < 0.5, "PI at 1 kHz should reach 10 rad/s: {w_mean}");
     bench.heartbeat = None;
     bench.ok(&Command::Disarm);
+    // 9. The serial-monitor text mode, on the real AVR (its float printing included). The
+    // replies are not frames: the host decoder drops them with the frame they run into.
+    let raw_from = bench.raw.len();
+    bench.write(b"h\n");
+    bench.write(b"s\r\n");
+    bench.write(b"d\n");
+    bench.run_for(100_000);
+    let text = String::from_utf8_lossy(&bench.raw[raw_from..]).into_owned();
+    let line = text.find("loopbook").map_or("", |i| text[i..].lines().next().unwrap_or(""));
+    say!("fil: text mode `h` answers: {line}");
+    assert!(
+        text.contains(
+            "loopbook protocol=1 firmware=0.1.0 board=uno-hbridge cpr=979.62 supply=12.00\r\n"
+        ),
+        "{text:?}"
+    );
+    assert!(text.contains("armed=0 loop=0 signal=0 wd=1 crc="), "{text:?}");
+    assert!(text.contains("ok\r\n"), "{text:?}");
+
+    // Stack depth over the whole run, from the harness's RAM painting.
+    let end = bench.finish();
+    let gap = field(&end, "stack_gap").expect("no stack figure") as u32;
+    say!("fil: {gap} bytes of the Uno's RAM were never reached by the stack ({end})");
+    assert!(gap >= 128, "the stack came within {gap} bytes of the static data");
     say!(
         "fil: done in {:.1} s of wall time for {:.1} s of simulated time",
         bench.started.elapsed().as_secs_f64(),

@@ -298,8 +298,17 @@ void Device::on_set_rate(uint16_t seq, const SetRateMsg& m) {
 // Text mode
 
 void Device::on_text() {
+  // The action first, the reply in its own frame: the text buffer and a Status frame never share
+  // the stack (2 KB of RAM on an Uno).
+  const uint8_t c = text_len_ == 1 ? text_first_ : 0;
+  if (c == 'd' && armed_) disarm(kDisarmHost);
+  if (c == 'x' && armed_) select_idle();
+  text_reply(c);
+}
+
+void Device::text_reply(uint8_t c) {
   TextBuf t;
-  if (text_len_ == 1 && text_first_ == 'h') {
+  if (c == 'h') {
     t.str("loopbook protocol=");
     t.u32(kVersion);
     t.str(" firmware=");
@@ -314,7 +323,7 @@ void Device::on_text() {
     t.fixed(cfg_.counts_per_rev, 2);
     t.str(" supply=");
     t.fixed(cfg_.supply_v, 2);
-  } else if (text_len_ == 1 && text_first_ == 's') {
+  } else if (c == 's') {
     t.str("armed=");
     t.u32(armed_ ? 1 : 0);
     t.str(" loop=");
@@ -329,11 +338,7 @@ void Device::on_text() {
     t.u32(sched_.overruns());
     t.str(" jitter_us=");
     t.u32(sched_.jitter_max_us());
-  } else if (text_len_ == 1 && text_first_ == 'd') {
-    if (armed_) disarm(kDisarmHost);
-    t.str("ok");
-  } else if (text_len_ == 1 && text_first_ == 'x') {
-    if (armed_) select_idle();
+  } else if (c == 'd' || c == 'x') {
     t.str("ok");
   } else {
     t.str("? h s d x");

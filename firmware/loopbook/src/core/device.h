@@ -82,6 +82,10 @@ class Device {
   void on_set_params(uint16_t seq, const SetParamsMsg& m);
   void on_set_rate(uint16_t seq, const SetRateMsg& m);
   void on_text();
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
+  void text_reply(uint8_t c);
 
   void tick(uint32_t now_us);
   void disarm(uint8_t reason);
