@@ -513,3 +513,50 @@ TEST(device_text_mode) {
   CHECK_EQ(h.count(kAck), before + 1);
   CHECK_EQ(h.bad_frames, 0);
 }
+
+TEST(device_position_loop_on_model) {
+  // Position PD (kp = 5 V/rad, kd = 0.2 V s/rad) to pi rad on the motor model: it gets there
+  // and stops within the friction dead band, |e| <= (stiction) / kp = 0.064 rad.
+  Host h;
+  t::Motor motor;
+  h.run_until(1000);
+  h.arm(21);
+  loopbook::SetParamsMsg p = t::default_params();
+  p.kp = 5.0f;
+  p.kd = 0.2f;
+  p.tf_s = 0.01f;
+  h.set_params(p);
+  h.set_mode(kLoopPosition, kSignalStep, 0.0f, 3.14159265f, 0.1f);
+  CHECK(h.acked());
+  for (uint32_t t = 100000; t <= 3000000; t += 100000) {
+    h.run_until(t, 50, &motor);
+    h.heartbeat(21);
+  }
+  const double theta = motor.theta_counts * 2 * M_PI / 979.62;
+  CHECK(std::fabs(theta - M_PI) <= 0.32 / 5.0 + 0.01);
+  CHECK(std::fabs(motor.w) < 0.05);
+  // The position reference is bounded by the announced limit (100 rad here).
+  h.set_mode(kLoopPosition, kSignalSine, 60.0f, 1.0f, 50.0f);
+  CHECK_EQ(h.nack_reason(), kOutOfRange);
+}
+
+TEST(device_rate_change) {
+  // 500 Hz, every 2nd tick streamed (every tick would not fit 115200 baud): samples 4 ms apart,
+  // and the announced rate follows.
+  Host h;
+  h.run_until(1000);
+  h.set_rate(500, 5, 1);
+  CHECK_EQ(h.nack_reason(), kLinkBudget);
+  h.set_rate(500, 5, 2);
+  CHECK(h.acked());
+  CHECK_EQ(h.dev.rate_hz(), 500);
+  h.run_until(h.board.now + 200000);
+  const std::vector<SampleMsg> s = h.samples();
+  CHECK(s.size() >= 45);
+  bool ok = true;
+  for (size_t i = 1; i < s.size(); ++i) ok &= s[i].t_us - s[i - 1].t_us == 4000;
+  CHECK(ok);
+  h.send(kHello);
+  h.pump();
+  CHECK_EQ(read_device_hello(h.last(kDeviceHello)->body.data()).rate_hz, 500);
+}

@@ -207,8 +207,8 @@ TEST(golden_malformed_frames) {
     if (!CHECK(counted)) std::printf("  %s: not counted as %s\n", l.name.c_str(), cls.c_str());
     int want_reason = -1, want_field = -1;
     for (const std::string& x : l.extra) {
-      if (x.compare(0, 5, "nack=") == 0) want_reason = std::atoi(x.c_str() + 5);
-      if (x.compare(0, 6, "field=") == 0) want_field = std::atoi(x.c_str() + 6);
+      if (x.compare(0, 5, "nack=") == 0) want_reason = static_cast<int>(std::strtol(x.c_str() + 5, nullptr, 10));
+      if (x.compare(0, 6, "field=") == 0) want_field = static_cast<int>(std::strtol(x.c_str() + 6, nullptr, 10));
     }
     if (want_reason < 0) {
       if (!CHECK(h.count(kNack) == nacks_before)) std::printf("  %s was answered\n", l.name.c_str());
