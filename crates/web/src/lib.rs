@@ -59,3 +59,17 @@ pub fn evaluate(src: &str, variables_json: &str) -> Result<f64, JsError> {
     };
     model::Expr::parse(src).and_then(|e| e.number(&env)).map_err(|e| JsError::new(&e))
 }
+
+// ---- bench page ----
+// The in-lab bench (`www/bench.html`): `bench/` is the page, `serial/` the Web Serial link.
+
+mod bench;
+mod serial;
+
+/// Brings the bench page to life: called once by `bench.js` after the module is loaded. Marks
+/// the body with `data-ready="true"` when done.
+#[wasm_bindgen]
+pub fn bench_mount() -> Result<(), JsError> {
+    panic::install();
+    bench::mount().map_err(|e| JsError::new(&e.0))
+}

@@ -1,0 +1,108 @@
+//! The only code that touches the (unstable) Web Serial API.
+//!
+//! A [`SerialLink`] is an open port with its reader and writer. It reports what happens on
+//! the line through one callback ([`LinkEvent`]), the same events the virtual bench produces,
+//! so the page handles a real and a simulated rig with the same code.
+//!
+//! What the platform needs (`../shared/NOTES.md`, "Web Serial quirks"):
+//! - `requestPort()` needs a user gesture: [`request_port`] is called synchronously inside the
+//!   click handler, and only its promise is awaited;
+//! - the port opens with a 64 KiB buffer (the default 255 B overruns at 1 kHz);
+//! - reading uses the port's own reader, never `pipeThrough`;
+//! - a disconnect shows up as a rejected `read()` (`NetworkError`), reported as
+//!   [`LinkEvent::Lost`]; `ondisconnect` is not relied upon;
+//! - closing is `reader.cancel()` → `reader.releaseLock()` → `writer.releaseLock()` →
+//!   `port.close()`, each failure ignored (after a disconnect every step may fail);
+//! - 1200 baud reboots SAMD boards into their bootloader, so [`BAUD_RATES`] never offers it and
+//!   [`checked_baud`] refuses anything else.
+//!
+//! Outside wasm32 the API does not exist: [`available`] is false and [`request_port`] fails,
+//! so the crate still builds and tests natively.
+
+/// The baud rates the page offers. 1200 is never among them.
+pub const BAUD_RATES: [u32; 4] = [115_200, 250_000, 500_000, 1_000_000];
+
+/// Receive buffer of the port, bytes.
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code, reason = "used by the wasm32 link"))]
+pub const BUFFER_SIZE: u32 = 64 * 1024;
+
+/// `baud` if it is one of [`BAUD_RATES`].
+pub fn checked_baud(baud: u32) -> Option<u32> {
+    BAUD_RATES.contains(&baud).then_some(baud)
+}
+
+/// What a link reports.
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code, reason = "produced by the wasm32 link"))]
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LinkEvent {
+    /// Bytes arrived.
+    Bytes(Vec<u8>),
+    /// The link broke: a read failed (cable pulled, device reset away). The text is the
+    /// browser's reason.
+    Lost(String),
+    /// The link was closed on request.
+    Closed,
+}
+
+#[cfg(target_arch = "wasm32")]
+mod web_serial;
+#[cfg(target_arch = "wasm32")]
+pub use web_serial::{SerialLink, available, open, request_port};
+
+#[cfg(not(target_arch = "wasm32"))]
+mod native {
+    use std::rc::Rc;
+
+    use super::LinkEvent;
+    use crate::dom::{Fail, Res};
+
+    /// A pending `requestPort()` (never made outside the browser).
+    #[derive(Debug)]
+    pub struct PortRequest(());
+
+    /// An open port (never opened outside the browser).
+    #[derive(Debug)]
+    pub struct SerialLink(());
+
+    impl SerialLink {
+        /// Sends bytes.
+        pub fn write(&self, _bytes: &[u8]) {}
+
+        /// Closes the port.
+        pub fn close(&self) {}
+    }
+
+    /// Web Serial is a browser API.
+    pub fn available() -> bool {
+        false
+    }
+
+    /// Fails: there is no browser here.
+    pub fn request_port() -> Res<PortRequest> {
+        Err(Fail("Web Serial exists only in the browser".into()))
+    }
+
+    /// Never called (there is no [`PortRequest`]).
+    pub fn open(
+        _request: PortRequest,
+        _baud: u32,
+        _on_open: Box<dyn FnOnce(Res<SerialLink>)>,
+        _on_event: Rc<dyn Fn(LinkEvent)>,
+    ) {
+    }
+}
+#[cfg(not(target_arch = "wasm32"))]
+pub use native::{SerialLink, available, open, request_port};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn twelve_hundred_baud_is_never_offered() {
+        assert!(!BAUD_RATES.contains(&1200));
+        assert_eq!(checked_baud(1200), None);
+        assert_eq!(checked_baud(115_200), Some(115_200));
+        assert_eq!(checked_baud(9600), None);
+    }
+}

@@ -1,0 +1,252 @@
+//! Web Serial in the browser (module doc of `serial` for the rules it follows).
+//!
+//! Calls that may throw (`getReader`, `releaseLock`, `cancel`, `close`) go through
+//! [`call`], which turns a JS exception into an `Err` instead of letting it cross the wasm
+//! frames.
+
+use std::cell::Cell;
+use std::rc::Rc;
+
+use js_sys::{Function, Promise, Reflect, Uint8Array};
+use wasm_bindgen::{JsCast, JsValue};
+use web_sys::{SerialOptions, SerialPort, WritableStreamDefaultWriter};
+
+use super::{BUFFER_SIZE, LinkEvent, checked_baud};
+use crate::dom::{Fail, Res};
+
+/// A `requestPort()` made inside a click handler, not yet settled.
+#[derive(Debug)]
+pub struct PortRequest(Promise);
+
+struct Inner {
+    port: SerialPort,
+    reader: JsValue,
+    writer: WritableStreamDefaultWriter,
+    closing: Cell<bool>,
+    released: Cell<bool>,
+    on_event: Rc<dyn Fn(LinkEvent)>,
+}
+
+/// An open port.
+pub struct SerialLink {
+    inner: Rc<Inner>,
+}
+
+impl std::fmt::Debug for SerialLink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SerialLink").field("closing", &self.inner.closing.get()).finish()
+    }
+}
+
+/// `obj.name()` with JS exceptions caught.
+fn call(obj: &JsValue, name: &str) -> Result<JsValue, JsValue> {
+    let f: Function = Reflect::get(obj, &JsValue::from_str(name))?.dyn_into()?;
+    f.call0(obj)
+}
+
+/// Awaits `obj.name()` if it returns a promise; every failure is swallowed (used while
+/// closing, when the port may already be gone).
+async fn call_and_wait(obj: &JsValue, name: &str) {
+    if let Ok(v) = call(obj, name)
+        && let Ok(p) = v.dyn_into::<Promise>()
+    {
+        let _ = p.await;
+    }
+}
+
+/// A browser error as text: `NetworkError: The device has been lost.`
+fn describe(e: &JsValue) -> String {
+    let get = |k: &str| Reflect::get(e, &JsValue::from_str(k)).ok().and_then(|v| v.as_string());
+    match (get("name"), get("message")) {
+        (Some(n), Some(m)) if !m.is_empty() => format!("{n}: {m}"),
+        (Some(n), _) => n,
+        (None, Some(m)) => m,
+        (None, None) => e.as_string().unwrap_or_else(|| "unknown error".into()),
+    }
+}
+
+/// Whether this browser has Web Serial (Chromium-based browsers, in a secure context).
+pub fn available() -> bool {
+    web_sys::window()
+        .map(|w| w.navigator())
+        .and_then(|n| Reflect::get(&n, &JsValue::from_str("serial")).ok())
+        .is_some_and(|s| s.is_object())
+}
+
+/// Asks the browser for a port. Call it synchronously from a click handler: the browser shows
+/// its port chooser only in response to a user gesture.
+pub fn request_port() -> Res<PortRequest> {
+    if !available() {
+        return Err(Fail("this browser has no Web Serial (use Chrome or Edge)".into()));
+    }
+    let navigator = crate::dom::window()?.navigator();
+    let serial = navigator.serial();
+    let promise: Promise = call(&serial, "requestPort")
+        .map_err(|e| Fail(describe(&e)))?
+        .dyn_into()
+        .map_err(|_| Fail("requestPort did not return a promise".into()))?;
+    Ok(PortRequest(promise))
+}
+
+async fn open_port(
+    request: PortRequest,
+    baud: u32,
+) -> Res<(SerialPort, JsValue, WritableStreamDefaultWriter)> {
+    let baud = checked_baud(baud).ok_or_else(|| Fail(format!("{baud} baud is not offered")))?;
+    let port: SerialPort = request
+        .0
+        .await
+        .map_err(|e| {
+            let text = describe(&e);
+            if text.starts_with("NotFoundError") {
+                Fail("no port was chosen".into())
+            } else {
+                Fail(text)
+            }
+        })?
+        .unchecked_into();
+    let options = SerialOptions::new(baud);
+    options.set_buffer_size(BUFFER_SIZE);
+    port.open(&options)
+        .await
+        .map_err(|e| Fail(format!("the port did not open ({})", describe(&e))))?;
+    let readable =
+        Reflect::get(&port, &JsValue::from_str("readable")).map_err(|e| Fail(describe(&e)))?;
+    let reader = call(&readable, "getReader").map_err(|e| Fail(describe(&e)))?;
+    let writable =
+        Reflect::get(&port, &JsValue::from_str("writable")).map_err(|e| Fail(describe(&e)))?;
+    let writer: WritableStreamDefaultWriter =
+        call(&writable, "getWriter").map_err(|e| Fail(describe(&e)))?.unchecked_into();
+    Ok((port, reader, writer))
+}
+
+/// Waits for the port chosen in `request`, opens it at `baud` with a 64 KiB buffer, then
+/// reports the link to `on_open` and everything that arrives to `on_event`.
+pub fn open(
+    request: PortRequest,
+    baud: u32,
+    on_open: Box<dyn FnOnce(Res<SerialLink>)>,
+    on_event: Rc<dyn Fn(LinkEvent)>,
+) {
+    js_sys::futures::spawn_local(async move {
+        match open_port(request, baud).await {
+            Ok((port, reader, writer)) => {
+                let inner = Rc::new(Inner {
+                    port,
+                    reader,
+                    writer,
+                    closing: Cell::new(false),
+                    released: Cell::new(false),
+                    on_event,
+                });
+                on_open(Ok(SerialLink { inner: inner.clone() }));
+                js_sys::futures::spawn_local(read_loop(inner));
+            }
+            Err(e) => on_open(Err(e)),
+        }
+    });
+}
+
+async fn read_loop(inner: Rc<Inner>) {
+    loop {
+        let Ok(read) = call(&inner.reader, "read").and_then(|p| p.dyn_into::<Promise>()) else {
+            (inner.on_event)(LinkEvent::Lost("the port cannot be read".into()));
+            release(&inner).await;
+            return;
+        };
+        match read.await {
+            Ok(chunk) => {
+                let done = Reflect::get(&chunk, &JsValue::from_str("done"))
+                    .map(|v| v.is_truthy())
+                    .unwrap_or(true);
+                if done {
+                    let ev = if inner.closing.get() {
+                        LinkEvent::Closed
+                    } else {
+                        LinkEvent::Lost("the port closed".into())
+                    };
+                    release(&inner).await;
+                    (inner.on_event)(ev);
+                    return;
+                }
+                if let Ok(value) = Reflect::get(&chunk, &JsValue::from_str("value"))
+                    && let Ok(bytes) = value.dyn_into::<Uint8Array>()
+                {
+                    (inner.on_event)(LinkEvent::Bytes(bytes.to_vec()));
+                }
+            }
+            Err(e) => {
+                let ev = if inner.closing.get() {
+                    LinkEvent::Closed
+                } else {
+                    LinkEvent::Lost(describe(&e))
+                };
+                if !inner.closing.get() {
+                    web_sys::console::warn_1(
+                        &format!("serial port: read failed: {}", describe(&e)).into(),
+                    );
+                }
+                release(&inner).await;
+                (inner.on_event)(ev);
+                return;
+            }
+        }
+    }
+}
+
+/// `reader.cancel()` → `reader.releaseLock()` → `writer.releaseLock()` → `port.close()`, once.
+async fn release(inner: &Inner) {
+    if inner.released.replace(true) {
+        return;
+    }
+    call_and_wait(&inner.reader, "cancel").await;
+    let _ = call(&inner.reader, "releaseLock");
+    let _ = call(&inner.writer, "releaseLock");
+    call_and_wait(&inner.port, "close").await;
+}
+
+impl SerialLink {
+    /// Sends bytes. A failed write (the port is gone) is logged as a warning; the read side
+    /// reports the loss.
+    pub fn write(&self, bytes: &[u8]) {
+        if bytes.is_empty() || self.inner.closing.get() || self.inner.released.get() {
+            return;
+        }
+        let chunk = Uint8Array::from(bytes);
+        let promise = match Reflect::get(&self.inner.writer, &JsValue::from_str("write"))
+            .and_then(|f| f.dyn_into::<Function>())
+            .and_then(|f| f.call1(&self.inner.writer, &chunk))
+            .and_then(|p| p.dyn_into::<Promise>())
+        {
+            Ok(p) => p,
+            Err(e) => {
+                web_sys::console::warn_1(
+                    &format!("serial port: write failed: {}", describe(&e)).into(),
+                );
+                return;
+            }
+        };
+        js_sys::futures::spawn_local(async move {
+            if let Err(e) = promise.await {
+                web_sys::console::warn_1(
+                    &format!("serial port: write failed: {}", describe(&e)).into(),
+                );
+            }
+        });
+    }
+
+    /// Closes the port; [`LinkEvent::Closed`] follows when the reader has stopped.
+    pub fn close(&self) {
+        if self.inner.closing.replace(true) {
+            return;
+        }
+        let inner = self.inner.clone();
+        js_sys::futures::spawn_local(async move {
+            let was_released = inner.released.get();
+            release(&inner).await;
+            if was_released {
+                (inner.on_event)(LinkEvent::Closed);
+            }
+        });
+    }
+}
