@@ -6,8 +6,11 @@ Writes tests/reference/golden.json, which tests/tests/reference.rs checks sim-co
 Generated with (and refusing other versions unless --allow-other-versions is given):
     Python 3.11.7, python-control 0.10.2, scipy 1.17.1, numpy 2.4.6
 
-Run from the repository root:
+Run from the repository root (bench/lsim_vs_scipy.sh creates bench/.venv; the generator also
+needs python-control there):
+    bench/.venv/bin/pip install control==0.10.2 scipy==1.17.1 numpy==2.4.6
     bench/.venv/bin/python tests/reference/generate.py
+The output is deterministic: rerunning it with these versions reproduces golden.json.
 
 Sources, per quantity (each entry in the JSON also names its own source):
 - step, impulse: control.step_response / control.impulse_response on an explicit grid
