@@ -411,6 +411,84 @@ proptest! {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Root symmetry that stalls an unshifted QR iteration
+// ---------------------------------------------------------------------------------------------
+
+/// Roots that come in ± pairs (the polynomial is even in s): ±r, ±jω, or the quadruple
+/// ±a ± jb. Their companion matrices have eigenvalues of equal modulus in opposite half planes,
+/// which stalls a Francis QR iteration without exceptional shifts; the margin and bandwidth
+/// polynomials in ω have this structure by construction.
+fn symmetric_roots() -> impl Strategy<Value = Vec<Complex64>> {
+    prop::collection::vec(
+        prop_oneof![
+            (0.2f64..5.0).prop_map(|r| vec![Complex64::new(r, 0.0), Complex64::new(-r, 0.0)]),
+            (0.2f64..5.0).prop_map(|w| vec![Complex64::new(0.0, w), Complex64::new(0.0, -w)]),
+            (0.2f64..5.0, 0.2f64..5.0).prop_map(|(a, b)| {
+                vec![
+                    Complex64::new(a, b),
+                    Complex64::new(a, -b),
+                    Complex64::new(-a, b),
+                    Complex64::new(-a, -b),
+                ]
+            }),
+        ],
+        1..=2,
+    )
+    .prop_map(|groups| {
+        let mut out: Vec<Complex64> = Vec::new();
+        for g in groups {
+            if g.iter().all(|z| out.iter().all(|o| (o - z).norm() >= 0.3)) {
+                out.extend(g);
+            }
+        }
+        out
+    })
+}
+
+proptest! {
+    #![proptest_config(config(128))]
+
+    #[test]
+    fn poles_of_even_polynomials_are_found(roots in symmetric_roots(), k in 0.5f64..5.0) {
+        // 1/(s^4 + 1), 1/(s^4 + 3 s^2 + 3) and most even quartics failed with NoConvergence
+        // before the root finder got a fallback.
+        let g = tf(&[k], &from_roots(&roots, 1.0)).unwrap();
+        let p = poles(&g).unwrap();
+        prop_assert_eq!(p.len(), roots.len());
+        let mut left = p.clone();
+        for want in &roots {
+            let (i, d) = left
+                .iter()
+                .enumerate()
+                .map(|(i, z)| (i, (z - want).norm()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
+            prop_assert!(d <= 1e-8 * want.norm().max(1.0), "pole {} missing from {:?}", want, p);
+            left.swap_remove(i);
+        }
+        // And the frequency-domain crossings of the same model as a loop.
+        let _ = margin(&g).unwrap();
+        let _ = bandwidth(&g).unwrap();
+    }
+}
+
+#[test]
+fn poles_of_classic_even_denominators() {
+    // Analytic: s^4 + 1 has the four roots e^{jπ(2k+1)/4}.
+    let g = tf(&[1.0], &[1.0, 0.0, 0.0, 0.0, 1.0]).unwrap();
+    let p = poles(&g).unwrap();
+    assert_eq!(p.len(), 4);
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    for (re, im) in [(h, h), (h, -h), (-h, h), (-h, -h)] {
+        assert!(p.iter().any(|z| (z - Complex64::new(re, im)).norm() < 1e-12), "{p:?}");
+    }
+    // s^6 + 1: roots e^{jπ(2k+1)/6}; all six on the unit circle.
+    let p = poles(&tf(&[1.0], &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]).unwrap()).unwrap();
+    assert_eq!(p.len(), 6);
+    assert!(p.iter().all(|z| (z.norm() - 1.0).abs() < 1e-12), "{p:?}");
+}
+
+// ---------------------------------------------------------------------------------------------
 // No panic on random, possibly degenerate input
 // ---------------------------------------------------------------------------------------------
 
