@@ -7,7 +7,7 @@ function banner(text) {
   document.body.prepend(div);
 }
 
-import('./pkg/loopbook_web.js')
+import('./pkg/loopbook_bench.js')
   .then(async (m) => {
     await m.default();
     m.bench_mount();

@@ -97,6 +97,96 @@ export async function open(context, url, base) {
     if (res.status() >= 400) problems.push(`HTTP ${res.status()}: ${res.url()}`);
   });
   await page.goto(url);
-  await page.waitForSelector('body[data-ready="true"]', { timeout: 30000 });
+  // Pages built from the site's shell say when they are ready; any other page is waited for
+  // until it has loaded and drawn two frames.
+  const kind = await page.getAttribute('body', 'data-page');
+  if (['lab', 'index', '404'].includes(kind)) {
+    await page.waitForSelector('body[data-ready="true"]', { timeout: 30000 });
+  } else {
+    await page.waitForLoadState('load');
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  }
   return { page, problems };
+}
+
+/// The HTML pages of the built site.
+export function pages() {
+  return fs.readdirSync(DIST).filter((f) => f.endsWith('.html')).sort();
+}
+
+/// The lab pages (those with an `<article class="lb-lab">`).
+export function labPages() {
+  return pages().filter((f) => fs.readFileSync(path.join(DIST, f), 'utf8').includes('<article class="lb-lab"'));
+}
+
+/// Pixel statistics of every canvas matching `selector` inside `root`.
+export async function canvasStats(page, selector) {
+  return page.$$eval(selector, (cs) =>
+    cs.map((c) => {
+      if (!c.width || !c.height) return { width: 0, height: 0, inked: 0 };
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      let inked = 0;
+      let coloured = 0;
+      for (let i = 0; i < d.length; i += 4) {
+        if (d[i + 3] > 0 && (d[i] < 235 || d[i + 1] < 235 || d[i + 2] < 235)) inked++;
+        if (d[i + 3] > 0 && Math.max(d[i], d[i + 1], d[i + 2]) - Math.min(d[i], d[i + 1], d[i + 2]) > 60) coloured++;
+      }
+      return { width: c.width, height: c.height, inked, coloured };
+    }),
+  );
+}
+
+/// Keeps a copy of a canvas's pixels under `key` (in the page), for `pixelsChanged`.
+export async function snapshot(page, canvas, key) {
+  await canvas.evaluate((c, key) => {
+    window.__lbSnap = window.__lbSnap || {};
+    window.__lbSnap[key] = c.getContext('2d').getImageData(0, 0, c.width, c.height).data.slice();
+  }, key);
+}
+
+/// How many pixels of the canvas differ from its snapshot `key`.
+export async function pixelsChanged(page, canvas, key) {
+  return canvas.evaluate((c, key) => {
+    const a = window.__lbSnap[key];
+    const b = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    if (a.length !== b.length) return Infinity;
+    let n = 0;
+    for (let i = 0; i < a.length; i += 4) {
+      if (a[i] !== b[i] || a[i + 1] !== b[i + 1] || a[i + 2] !== b[i + 2]) n++;
+    }
+    return n;
+  }, key);
+}
+
+/// The number of draws a chart has done.
+export async function draws(chart) {
+  return Number((await chart.getAttribute('data-draws')) || 0);
+}
+
+/// Waits until the chart has drawn more than `before` times.
+export async function waitForDraw(page, chart, before) {
+  await page.waitForFunction(([c, n]) => Number(c.getAttribute('data-draws') || 0) > n, [chart, before], { timeout: 15000 });
+}
+
+/// Evaluates an expression of the Loopbook language in the page, with `vars`.
+export async function evaluate(page, src, vars) {
+  return page.evaluate(
+    async ([src, vars]) => {
+      const m = await import('./pkg/loopbook_web.js');
+      return m.evaluate(src, JSON.stringify(vars));
+    },
+    [src, vars],
+  );
+}
+
+/// The parameter values the page is using (defaults or the student's variant).
+export async function values(page) {
+  return JSON.parse(await page.getAttribute('article.lb-lab', 'data-values'));
+}
+
+/// Waits for a download triggered by `action` and returns its name and bytes.
+export async function download(page, action) {
+  const [d] = await Promise.all([page.waitForEvent('download', { timeout: 15000 }), action()]);
+  const file = await d.path();
+  return { name: d.suggestedFilename(), bytes: await fsp.readFile(file) };
 }

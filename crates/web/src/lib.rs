@@ -62,12 +62,17 @@ pub fn evaluate(src: &str, variables_json: &str) -> Result<f64, JsError> {
 
 // ---- bench page ----
 // The in-lab bench (`www/bench.html`): `bench/` is the page, `serial/` the Web Serial link.
+// It ships as its own wasm module (feature `bench`, `pkg/loopbook_bench*`), so the lab pages
+// do not download it; natively it is always compiled, for its tests.
 
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
 mod bench;
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
 mod serial;
 
 /// Brings the bench page to life: called once by `bench.js` after the module is loaded. Marks
 /// the body with `data-ready="true"` when done.
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
 #[wasm_bindgen]
 pub fn bench_mount() -> Result<(), JsError> {
     panic::install();

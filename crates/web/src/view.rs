@@ -45,8 +45,8 @@ pub struct ChartView {
     aspect: f64,
     /// File name stem for exports.
     name: String,
-    /// Called after every draw with the time the draw took, in ms.
-    on_drawn: Option<Rc<dyn Fn(f64)>>,
+    /// New data waits for [`ChartView::draw_pending`].
+    dirty: bool,
     draws: u32,
 }
 
@@ -111,7 +111,7 @@ impl ChartView {
             pending: false,
             aspect,
             name: name.to_string(),
-            on_drawn: None,
+            dirty: false,
             draws: 0,
         }));
         Self::wire(&this, &overlay, &reset, &png, &svg, &csv)?;
@@ -191,6 +191,15 @@ impl ChartView {
 
     /// Replaces the data and schedules a draw. Zoom and pins stay; pins follow their series.
     pub fn set_chart(this: &ViewRef, chart: Chart) {
+        Self::set_data(this, chart);
+        this.borrow_mut().pending = false;
+        Self::request_draw(this);
+    }
+
+    /// Replaces the data without scheduling a draw: the owner draws it with
+    /// [`ChartView::draw_pending`] in its own animation frame (a figure draws all its charts
+    /// in one frame).
+    pub fn set_data(this: &ViewRef, chart: Chart) {
         {
             let mut v = this.borrow_mut();
             let same_axes = v.chart.x == chart.x && v.chart.y.label == chart.y.label;
@@ -202,18 +211,22 @@ impl ChartView {
             let pins: Vec<Hit> = v.pins.iter().filter_map(|p| v.snap(p.series, p.x)).collect();
             v.pins = pins;
             v.hover = None;
+            v.dirty = true;
         }
-        Self::request_draw(this);
+    }
+
+    /// Draws now if new data is waiting.
+    pub fn draw_pending(this: &ViewRef) -> Res<()> {
+        let mut v = this.borrow_mut();
+        if !std::mem::replace(&mut v.dirty, false) {
+            return Ok(());
+        }
+        v.draw_now()
     }
 
     /// The chart being shown.
     pub fn chart(&self) -> &Chart {
         &self.chart
-    }
-
-    /// Sets the callback run after each draw.
-    pub fn set_on_drawn(&mut self, f: Rc<dyn Fn(f64)>) {
-        self.on_drawn = Some(f);
     }
 
     /// Draws at the next animation frame (once, however often it is asked).
@@ -223,17 +236,11 @@ impl ChartView {
         }
         let t = this.clone();
         let scheduled = dom::next_frame(move || {
-            let started = dom::now_ms();
-            let cb = {
-                let mut v = t.borrow_mut();
-                v.pending = false;
-                if let Err(e) = v.draw_now() {
-                    web_sys::console::warn_1(&format!("chart `{}`: {e}", v.name).into());
-                }
-                v.on_drawn.clone()
-            };
-            if let Some(cb) = cb {
-                cb(dom::now_ms() - started);
+            let mut v = t.borrow_mut();
+            v.pending = false;
+            v.dirty = false;
+            if let Err(e) = v.draw_now() {
+                web_sys::console::warn_1(&format!("chart `{}`: {e}", v.name).into());
             }
         });
         if scheduled.is_err() {
@@ -241,7 +248,8 @@ impl ChartView {
         }
     }
 
-    fn draw_now(&mut self) -> Res<()> {
+    /// Draws the chart now.
+    pub fn draw_now(&mut self) -> Res<()> {
         let css_w = f64::from(self.root.client_width()).max(240.0);
         let css_h = (css_w * self.aspect).clamp(160.0, 520.0);
         self.scale = dom::device_pixel_ratio();
@@ -281,31 +289,50 @@ impl ChartView {
         Some(Hit { series: i, x: p.0, y: p.1 })
     }
 
-    /// The sample nearest to the pixel position, within reach.
+    /// The sample the pointer is on: for series in time or frequency order, the sample
+    /// nearest in x on the series nearest in y (a data cursor that follows the curve); for
+    /// scattered points (poles, measured rows), the nearest point within reach.
     fn hit(&self, at: (f64, f64)) -> Option<Hit> {
         let f = self.frame?;
+        if !f.contains(at.0, at.1) {
+            return None;
+        }
         let reach = 40.0 * self.scale;
         let mut best: Option<(f64, Hit)> = None;
+        let mut consider = |d: f64, h: Hit| {
+            if best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, h));
+            }
+        };
         for (i, s) in self.chart.series.iter().enumerate() {
-            let sorted = plot::decimate::is_sorted_by_x(&s.points);
-            let candidates: Box<dyn Iterator<Item = &(f64, f64)>> = if sorted && s.points.len() > 64
-            {
+            let sorted = matches!(s.style, plot::Style::Line | plot::Style::Dashed)
+                && plot::decimate::is_sorted_by_x(&s.points);
+            if sorted {
                 let (x, _) = f.from_px(at.0, at.1);
                 let k = s.points.partition_point(|p| p.0 < x);
-                let lo = k.saturating_sub(24);
-                let hi = (k + 24).min(s.points.len());
-                Box::new(s.points.get(lo..hi).unwrap_or(&[]).iter())
-            } else {
-                Box::new(s.points.iter())
-            };
-            for &(x, y) in candidates {
-                let (px, py) = f.to_px(x, y);
-                if !(px.is_finite() && py.is_finite() && f.contains(px, py)) {
+                let near = [k.saturating_sub(1), k.min(s.points.len().saturating_sub(1))];
+                let Some(&(px, py)) = near
+                    .iter()
+                    .filter_map(|&j| s.points.get(j))
+                    .filter(|p| p.0.is_finite() && p.1.is_finite())
+                    .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))
+                else {
                     continue;
+                };
+                let (qx, qy) = f.to_px(px, py);
+                if qx.is_finite() && qy.is_finite() && f.contains(qx, qy) {
+                    consider((qy - at.1).abs(), Hit { series: i, x: px, y: py });
                 }
-                let d = ((px - at.0).powi(2) + (py - at.1).powi(2)).sqrt();
-                if d <= reach && best.is_none_or(|(bd, _)| d < bd) {
-                    best = Some((d, Hit { series: i, x, y }));
+            } else {
+                for &(x, y) in &s.points {
+                    let (qx, qy) = f.to_px(x, y);
+                    if !(qx.is_finite() && qy.is_finite() && f.contains(qx, qy)) {
+                        continue;
+                    }
+                    let d = ((qx - at.0).powi(2) + (qy - at.1).powi(2)).sqrt();
+                    if d <= reach {
+                        consider(d, Hit { series: i, x, y });
+                    }
                 }
             }
         }

@@ -59,62 +59,88 @@ pub fn build(args: &[String]) -> Result<PathBuf, String> {
     build_with(&opts)
 }
 
+/// The wasm modules of the site: the lab pages' and the in-lab bench page's (feature `bench`),
+/// so that a lab page does not download the bench.
+const MODULES: &[(&str, &[&str])] = &[("loopbook_web", &[]), ("loopbook_bench", &["bench"])];
+
 fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
     let root = sh::root();
-    let wasm = build_wasm()?;
     let bindgen = ensure_wasm_bindgen()?;
+    let mut built = Vec::new();
+    for (name, features) in MODULES {
+        built.push((*name, build_wasm(name, features)?));
+    }
     prepare_out_dir(&opts.out)?;
     let pkg = opts.out.join("pkg");
     let pkg_s = path_str(&pkg)?;
-    let wasm_s = path_str(&wasm)?;
-    sh::run(&bindgen, &["--target", "web", "--no-typescript", "--out-dir", pkg_s, wasm_s])?;
-    let bg = pkg.join("loopbook_web_bg.wasm");
-    let raw = file_len(&bg)?;
-    if opts.optimise {
-        optimise_wasm(&bg)?;
+    let mut sizes = Vec::new();
+    for (name, wasm) in &built {
+        let wasm_s = path_str(wasm)?;
+        sh::run(
+            &bindgen,
+            &["--target", "web", "--no-typescript", "--out-name", name, "--out-dir", pkg_s, wasm_s],
+        )?;
+        let bg = pkg.join(format!("{name}_bg.wasm"));
+        let raw = file_len(&bg)?;
+        if opts.optimise {
+            optimise_wasm(&bg)?;
+        }
+        let shipped = std::fs::read(&bg).map_err(|e| format!("could not read wasm: {e}"))?;
+        sizes.push((*name, raw, shipped.len(), gzip_len(&shipped)));
     }
     copy_www(&root.join("www"), &opts.out)?;
     site::render(&root, &opts.out)?;
     std::fs::write(opts.out.join(MARKER), "written by cargo xtask build\n")
         .map_err(|e| format!("could not write {}: {e}", opts.out.join(MARKER).display()))?;
-    let size = file_len(&bg)?;
-    let gz = gzip_len(&std::fs::read(&bg).map_err(|e| format!("could not read wasm: {e}"))?);
-    eprintln!(
-        "xtask: wasm {} bytes after wasm-bindgen, {} bytes shipped, {} bytes gzip",
-        raw, size, gz
-    );
+    for (name, raw, size, gz) in sizes {
+        eprintln!(
+            "xtask: {name}_bg.wasm: {raw} bytes after wasm-bindgen, {size} bytes shipped, {gz} bytes gzip"
+        );
+    }
     eprintln!("xtask: site written to {}", opts.out.display());
     Ok(opts.out.clone())
 }
 
-/// Compiles `crates/web` for wasm32 and returns the path of the `.wasm` file.
-fn build_wasm() -> Result<PathBuf, String> {
+/// Compiles `crates/web` for wasm32 with `features` and returns a copy of the `.wasm` file
+/// named `<name>.wasm` (both modules come out of cargo under the same name).
+fn build_wasm(name: &str, features: &[&str]) -> Result<PathBuf, String> {
     crate::test::ensure_wasm_target()?;
+    let features = features.join(",");
+    let mut args = vec![
+        "build",
+        "--locked",
+        "-p",
+        "loopbook-web",
+        "--lib",
+        "--target",
+        WASM_TARGET,
+        "--profile",
+        WASM_PROFILE,
+    ];
+    if !features.is_empty() {
+        args.extend_from_slice(&["--features", &features]);
+    }
     // Keep the `target_features` section so that wasm-bindgen sees the wasm features in use
-    // (wasm-opt strips the rest), and optimise for size: opt-level "z" ships about 8 % less
-    // gzip than the profile's "s" (305 KB against 325 KB here), and the time-critical loops
-    // (simulation, decimation) stay well inside a frame.
+    // (wasm-opt strips the rest), and optimise for size: opt-level "z" ships about 6 % less
+    // gzip than the profile's "s" (305 KB against 325 KB for the lab module when measured), and
+    // the time-critical loops (simulation, decimation) stay well inside a frame.
     sh::run_env(
         &sh::root(),
         "cargo",
-        &[
-            "build",
-            "--locked",
-            "-p",
-            "loopbook-web",
-            "--lib",
-            "--target",
-            WASM_TARGET,
-            "--profile",
-            WASM_PROFILE,
-        ],
+        &args,
         &[
             ("CARGO_PROFILE_WASM_RELEASE_STRIP", "debuginfo"),
             ("CARGO_PROFILE_WASM_RELEASE_OPT_LEVEL", "z"),
         ],
     )?;
-    let wasm = target_dir().join(WASM_TARGET).join(WASM_PROFILE).join("loopbook_web.wasm");
-    if wasm.is_file() { Ok(wasm) } else { Err(format!("cargo did not produce {}", wasm.display())) }
+    let dir = target_dir().join(WASM_TARGET).join(WASM_PROFILE);
+    let wasm = dir.join("loopbook_web.wasm");
+    if !wasm.is_file() {
+        return Err(format!("cargo did not produce {}", wasm.display()));
+    }
+    let copy = dir.join(format!("{name}.module.wasm"));
+    std::fs::copy(&wasm, &copy).map_err(|e| format!("could not copy {}: {e}", wasm.display()))?;
+    Ok(copy)
 }
 
 /// Cargo's target folder, honouring `CARGO_TARGET_DIR`.
@@ -569,9 +595,12 @@ fn e2e_dir() -> PathBuf {
     sh::root().join("tests").join("e2e")
 }
 
-/// Installs chromium, chromedriver and the npm test packages when they are missing.
+/// Installs chromium, chromedriver, node and the npm test packages when they are missing.
 fn ensure_browser_tools() -> Result<(), String> {
-    sh::apt_install(&["chromium", "chromium-driver", "nodejs", "npm"])?;
+    sh::apt_install(&["chromium", "chromium-driver"])?;
+    if !sh::have("node") || !sh::have("npm") {
+        sh::apt_install(&["nodejs", "npm"])?;
+    }
     let dir = e2e_dir();
     if !dir.join("node_modules").join("playwright-core").is_dir() {
         sh::run_in(&dir, "npm", &["ci", "--no-audit", "--no-fund"])?;
@@ -630,7 +659,17 @@ pub fn test(args: &[String]) -> Result<(), String> {
     let dist = build_with(&BuildOptions { out, optimise: true })?;
     let dist_s = path_str(&dist)?.to_string();
     let mut node_args = vec!["--test".to_string(), "--test-concurrency=1".to_string()];
-    node_args.extend(args.iter().cloned());
+    if args.is_empty() {
+        let mut files: Vec<String> = std::fs::read_dir(e2e_dir())
+            .map_err(|e| format!("could not list tests/e2e: {e}"))?
+            .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+            .filter(|n| n.ends_with(".test.mjs"))
+            .collect();
+        files.sort();
+        node_args.extend(files);
+    } else {
+        node_args.extend(args.iter().cloned());
+    }
     run_node(&node_args, &dist_s)
 }
 

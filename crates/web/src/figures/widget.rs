@@ -83,6 +83,7 @@ pub struct FigureWidget {
     anim: Option<Rc<RefCell<AnimCtl>>>,
     input_at: Rc<Cell<f64>>,
     simulate_ms: Rc<Cell<f64>>,
+    frame_pending: Rc<Cell<bool>>,
     last: Option<Output>,
 }
 
@@ -266,6 +267,7 @@ impl FigureWidget {
             anim,
             input_at: Rc::new(Cell::new(dom::now_ms())),
             simulate_ms: Rc::new(Cell::new(0.0)),
+            frame_pending: Rc::new(Cell::new(false)),
             last: None,
         }));
         Self::wire_sliders(&this)?;
@@ -347,6 +349,38 @@ impl FigureWidget {
             })?;
         }
         Ok(())
+    }
+
+    /// Draws every chart with new data at the next animation frame, then tells the page how
+    /// long the update took (`lb-frame`).
+    fn schedule_draw(&self) {
+        if self.frame_pending.replace(true) {
+            return;
+        }
+        let views = self.views.clone();
+        let root = self.root.clone();
+        let input_at = self.input_at.clone();
+        let sim_ms = self.simulate_ms.clone();
+        let pending = self.frame_pending.clone();
+        let scheduled = dom::next_frame(move || {
+            pending.set(false);
+            let started = dom::now_ms();
+            for v in &views {
+                if let Err(e) = ChartView::draw_pending(v) {
+                    web_sys::console::warn_1(&format!("figure: {e}").into());
+                }
+            }
+            let end = dom::now_ms();
+            let detail = [
+                ("latency", end - input_at.get()),
+                ("simulate", sim_ms.get()),
+                ("draw", end - started),
+            ];
+            let _ = dom::emit(&root, "lb-frame", &detail);
+        });
+        if scheduled.is_err() {
+            self.frame_pending.set(false);
+        }
     }
 
     fn save_sliders(&self) {
@@ -440,24 +474,12 @@ impl FigureWidget {
             let aspect = if k == 0 { 0.5 } else { 0.3 };
             let name = format!("{}-{}", w.model.spec.id, k + 1);
             let v = ChartView::new(&w.charts, &name, aspect)?;
-            if k == 0 {
-                let root = w.root.clone();
-                let input_at = w.input_at.clone();
-                let sim_ms = w.simulate_ms.clone();
-                v.borrow_mut().set_on_drawn(Rc::new(move |draw_ms| {
-                    let latency = dom::now_ms() - input_at.get();
-                    let _ = dom::emit(
-                        &root,
-                        "lb-frame",
-                        &[("latency", latency), ("simulate", sim_ms.get()), ("draw", draw_ms)],
-                    );
-                }));
-            }
             w.views.push(v);
         }
         for (v, c) in w.views.iter().zip(out.charts.iter()) {
-            ChartView::set_chart(v, c.clone());
+            ChartView::set_data(v, c.clone());
         }
+        w.schedule_draw();
         w.notes.set_inner_html("");
         for n in &out.notes {
             w.notes.append_child(dom::text_el("li", "", n)?.as_ref())?;

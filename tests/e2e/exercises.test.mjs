@@ -1,0 +1,100 @@
+// For every exercise of every lab: a right and a wrong answer get the right feedback (a wrong
+// one shows the hint), an attempt offers the worked solution, and progress survives a reload.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { serve, launch, open, labPages, evaluate, values, DIST } from './helpers.mjs';
+
+let server;
+let browser;
+before(async () => {
+  server = await serve(DIST);
+  browser = await launch();
+});
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+async function answer(ex, name, text) {
+  const box = await ex.$(`input.lb-answer-input[data-name="${name}"]`);
+  await box.fill(text);
+}
+
+async function check(ex) {
+  await (await ex.$('button.lb-check')).click();
+  return ex.getAttribute('data-result');
+}
+
+/// A number the checker must reject: well outside any tolerance of `x`.
+function wrong(x) {
+  return String(x === 0 ? 1 : x * 1.7 + Math.sign(x));
+}
+
+for (const file of labPages()) {
+  test(`${file}: right and wrong answers`, async () => {
+    const { page, problems } = await open(browser.context, server.url + file, server.url);
+    const vars = await values(page);
+    const exercises = await page.$$('section.lb-exercise');
+    for (const ex of exercises) {
+      const id = await ex.getAttribute('id');
+      const spec = JSON.parse(await ex.getAttribute('data-spec'));
+      await ex.scrollIntoViewIfNeeded();
+      if (spec.answer) {
+        const expected = await evaluate(page, spec.answer, vars);
+        await answer(ex, 'answer', wrong(expected));
+        assert.equal(await check(ex), 'wrong', `${id}: ${wrong(expected)} was accepted (expected ${expected})`);
+        const hint = await ex.$('.lb-exercise-hint');
+        if (hint) assert.ok(await hint.isVisible(), `${id}: the hint shows after a wrong answer`);
+        await answer(ex, 'answer', String(expected));
+        assert.equal(await check(ex), 'right', `${id}: ${expected} was rejected`);
+        await answer(ex, 'answer', 'not a number');
+        assert.equal(await check(ex), 'unreadable', `${id}: text is not counted as an answer`);
+      } else {
+        for (const input of spec.inputs) {
+          await answer(ex, input.name, String(await evaluate(page, input.example, vars)));
+        }
+        assert.equal(await check(ex), 'right', `${id}: the example design was rejected`);
+        const passes = await ex.$$eval('.lb-checks li', (ls) => ls.map((l) => l.className));
+        assert.equal(passes.length, spec.checks.length);
+        assert.ok(passes.every((c) => c === 'lb-pass'));
+        for (const input of spec.inputs) await answer(ex, input.name, '0');
+        assert.equal(await check(ex), 'wrong', `${id}: all-zero gains passed every check`);
+      }
+      const reveal = await ex.$('button.lb-reveal');
+      assert.ok(await reveal.isVisible(), `${id}: the solution can be revealed after an attempt`);
+      await reveal.click();
+      assert.ok(await (await ex.$('.lb-exercise-solution')).isVisible(), `${id}: the solution shows`);
+    }
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+}
+
+test('progress is kept across a reload and can be cleared', async () => {
+  const file = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
+  const { page, problems } = await open(browser.context, server.url + file, server.url);
+  const vars = await values(page);
+  let ex;
+  let spec;
+  for (const e of await page.$$('section.lb-exercise')) {
+    spec = JSON.parse(await e.getAttribute('data-spec'));
+    if (spec.answer) {
+      ex = e;
+      break;
+    }
+  }
+  const id = await ex.getAttribute('id');
+  const expected = await evaluate(page, spec.answer, vars);
+  await answer(ex, 'answer', String(expected));
+  assert.equal(await check(ex), 'right');
+  await page.reload();
+  await page.waitForSelector('body[data-ready="true"]');
+  assert.equal(await page.inputValue(`#${id} input.lb-answer-input`), String(expected));
+  assert.equal(await page.getAttribute(`#${id}`, 'data-result'), 'right');
+  page.once('dialog', (d) => d.accept());
+  await Promise.all([page.waitForNavigation(), page.click('button.lb-reset-progress')]);
+  await page.waitForSelector('body[data-ready="true"]');
+  assert.equal(await page.inputValue(`#${id} input.lb-answer-input`), '');
+  assert.deepEqual(problems, []);
+  await page.close();
+});

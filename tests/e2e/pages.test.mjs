@@ -1,0 +1,65 @@
+// Every page of the built site loads with no console error, page error, failed or third-party
+// request, and every figure on it draws something.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { serve, launch, open, pages, labPages, canvasStats, DIST } from './helpers.mjs';
+
+let server;
+let browser;
+before(async () => {
+  server = await serve(DIST);
+  browser = await launch();
+});
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+for (const file of pages().filter((f) => f !== '404.html')) {
+  test(`${file} loads cleanly`, async () => {
+    const { page, problems } = await open(browser.context, server.url + file, server.url);
+    if (await page.$('.lb-footer')) assert.match(await page.textContent('.lb-footer'), /v\d+\.\d+/);
+    // Let pending frames run so late errors are caught too.
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+}
+
+test('the index lists every lab', async () => {
+  const { page, problems } = await open(browser.context, server.url + 'index.html', server.url);
+  const links = await page.$$eval('.lb-lab-list a', (as) => as.map((a) => a.getAttribute('href')));
+  for (const lab of labPages()) assert.ok(links.includes(lab), `${lab} is not listed`);
+  assert.ok(links.every((h) => !h.startsWith('/') && !h.includes('//')), 'links must be relative');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+for (const file of labPages()) {
+  test(`${file}: every figure draws`, async () => {
+    const { page, problems } = await open(browser.context, server.url + file, server.url);
+    const figures = await page.$$('figure.lb-figure');
+    assert.ok(figures.length > 0, 'a lab page has figures');
+    for (const fig of figures) {
+      const id = await fig.getAttribute('id');
+      assert.equal(await fig.getAttribute('data-error'), null, `${id} shows an error: ${await fig.$eval('.lb-figure-error', (e) => e.textContent).catch(() => '')}`);
+      await page.waitForFunction((f) => [...f.querySelectorAll('.lb-chart')].every((c) => Number(c.dataset.draws || 0) > 0), fig, { timeout: 15000 });
+      const stats = await canvasStats(page, `#${id} canvas.lb-plot, #${id} canvas.lb-beam-canvas`);
+      assert.ok(stats.length > 0, `${id} has a canvas`);
+      for (const s of stats) {
+        assert.ok(s.width > 100 && s.height > 50, `${id}: canvas ${s.width}×${s.height}`);
+        assert.ok(s.inked > 2000, `${id}: only ${s.inked} inked pixels`);
+        assert.ok(s.coloured > 50, `${id}: no data colour on the plot`);
+      }
+    }
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+}
+
+test('an unknown page gets the 404 page', async () => {
+  const page = await browser.context.newPage();
+  const res = await page.goto(server.url + 'no-such-page.html');
+  assert.equal(res.status(), 404);
+  await page.close();
+});
