@@ -119,8 +119,12 @@ test('virtual bench: connect, arm, record a 0 → 7 V step, fit K and τ, export
   assert.equal(doc.samples, rows.length);
   assert.equal(doc.columns.t_s.length, rows.length);
   assert.ok(Math.abs(doc.fit.k - k) < 1e-9);
+  // The heartbeat worker kept the session alive through the whole experiment.
+  assert.equal(await page.getAttribute('#bench-armed', 'data-armed'), 'true');
+  assert.equal(await page.getAttribute('#bench-status', 'data-watchdog'), '0');
   await page.click('#bench-disarm');
   await page.waitForSelector('#bench-armed[data-armed="false"]');
+  assert.match(await page.textContent('#bench-messages'), /Disarmed\./);
   assert.deepEqual(problems, []);
   await page.close();
 });
