@@ -282,11 +282,72 @@ pub fn eigenvalues(mut m: DMatrix<f64>, what: &'static str) -> Result<Vec<Comple
     if let (1, Some(&v)) = (m.nrows(), m.get((0, 0))) {
         return Ok(vec![Complex64::new(v, 0.0)]);
     }
-    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
+    balance(&mut m);
     let max_iter = 100 * m.nrows().max(10);
     let schur = nalgebra::Schur::try_new(m, f64::EPSILON, max_iter)
         .ok_or(SimError::NoConvergence { what })?;
     Ok(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// Diagonal similarity balancing `D⁻¹·M·D` with powers of two (Parlett and Reinsch, as LAPACK
+/// `dgebal` does it), returning the diagonal of `D`.
+///
+/// Written here instead of calling nalgebra's `balance_parlett_reinsch` because that one squares
+/// the norms (they overflow for entries above ~1e154, as in `1/(1e-200 s² + s + 1)`) and has no
+/// iteration cap, so it never returns on such input. This version uses 1-norms, first scales the
+/// whole matrix by a power of two so its largest entry is near 1 (exact, and undone at the end),
+/// and stops after a bounded number of sweeps.
+pub fn balance(m: &mut DMatrix<f64>) -> nalgebra::DVector<f64> {
+    let n = m.nrows();
+    let mut d = nalgebra::DVector::from_element(n, 1.0);
+    let largest = m.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    if n < 2 || largest == 0.0 || !largest.is_finite() {
+        return d;
+    }
+    let pre = 2f64.powi(-(largest.log2().round() as i32));
+    *m *= pre;
+    const RADIX: f64 = 2.0;
+    for _sweep in 0..64 {
+        let mut changed = false;
+        for i in 0..n {
+            let col: f64 =
+                (0..n).filter(|&k| k != i).filter_map(|k| m.get((k, i))).map(|v| v.abs()).sum();
+            let row: f64 =
+                (0..n).filter(|&k| k != i).filter_map(|k| m.get((i, k))).map(|v| v.abs()).sum();
+            if col == 0.0 || row == 0.0 || !(col.is_finite() && row.is_finite()) {
+                continue;
+            }
+            let mut f = 1.0;
+            let (mut c, mut r) = (col, row);
+            let total = c + r;
+            let mut guard = 0;
+            while c < r / RADIX && guard < 2100 {
+                c *= RADIX;
+                r /= RADIX;
+                f *= RADIX;
+                guard += 1;
+            }
+            while c >= r * RADIX && guard < 2100 {
+                c /= RADIX;
+                r *= RADIX;
+                f /= RADIX;
+                guard += 1;
+            }
+            if c + r < 0.95 * total && f.is_finite() && f > 0.0 {
+                changed = true;
+                if let Some(di) = d.get_mut(i) {
+                    *di *= f;
+                }
+                m.column_mut(i).scale_mut(f);
+                m.row_mut(i).scale_mut(1.0 / f);
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    *m /= pre;
+    d
 }
 
 /// The derivative of `p`.

@@ -88,7 +88,7 @@ impl StateSpace {
     /// input–output behaviour is unchanged; the matrix exponential becomes better conditioned.
     pub fn balanced(&self) -> Self {
         let mut a = self.a.clone();
-        let dvec = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
+        let dvec = crate::poly::balance(&mut a);
         let b = self.b.component_div(&dvec);
         let c = self.c.component_mul(&dvec.transpose());
         StateSpace { a, b, c, d: self.d, domain: self.domain }

@@ -118,9 +118,9 @@ impl Simulator {
             x.copy_from_slice(x0);
         }
         y.clear();
-        y.reserve(u.len());
+        y.resize(u.len(), 0.0);
         match self.n {
-            0 => y.extend(u.iter().map(|&v| self.d * v)),
+            0 => y.iter_mut().zip(u).for_each(|(yk, &v)| *yk = self.d * v),
             1 => self.run_fixed::<1>(u, &x, y),
             2 => self.run_fixed::<2>(u, &x, y),
             3 => self.run_fixed::<3>(u, &x, y),
@@ -139,7 +139,7 @@ impl Simulator {
 
     /// The recurrence with the state in fixed-size arrays, so the compiler keeps it in
     /// registers and unrolls the small products: this is the hot loop of every figure.
-    fn run_fixed<const N: usize>(&self, u: &[f64], x0: &[f64], y: &mut Vec<f64>) {
+    fn run_fixed<const N: usize>(&self, u: &[f64], x0: &[f64], y: &mut [f64]) {
         let mut ad = [[0.0; N]; N];
         for (row, src) in ad.iter_mut().zip(self.ad.chunks_exact(N)) {
             row.copy_from_slice(src);
@@ -151,12 +151,13 @@ impl Simulator {
         };
         let (b0, b1, c, mut x) = (arr(&self.bd0), arr(&self.bd1), arr(&self.c), arr(x0));
         let d = self.d;
-        let mut uk = match u.first() {
-            Some(&v) => v,
-            None => return,
+        // Writing into a pre-sized slice (no push, so no possible reallocation call in the
+        // loop) lets the compiler keep the state in registers across iterations.
+        let Some((last_y, body_y)) = y.split_last_mut() else {
+            return;
         };
-        for &un in u.iter().skip(1) {
-            y.push(dot(&c, &x) + d * uk);
+        for (yk, (&uk, &un)) in body_y.iter_mut().zip(u.iter().zip(u.iter().skip(1))) {
+            *yk = dot(&c, &x) + d * uk;
             let mut xn = [0.0; N];
             for ((xi, row), (p, q)) in xn.iter_mut().zip(ad.iter()).zip(b0.iter().zip(b1.iter())) {
                 // The input terms do not depend on the state, so they are summed first and the
@@ -164,29 +165,26 @@ impl Simulator {
                 *xi = (p * uk + q * un) + dot(row, &x);
             }
             x = xn;
-            uk = un;
         }
-        y.push(dot(&c, &x) + d * uk);
+        *last_y = dot(&c, &x) + d * u.last().copied().unwrap_or(0.0);
     }
 
-    fn run_dyn(&self, u: &[f64], mut x: Vec<f64>, y: &mut Vec<f64>) {
+    fn run_dyn(&self, u: &[f64], mut x: Vec<f64>, y: &mut [f64]) {
         let n = self.n;
         let mut xn = vec![0.0; n];
-        let mut uk = match u.first() {
-            Some(&v) => v,
-            None => return,
+        let Some((last_y, body_y)) = y.split_last_mut() else {
+            return;
         };
-        for &un in u.iter().skip(1) {
-            y.push(dot(&self.c, &x) + self.d * uk);
+        for (yk, (&uk, &un)) in body_y.iter_mut().zip(u.iter().zip(u.iter().skip(1))) {
+            *yk = dot(&self.c, &x) + self.d * uk;
             for ((xi, row), (p, q)) in
                 xn.iter_mut().zip(self.ad.chunks_exact(n)).zip(self.bd0.iter().zip(&self.bd1))
             {
-                *xi = dot(row, &x) + p * uk + q * un;
+                *xi = (p * uk + q * un) + dot(row, &x);
             }
             std::mem::swap(&mut x, &mut xn);
-            uk = un;
         }
-        y.push(dot(&self.c, &x) + self.d * uk);
+        *last_y = dot(&self.c, &x) + self.d * u.last().copied().unwrap_or(0.0);
     }
 }
 
@@ -397,12 +395,16 @@ pub fn lsim(g: &TransferFunction, t: &[f64], u: &[f64], hold: Hold) -> Result<Ti
     if t.is_empty() {
         return Err(SimError::InvalidArgument("the input has no samples".into()));
     }
-    if let Some((i, v)) = t.iter().chain(u.iter()).enumerate().find(|(_, v)| !v.is_finite()) {
-        let (col, row) = if i < t.len() { ("t", i) } else { ("u", i - t.len()) };
-        return Err(SimError::NonFinite {
-            what: format!("{col} in data row {}", row + 1),
-            value: format!("{v}"),
-        });
+    // A plain all-finite scan first (it vectorises); the position only when it fails.
+    for (col, data) in [("t", t), ("u", u)] {
+        if !data.iter().all(|v| v.is_finite())
+            && let Some((row, v)) = data.iter().enumerate().find(|(_, v)| !v.is_finite())
+        {
+            return Err(SimError::NonFinite {
+                what: format!("{col} in data row {}", row + 1),
+                value: format!("{v}"),
+            });
+        }
     }
     let dt = uniform_step(t)?;
     let dt = match (dt, g.domain().ts()) {
