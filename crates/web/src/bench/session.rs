@@ -30,6 +30,8 @@ const HELLO_EVERY_MS: f64 = 500.0;
 const HELLO_PATIENCE_MS: f64 = 5000.0;
 /// Commands whose answer is still awaited (older ones are forgotten).
 const PENDING_MAX: usize = 32;
+/// Samples a recording holds at most (83 min at 200 Hz, about 50 MB): then it stops by itself.
+pub const RECORDING_MAX: usize = 1_000_000;
 
 /// Where the link is.
 #[derive(Debug, Clone, PartialEq)]
@@ -546,8 +548,15 @@ impl Session {
         while self.scope.front().is_some_and(|f| p.t_s - f.t_s > SCOPE_S) {
             self.scope.pop_front();
         }
-        if let Some(r) = self.recording.as_mut() {
+        if let Some(r) = self.recording.as_mut().filter(|r| r.running()) {
             r.push(p);
+            if r.points.len() >= RECORDING_MAX {
+                r.state = RecState::Stopped;
+                self.notice(
+                    Level::Warn,
+                    format!("The recording is full ({RECORDING_MAX} samples) and has stopped."),
+                );
+            }
         }
     }
 
