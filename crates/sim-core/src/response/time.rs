@@ -104,8 +104,22 @@ impl Simulator {
     }
 
     /// Runs the recurrence over the input samples `u` from state `x0` (zeros when `None`),
-    /// writing `y[k] = C·x[k] + D·u[k]` into `y` (cleared first).
+    /// writing `y[k] = C·x[k] + D·u[k]` into `y` (resized to `u.len()`).
     pub fn run_into(&self, u: &[f64], x0: Option<&[f64]>, y: &mut Vec<f64>) -> Result<()> {
+        y.resize(u.len(), 0.0);
+        self.run_slice(u, x0, y)
+    }
+
+    /// As [`run_into`](Self::run_into), returning a new vector. (A fresh zeroed allocation comes
+    /// from the allocator already zeroed, so the output is written once, not cleared first.)
+    pub fn run(&self, u: &[f64], x0: Option<&[f64]>) -> Result<Vec<f64>> {
+        let mut y = vec![0.0; u.len()];
+        self.run_slice(u, x0, &mut y)?;
+        Ok(y)
+    }
+
+    /// The recurrence into `y`, which must be as long as `u`.
+    fn run_slice(&self, u: &[f64], x0: Option<&[f64]>, y: &mut [f64]) -> Result<()> {
         let mut x = vec![0.0; self.n];
         if let Some(x0) = x0 {
             if x0.len() != self.n {
@@ -117,8 +131,6 @@ impl Simulator {
             }
             x.copy_from_slice(x0);
         }
-        y.clear();
-        y.resize(u.len(), 0.0);
         match self.n {
             0 => y.iter_mut().zip(u).for_each(|(yk, &v)| *yk = self.d * v),
             1 => self.run_fixed::<1>(u, &x, y),
@@ -128,13 +140,6 @@ impl Simulator {
             _ => self.run_dyn(u, x, y),
         }
         Ok(())
-    }
-
-    /// As [`run_into`](Self::run_into), returning a new vector.
-    pub fn run(&self, u: &[f64], x0: Option<&[f64]>) -> Result<Vec<f64>> {
-        let mut y = Vec::new();
-        self.run_into(u, x0, &mut y)?;
-        Ok(y)
     }
 
     /// The recurrence with the state in fixed-size arrays, so the compiler keeps it in
