@@ -24,8 +24,28 @@ pub fn run(_args: &[String]) -> Result<(), String> {
             "loopbook-labs",
             "-p",
             "loopbook-protocol",
+            "-p",
+            "loopbook-virtual-bench",
             "--target",
             "wasm32-unknown-unknown",
+        ],
+    )?;
+    // Web Serial code only exists for wasm32, so the native clippy run above never sees it.
+    sh::run(
+        "cargo",
+        &[
+            "clippy",
+            "--locked",
+            "-p",
+            "loopbook-web",
+            "--lib",
+            "--features",
+            "bench",
+            "--target",
+            "wasm32-unknown-unknown",
+            "--",
+            "-D",
+            "warnings",
         ],
     )?;
     // The fuzz target lives in its own workspace (cargo fuzz needs that); keep it compiling.
