@@ -161,13 +161,20 @@ pub fn step_markers(
                     }
                 }
                 let Some((tp, yp)) = best else { continue };
+                // With both markers the peak point carries both labels, once.
+                let both = wanted.contains(&Marker::Peak) && wanted.contains(&Marker::Overshoot);
+                let os = info.overshoot.unwrap_or(0.0);
                 if *m == Marker::Peak {
                     found.peak = Some((tp, yp));
+                    let mut label = format!("peak {} at {} s", num(yp, 4), num(tp - at, 3));
+                    if both && os > 0.05 {
+                        label.push_str(&format!(", overshoot {} %", num(os, 3)));
+                    }
                     ann.push(Annotation::Point {
                         x: tp,
                         y: yp,
                         colour: Colour::ReddishPurple,
-                        label: format!("peak {} at {} s", num(yp, 4), num(tp - at, 3)),
+                        label,
                     });
                     notes.push(format!(
                         "peak {} at t = {} s after the step",
@@ -175,9 +182,8 @@ pub fn step_markers(
                         num(tp - at, 3)
                     ));
                 } else {
-                    let os = info.overshoot.unwrap_or(0.0);
                     found.overshoot = Some(os);
-                    if os > 0.05 {
+                    if os > 0.05 && !both {
                         ann.push(Annotation::Point {
                             x: tp,
                             y: yp,

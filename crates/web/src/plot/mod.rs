@@ -514,6 +514,31 @@ fn text_style(size: f64, colour: RGBColor, h: HPos, v: VPos) -> TextStyle<'stati
     }
 }
 
+/// A label on a light backing, so it stays readable over grid and data.
+fn backed_text(
+    root: &Area,
+    text: &str,
+    at: (i32, i32),
+    st: &TextStyle<'_>,
+) -> Result<(), PlotError> {
+    let (w, h) = root.estimate_text_size(text, st).map_err(err)?;
+    let (w, h) = (w as i32 + 4, h as i32 + 2);
+    let x0 = match st.pos.h_pos {
+        HPos::Left => at.0 - 2,
+        HPos::Center => at.0 - w / 2,
+        HPos::Right => at.0 - w + 2,
+    };
+    let y0 = match st.pos.v_pos {
+        VPos::Top => at.1 - 1,
+        VPos::Center => at.1 - h / 2,
+        VPos::Bottom => at.1 - h + 1,
+    };
+    root.draw(&Rectangle::new([(x0, y0), (x0 + w, y0 + h)], WHITE.mix(0.8).filled()))
+        .map_err(err)?;
+    root.draw(&Text::new(text.to_string(), at, st.clone())).map_err(err)?;
+    Ok(())
+}
+
 fn dashed(
     root: &Area,
     a: (f64, f64),
@@ -672,7 +697,8 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                 if !(py.is_finite() && py >= f.top && py <= f.bottom) {
                     continue;
                 }
-                if matches!(a, Annotation::HLine { .. }) {
+                let band = matches!(a, Annotation::Band { .. });
+                if !band {
                     dashed(
                         root,
                         (f.left, py),
@@ -682,13 +708,15 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                     )?;
                 }
                 if !label.is_empty() {
-                    let st = text_style(size, colour.rgb(), HPos::Right, VPos::Bottom);
-                    root.draw(&Text::new(
-                        label.clone(),
-                        ((f.right - gap) as i32, (py - 2.0) as i32),
-                        st,
-                    ))
-                    .map_err(err)?;
+                    // Lines are labelled at the right end, bands at the left, so the labels
+                    // of a final value and of its settling band do not collide.
+                    let (h, x) = if band {
+                        (HPos::Left, f.left + gap)
+                    } else {
+                        (HPos::Right, f.right - gap)
+                    };
+                    let st = text_style(size, colour.rgb(), h, VPos::Bottom);
+                    backed_text(root, label, (x as i32, (py - 2.0) as i32), &st)?;
                 }
             }
             Annotation::VLine { x, colour, label } => {
@@ -704,13 +732,12 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                     scale,
                 )?;
                 if !label.is_empty() {
-                    let st = text_style(size, colour.rgb(), HPos::Left, VPos::Top);
-                    root.draw(&Text::new(
-                        label.clone(),
-                        ((pxx + gap) as i32, (f.top + gap) as i32),
-                        st,
-                    ))
-                    .map_err(err)?;
+                    // Right of the line, or left of it near the right edge.
+                    let near_right = pxx > f.right - 0.3 * (f.right - f.left);
+                    let (h, x) =
+                        if near_right { (HPos::Right, pxx - gap) } else { (HPos::Left, pxx + gap) };
+                    let st = text_style(size, colour.rgb(), h, VPos::Top);
+                    backed_text(root, label, (x as i32, (f.top + gap) as i32), &st)?;
                 }
             }
             Annotation::Point { x, y, colour, label } => {
@@ -734,8 +761,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                     let v = if b < f.top + 20.0 * scale { VPos::Top } else { VPos::Bottom };
                     let dy = if matches!(v, VPos::Top) { gap } else { -gap };
                     let st = text_style(size, colour.rgb(), h, v);
-                    root.draw(&Text::new(label.clone(), ((a + dx) as i32, (b + dy) as i32), st))
-                        .map_err(err)?;
+                    backed_text(root, label, ((a + dx) as i32, (b + dy) as i32), &st)?;
                 }
             }
             Annotation::Span { from, to, colour, label } => {
@@ -766,8 +792,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                     && f.contains(mid.0, mid.1)
                 {
                     let st = text_style(size, colour.rgb(), HPos::Center, VPos::Bottom);
-                    root.draw(&Text::new(label.clone(), (mid.0 as i32, (mid.1 - gap) as i32), st))
-                        .map_err(err)?;
+                    backed_text(root, label, (mid.0 as i32, (mid.1 - gap) as i32), &st)?;
                 }
             }
             Annotation::Note { lines } => {
