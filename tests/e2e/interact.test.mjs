@@ -112,3 +112,19 @@ test('data tip, pins, Δ, box zoom and reset', async () => {
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('charts redraw at the new size when the window changes', async () => {
+  const file = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
+  const { page, problems } = await open(browser.context, server.url + file, server.url);
+  const chart = await page.$('.lb-chart');
+  const width = () => chart.$eval('canvas.lb-plot', (c) => c.width);
+  const before = await width();
+  const n = await draws(chart);
+  await page.setViewportSize({ width: 700, height: 900 });
+  await waitForDraw(page, chart, n);
+  const after = await width();
+  assert.ok(after < before - 100, `canvas ${before} → ${after} px wide`);
+  await page.setViewportSize({ width: 1200, height: 900 });
+  assert.deepEqual(problems, []);
+  await page.close();
+});

@@ -112,6 +112,24 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
             }
         }
     }
+    // Charts are drawn at the canvas's pixel size: redraw them when the window changes size
+    // (or the zoom, which changes the device pixel ratio), once per frame.
+    let p = page.clone();
+    let pending = Rc::new(std::cell::Cell::new(false));
+    let window = dom::window()?;
+    dom::on(&window, "resize", move |_| {
+        if pending.replace(true) {
+            return;
+        }
+        let p = p.clone();
+        let pending = pending.clone();
+        let _ = dom::next_frame(move || {
+            pending.set(false);
+            for f in p.figures.borrow().iter() {
+                f.borrow().redraw();
+            }
+        });
+    })?;
     Ok(Some(page))
 }
 

@@ -414,6 +414,18 @@ impl FigureWidget {
         self.last.as_ref().map(|o| o.notes.clone()).unwrap_or_default()
     }
 
+    /// Redraws every chart (after the window changed size).
+    pub fn redraw(&self) {
+        for v in &self.views {
+            ChartView::request_draw(v);
+        }
+        if let Some(a) = &self.anim
+            && !a.borrow().playing
+        {
+            let _ = draw_scene(a);
+        }
+    }
+
     /// The charts as PNG data URLs, for the report.
     pub fn images(&self) -> Vec<String> {
         let mut v: Vec<String> =
