@@ -7,6 +7,7 @@ use std::rc::Rc;
 
 use loopbook_labs::{CheckSpec, ExerciseSpec, Scalar};
 use sim_core::expr::Env;
+use wasm_bindgen::JsCast;
 use web_sys::{Element, HtmlInputElement};
 
 use crate::dom::{self, Fail, Res};
@@ -292,16 +293,22 @@ impl ExerciseWidget {
         &self.spec.id
     }
 
-    /// The prompt as plain text, for the report.
+    /// The prompt as plain text, for the exported file
+    /// (MathML without its LaTeX annotations, so `$\tau$` reads "τ", not "τ\tau").
     pub fn prompt_text(&self) -> String {
-        self.root
-            .query_selector(".lb-exercise-prompt")
-            .ok()
-            .flatten()
-            .and_then(|p| p.text_content())
-            .unwrap_or_default()
-            .trim()
-            .to_string()
+        let Some(copy) = self.prompt_copy() else { return String::new() };
+        if let Ok(notes) = dom::query_all(&copy, "annotation, annotation-xml") {
+            for n in notes {
+                n.remove();
+            }
+        }
+        copy.text_content().unwrap_or_default().split_whitespace().collect::<Vec<_>>().join(" ")
+    }
+
+    /// A copy of the prompt's rendered HTML (math included), for the report.
+    pub fn prompt_copy(&self) -> Option<Element> {
+        let p = self.root.query_selector(".lb-exercise-prompt").ok().flatten()?;
+        p.clone_node_with_deep(true).ok()?.dyn_into::<Element>().ok()
     }
 
     /// The spec.

@@ -79,7 +79,13 @@ fn answers(page: &Page) -> Answers {
     Answers {
         format: "loopbook-answers/1",
         lab: page.slug.clone(),
-        title: page.title.clone(),
+        title: page
+            .article
+            .query_selector("h1")
+            .ok()
+            .flatten()
+            .and_then(|h| h.text_content())
+            .unwrap_or_else(|| page.title.clone()),
         student_id: page.student.clone(),
         exported_at: String::from(js_sys::Date::new_0().to_iso_string()),
         params: page.values.clone(),
@@ -143,7 +149,20 @@ fn show_report(page: &Rc<Page>, a: &Answers) -> Res<()> {
     table.append_child(&head)?;
     for e in &a.exercises {
         let tr = dom::el("tr", "")?;
-        tr.append_child(dom::text_el("td", "", &e.prompt)?.as_ref())?;
+        let cell = dom::el("td", "")?;
+        let copy = page
+            .exercises
+            .borrow()
+            .iter()
+            .find(|w| w.borrow().id() == e.id)
+            .and_then(|w| w.borrow().prompt_copy());
+        match copy {
+            Some(c) => {
+                cell.append_child(&c)?;
+            }
+            None => cell.set_text_content(Some(&e.prompt)),
+        }
+        tr.append_child(&cell)?;
         let given = if e.inputs.is_empty() {
             if e.answer.is_empty() {
                 "—".to_string()
