@@ -82,6 +82,12 @@ export async function launch() {
 export async function open(context, url, base) {
   const page = await context.newPage();
   const problems = [];
+  // A Content-Security-Policy violation is reported as a console error too.
+  await page.addInitScript(() => {
+    document.addEventListener('securitypolicyviolation', (e) => {
+      console.error(`CSP violation: ${e.violatedDirective} blocked ${e.blockedURI || 'inline code'}`);
+    });
+  });
   page.on('console', (msg) => {
     if (msg.type() === 'error') problems.push(`console.error: ${msg.text()}`);
   });
