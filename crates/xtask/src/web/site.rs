@@ -75,6 +75,7 @@ fn nav(labs: &[RenderedLab]) -> String {
     for lab in labs {
         s.push_str(&format!(" <a href=\"{}\">{}</a>", escape(&lab_file(lab)), escape(lab.title())));
     }
+    s.push_str(" <a href=\"bench.html\">Lab bench</a>");
     s
 }
 
@@ -92,6 +93,11 @@ fn index_body(labs: &[RenderedLab]) -> String {
             escape(&lab.lab.summary)
         ));
     }
+    s.push_str(
+        "<li><a href=\"bench.html\">Lab bench</a><p>In the lab: connect to the Arduino motor \
+         bench over Web Serial (or use the virtual bench), record step and sine runs, export \
+         them and fit a first-order model.</p></li>\n",
+    );
     s.push_str("</ul>\n");
     s
 }
@@ -164,6 +170,7 @@ mod tests {
         let index = std::fs::read_to_string(out.join("index.html")).unwrap();
         for lab in render_labs(&crate::sh::root().join("labs")).unwrap() {
             assert!(index.contains(&format!("href=\"{}\"", lab_file(&lab))));
+            assert!(index.contains("href=\"bench.html\""));
             let page = std::fs::read_to_string(out.join(lab_file(&lab))).unwrap();
             assert!(page.contains("data-page=\"lab\""));
             assert!(page.contains("<article class=\"lb-lab\""));
