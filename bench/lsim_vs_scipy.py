@@ -62,6 +62,8 @@ def library(args, root):
     print(f"system: {EXPR}, dt = {DT} s, {n} samples of sin(2*pi*5*t), first-order hold")
     print(f"  sim-core lsim()            {rust['lsim_ns_per_sample']:10.2f} ns/sample  "
           f"(best of {args.rust_reps}; includes checks, expm, allocation)")
+    print(f"  sim-core lsim_owned()      {rust['lsim_owned_ns_per_sample']:10.2f} ns/sample  "
+          f"(the same, handed its time vector instead of copying it, as the CLI calls it)")
     print(f"  sim-core recurrence only   {rust['loop_ns_per_sample']:10.2f} ns/sample  "
           f"(Simulator::run_into, reused buffer)")
     print(f"  scipy.signal.lsim          {scipy_ns:10.2f} ns/sample  "
@@ -69,6 +71,7 @@ def library(args, root):
     ratio = scipy_ns / rust["lsim_ns_per_sample"]
     print(f"  ratio scipy / sim-core lsim: {ratio:.0f}x   (goal >= 500x, i.e. <= "
           f"{scipy_ns / 500:.2f} ns/sample here)")
+    print(f"  ratio scipy / lsim_owned:    {scipy_ns / rust['lsim_owned_ns_per_sample']:.0f}x")
     print(f"  ratio scipy / recurrence:    {scipy_ns / rust['loop_ns_per_sample']:.0f}x")
     print(f"  outputs agree (last sample, sum, 1e-6): {agree_last and agree_sum}")
     return agree_last and agree_sum

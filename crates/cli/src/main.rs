@@ -367,7 +367,7 @@ fn time_response<W: Write>(
 fn lsim<W: Write>(a: &LsimArgs, env: &Env, out: &mut W) -> Result<(), Emit> {
     let g = system(&a.expr, env)?;
     let shown = a.input.display().to_string();
-    let cols = data::read(&a.input, ["t", "u"])?;
+    let mut cols = data::read(&a.input, ["t", "u"])?;
     data::check_even(&cols, &shown)?;
     let hold = match a.hold {
         HoldArg::Foh => Hold::Foh,
@@ -382,7 +382,7 @@ fn lsim<W: Write>(a: &LsimArgs, env: &Env, out: &mut W) -> Result<(), Emit> {
             .into());
         }
     }
-    let r = response::lsim(&g, &cols.t, &cols.v, hold)?;
+    let r = response::lsim_owned(&g, std::mem::take(&mut cols.t), &cols.v, hold)?;
     warn(&r.warnings);
     check_finite(&r)?;
     json(out, &TimeOut { t: &r.t, y: &r.y })

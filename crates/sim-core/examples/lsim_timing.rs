@@ -19,7 +19,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use sim_core::lti::tf;
-use sim_core::response::{Hold, Simulator, lsim};
+use sim_core::response::{Hold, Simulator, lsim, lsim_owned};
 
 fn main() -> Result<(), Box<dyn Error>> {
     let mut args = std::env::args().skip(1);
@@ -44,6 +44,17 @@ fn main() -> Result<(), Box<dyn Error>> {
         black_box(&r);
     }
 
+    // The same call with the time vector handed over (what the CLI does with the column it
+    // read); the copy for each repetition is made outside the timed region.
+    let mut best_owned = f64::INFINITY;
+    for _ in 0..reps {
+        let t_owned = t.clone();
+        let start = Instant::now();
+        let r = lsim_owned(black_box(&g), t_owned, black_box(&u), Hold::Foh)?;
+        best_owned = best_owned.min(start.elapsed().as_secs_f64());
+        black_box(&r);
+    }
+
     let sys = g.to_ss()?.balanced();
     let sim = Simulator::new(&sys, dt, Hold::Foh)?;
     let mut y = Vec::with_capacity(n);
@@ -57,8 +68,9 @@ fn main() -> Result<(), Box<dyn Error>> {
 
     let per = |s: f64| s * 1e9 / n as f64;
     println!(
-        "{{\"samples\":{n},\"repetitions\":{reps},\"lsim_ns_per_sample\":{:.3},\"loop_ns_per_sample\":{:.3},\"y_last\":{y_last:e},\"y_sum\":{y_sum:e}}}",
+        "{{\"samples\":{n},\"repetitions\":{reps},\"lsim_ns_per_sample\":{:.3},\"lsim_owned_ns_per_sample\":{:.3},\"loop_ns_per_sample\":{:.3},\"y_last\":{y_last:e},\"y_sum\":{y_sum:e}}}",
         per(best_lsim),
+        per(best_owned),
         per(best_loop)
     );
     Ok(())

@@ -389,6 +389,18 @@ fn dt_of(t: &[f64], g: &TransferFunction) -> f64 {
 /// The response to an arbitrary input `u` sampled at evenly spaced times `t` (the first time
 /// may be non-zero; the model starts at rest there).
 pub fn lsim(g: &TransferFunction, t: &[f64], u: &[f64], hold: Hold) -> Result<TimeResponse> {
+    lsim_owned(g, t.to_vec(), u, hold)
+}
+
+/// As [`lsim`], taking ownership of the time vector, which becomes the response's `t`: for a
+/// caller that already owns it (the CLI reading a file), this saves copying it.
+pub fn lsim_owned(
+    g: &TransferFunction,
+    t: Vec<f64>,
+    u: &[f64],
+    hold: Hold,
+) -> Result<TimeResponse> {
+    let t_ref: &[f64] = &t;
     let sys = realise(g, "simulated response")?;
     if t.len() != u.len() {
         return Err(SimError::InvalidArgument(format!(
@@ -401,7 +413,7 @@ pub fn lsim(g: &TransferFunction, t: &[f64], u: &[f64], hold: Hold) -> Result<Ti
         return Err(SimError::InvalidArgument("the input has no samples".into()));
     }
     // A plain all-finite scan first (it vectorises); the position only when it fails.
-    for (col, data) in [("t", t), ("u", u)] {
+    for (col, data) in [("t", t_ref), ("u", u)] {
         if !data.iter().all(|v| v.is_finite())
             && let Some((row, v)) = data.iter().enumerate().find(|(_, v)| !v.is_finite())
         {
@@ -411,14 +423,14 @@ pub fn lsim(g: &TransferFunction, t: &[f64], u: &[f64], hold: Hold) -> Result<Ti
             });
         }
     }
-    let dt = uniform_step(t)?;
+    let dt = uniform_step(t_ref)?;
     let dt = match (dt, g.domain().ts()) {
         (Some(dt), _) => dt,
         (None, Some(ts)) => ts,
         (None, None) => 1.0,
     };
     let y = Simulator::new(&sys, dt, hold)?.run(u, None)?;
-    Ok(TimeResponse { t: t.to_vec(), y, warnings: Vec::new() })
+    Ok(TimeResponse { t, y, warnings: Vec::new() })
 }
 
 /// The step of an evenly spaced time vector (`None` for a single sample).
