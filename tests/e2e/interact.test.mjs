@@ -128,3 +128,43 @@ test('charts redraw at the new size when the window changes', async () => {
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('log axes: offered where the data allow them, and they redraw the plot', async () => {
+  const file = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
+  const { page, problems } = await open(browser.context, server.url + file, server.url);
+  const kinds = await page.$$eval('figure.lb-figure', (fs) => fs.map((f) => [f.id, f.dataset.kind]));
+  const byKind = (k) => kinds.find(([, kind]) => kind === k)?.[0];
+  // A step response from rest has no negative values: log y is offered; its time axis starts
+  // at zero with positive values after it, so log x is offered too.
+  const step = await page.$(`#${byKind('step')} .lb-chart`);
+  await step.scrollIntoViewIfNeeded();
+  const logY = await step.$('.lb-btn-logy');
+  assert.equal(await logY.isVisible(), true, 'log y is offered on a step response');
+  assert.equal(await logY.getAttribute('aria-pressed'), 'false');
+  const plot = await step.$('canvas.lb-plot');
+  await snapshot(page, plot, 'logy');
+  let n = await draws(step);
+  await logY.click();
+  await waitForDraw(page, step, n);
+  assert.equal(await logY.getAttribute('aria-pressed'), 'true');
+  assert.ok((await pixelsChanged(page, plot, 'logy')) > 1000, 'log y redraws the plot');
+  n = await draws(step);
+  await logY.click();
+  await waitForDraw(page, step, n);
+  assert.equal(await logY.getAttribute('aria-pressed'), 'false');
+  assert.ok((await pixelsChanged(page, plot, 'logy')) < 50, 'and back to the first view');
+  // A sine wave goes negative: no log y there. A Bode plot starts with log ω, which can be
+  // switched to a linear axis.
+  const sine = await page.$(`#${byKind('sine')} .lb-chart`);
+  assert.equal(await (await sine.$('.lb-btn-logy')).isVisible(), false, 'no log y for a sine');
+  const bode = await page.$(`#${byKind('bode')} .lb-chart`);
+  const logX = await bode.$('.lb-btn-logx');
+  assert.equal(await logX.isVisible(), true);
+  assert.equal(await logX.getAttribute('aria-pressed'), 'true', 'Bode plots start on log ω');
+  n = await draws(bode);
+  await logX.click();
+  await waitForDraw(page, bode, n);
+  assert.equal(await logX.getAttribute('aria-pressed'), 'false');
+  assert.deepEqual(problems, []);
+  await page.close();
+});

@@ -4,6 +4,8 @@
 //! - Hover shows a data tip at the nearest sample; a click pins it; Shift-click a second point
 //!   shows Δx and Δy between the two pins; a click on empty space clears the pins.
 //! - Dragging a box zooms into it; double-click or "Reset zoom" returns to the full view.
+//! - "log x" and "log y" switch an axis between linear and logarithmic, offered only where a
+//!   log axis means something: when no value on that axis is negative (zeros are left out).
 //! - "PNG", "SVG" and "CSV" export what is shown (the CSV holds every sample, not the
 //!   decimated line).
 //! - New data is drawn at the next animation frame, once, however many times it was set.
@@ -45,6 +47,9 @@ pub struct ChartView {
     aspect: f64,
     /// File name stem for exports.
     name: String,
+    /// The student's choice of axis scales (`None`: as the figure draws it).
+    log: [Option<bool>; 2],
+    log_buttons: [Element; 2],
     /// New data waits for [`ChartView::draw_pending`].
     dirty: bool,
     draws: u32,
@@ -86,7 +91,13 @@ impl ChartView {
         let png = dom::button("PNG", "lb-btn lb-btn-png")?;
         let svg = dom::button("SVG", "lb-btn lb-btn-svg")?;
         let csv = dom::button("CSV", "lb-btn lb-btn-csv")?;
-        for b in [&reset, &png, &svg, &csv] {
+        let log_x = dom::button("log x", "lb-btn lb-btn-logx")?;
+        let log_y = dom::button("log y", "lb-btn lb-btn-logy")?;
+        for b in [&log_x, &log_y] {
+            b.set_attribute("aria-pressed", "false")?;
+            dom::set_hidden(b, true)?;
+        }
+        for b in [&reset, &log_x, &log_y, &png, &svg, &csv] {
             bar.append_child(b)?;
         }
         let help = dom::text_el(
@@ -111,10 +122,16 @@ impl ChartView {
             pending: false,
             aspect,
             name: name.to_string(),
+            log: [None, None],
+            log_buttons: [log_x.clone(), log_y.clone()],
             dirty: false,
             draws: 0,
         }));
         Self::wire(&this, &overlay, &reset, &png, &svg, &csv)?;
+        for (axis, b) in [log_x, log_y].into_iter().enumerate() {
+            let t = this.clone();
+            dom::on(&b, "click", move |_| ChartView::toggle_log(&t, axis))?;
+        }
         Ok(this)
     }
 
@@ -199,9 +216,10 @@ impl ChartView {
     /// Replaces the data without scheduling a draw: the owner draws it with
     /// [`ChartView::draw_pending`] in its own animation frame (a figure draws all its charts
     /// in one frame).
-    pub fn set_data(this: &ViewRef, chart: Chart) {
+    pub fn set_data(this: &ViewRef, mut chart: Chart) {
         {
             let mut v = this.borrow_mut();
+            v.apply_scales(&mut chart);
             let same_axes = v.chart.x == chart.x && v.chart.y.label == chart.y.label;
             if !same_axes {
                 v.zoom = None;
@@ -213,6 +231,48 @@ impl ChartView {
             v.hover = None;
             v.dirty = true;
         }
+    }
+
+    /// Applies the student's scale choices to a new chart (where the data allow a log axis)
+    /// and shows the toggles that apply.
+    fn apply_scales(&self, chart: &mut Chart) {
+        let axes = [&mut chart.x, &mut chart.y];
+        for (k, axis) in axes.into_iter().enumerate() {
+            let values = chart.series.iter().flat_map(|s| s.points.iter()).map(|p| match k {
+                0 => p.0,
+                _ => p.1,
+            });
+            let can_log = axis.scale == plot::Scale::Log || loggable(values);
+            let log = match self.log.get(k).copied().flatten() {
+                Some(want) => want && can_log,
+                None => axis.scale == plot::Scale::Log,
+            };
+            if can_log {
+                axis.scale = if log { plot::Scale::Log } else { plot::Scale::Linear };
+                // A fixed range set for one scale may not suit the other.
+                if log && axis.range.is_some_and(|(lo, _)| lo <= 0.0) {
+                    axis.range = None;
+                }
+            }
+            if let Some(b) = self.log_buttons.get(k) {
+                let _ = dom::set_hidden(b, !can_log);
+                let _ = b.set_attribute("aria-pressed", if log { "true" } else { "false" });
+            }
+        }
+    }
+
+    /// Switches axis `k` (0 for x, 1 for y) between linear and log, and redraws.
+    fn toggle_log(this: &ViewRef, k: usize) {
+        let chart = {
+            let mut v = this.borrow_mut();
+            let now = if k == 0 { v.chart.x.scale } else { v.chart.y.scale };
+            if let Some(choice) = v.log.get_mut(k) {
+                *choice = Some(now != plot::Scale::Log);
+            }
+            v.zoom = None;
+            v.chart.clone()
+        };
+        Self::set_chart(this, chart);
     }
 
     /// Draws now if new data is waiting.
@@ -486,6 +546,19 @@ fn float<T: Into<f64>>(v: T) -> f64 {
     v.into()
 }
 
+/// Whether values can be shown on a log axis: some are positive and none is negative (zeros,
+/// such as a step response's start, are left out of the plot).
+fn loggable(values: impl Iterator<Item = f64>) -> bool {
+    let mut positive = false;
+    for v in values.filter(|v| v.is_finite()) {
+        if v < 0.0 {
+            return false;
+        }
+        positive |= v > 0.0;
+    }
+    positive
+}
+
 /// The first word of an axis label's last part, for Δ labels: "time t" → "t".
 fn short(label: &str) -> String {
     label.split_whitespace().last().unwrap_or("").to_string()
@@ -567,6 +640,15 @@ mod tests {
         c.series.push(Series::line("model", Colour::Blue, vec![(1.0, 0.0), (10.0, -3.0)]));
         c.series.push(Series::line("rows", Colour::Orange, vec![(2.0, f64::NAN)]));
         assert_eq!(csv_of(&c), "series,ω (rad/s),|G| (dB)\nmodel,1,0\nmodel,10,-3\nrows,2,\n");
+    }
+
+    #[test]
+    fn log_axes_need_non_negative_data() {
+        assert!(loggable([0.0, 0.5, 2.42].into_iter()), "a step response from rest");
+        assert!(loggable([1.0, f64::NAN, 3.0].into_iter()), "gaps do not count");
+        assert!(!loggable([1.0, -0.1].into_iter()), "a sine wave");
+        assert!(!loggable([0.0, 0.0].into_iter()), "nothing to show");
+        assert!(!loggable(std::iter::empty()));
     }
 
     #[test]

@@ -72,10 +72,15 @@ fn build_sketch(root: &Path, out: &Path, fqbn: &str) -> Result<(), String> {
         root,
         "arduino-builder",
         &[
+            // Debian's arduino-builder keeps its global platform.txt (the ctags recipe and the
+            // compiler paths) in its own folder, which is read as a hardware folder; the tools
+            // (avr-gcc, arduino-ctags) are in /usr/bin. Only paths of the Debian packages above.
+            "-hardware",
+            "/usr/share/arduino-builder",
             "-hardware",
             "/usr/share/arduino/hardware",
             "-tools",
-            "/usr/share/arduino/hardware/tools/avr",
+            "/usr/bin",
             "-fqbn",
             fqbn,
             "-prefs=compiler.cpp.extra_flags=-DDECIMAL_DIG=17",

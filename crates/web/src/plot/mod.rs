@@ -21,7 +21,9 @@ pub mod overlay;
 pub mod palette;
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::coord::combinators::LogCoord;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters_backend::text_anchor::{HPos, Pos, VPos};
 
@@ -321,7 +323,7 @@ pub struct Drawing {
 }
 
 /// Draws `chart` showing `view` on a `size` pixel surface, with every size multiplied by
-/// `scale`. Only the x axis may be logarithmic.
+/// `scale`. Either axis may be logarithmic.
 pub fn draw(
     chart: &Chart,
     view: &View,
@@ -329,18 +331,12 @@ pub fn draw(
     size: (u32, u32),
     measure: Box<dyn backend::TextMeasure>,
 ) -> Result<Drawing, PlotError> {
-    if chart.y.scale == Scale::Log {
-        return Err(PlotError("a logarithmic y axis is not supported".into()));
-    }
     let (rec, ops) = backend::Recorder::new(size, measure);
     let root = rec.into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let (x0, x1) = view.x;
-    let (y0, y1) = view.y;
-    let frame = match chart.x.scale {
-        Scale::Linear => frame_in(&root, chart, view, scale, x0..x1, y0..y1),
-        Scale::Log => frame_in(&root, chart, view, scale, (x0..x1).log_scale(), y0..y1),
-    }?;
+    let xr = AxisCoord::new(chart.x.scale, view.x);
+    let yr = AxisCoord::new(chart.y.scale, view.y);
+    let frame = frame_in(&root, chart, view, scale, xr, yr)?;
     draw_data(&root, chart, &frame, scale)?;
     root.present().map_err(err)?;
     drop(root);
@@ -359,21 +355,60 @@ fn px(v: f64, scale: f64) -> u32 {
     (v * scale).round().max(0.0) as u32
 }
 
+/// One plotters coordinate type for both scales. plotters gives each scale its own type, and
+/// the frame drawing below is generic over both axes' types: with one type it is compiled once
+/// instead of once per combination (four, with a log y axis), which keeps the wasm small. The
+/// mapping and the tick choice are plotters' own.
+enum AxisCoord {
+    Linear(RangedCoordf64),
+    Log(LogCoord<f64>),
+}
+
+impl AxisCoord {
+    fn new(scale: Scale, (lo, hi): (f64, f64)) -> AxisCoord {
+        match scale {
+            Scale::Linear => AxisCoord::Linear((lo..hi).into()),
+            Scale::Log => AxisCoord::Log((lo..hi).log_scale().into()),
+        }
+    }
+}
+
+impl Ranged for AxisCoord {
+    // The tick labels always come from `format`, through the mesh's label formatters.
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        match self {
+            AxisCoord::Linear(c) => c.map(value, limit),
+            AxisCoord::Log(c) => c.map(value, limit),
+        }
+    }
+
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        match self {
+            AxisCoord::Linear(c) => c.key_points(hint),
+            AxisCoord::Log(c) => c.key_points(hint),
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        match self {
+            AxisCoord::Linear(c) => c.range(),
+            AxisCoord::Log(c) => c.range(),
+        }
+    }
+}
+
 /// The axes, grid, ticks, caption and axis titles, by plotters. Returns the plotting area.
-fn frame_in<X, Y>(
+fn frame_in(
     root: &Area,
     chart: &Chart,
     view: &View,
     scale: f64,
-    xr: X,
-    yr: Y,
-) -> Result<Frame, PlotError>
-where
-    X: AsRangedCoord<Value = f64>,
-    Y: AsRangedCoord<Value = f64>,
-    X::CoordDescType: ValueFormatter<f64>,
-    Y::CoordDescType: ValueFormatter<f64>,
-{
+    xr: AxisCoord,
+    yr: AxisCoord,
+) -> Result<Frame, PlotError> {
     let mut builder = ChartBuilder::on(root);
     builder
         .margin_top(px(8.0, scale))
@@ -1017,11 +1052,40 @@ mod tests {
         let paths = d.ops.iter().filter(|o| matches!(o, backend::Op::Path(..))).count();
         assert!(texts > 10 && paths > 3, "{texts} texts, {paths} paths");
         assert!(d.frame.right > d.frame.left);
-        let mut log = c.clone();
-        log.y.scale = Scale::Log;
-        assert!(
-            draw(&log, &View::fit(&c), 1.0, (640, 360), Box::new(backend::ApproxMeasure)).is_err()
-        );
+    }
+
+    #[test]
+    fn log_y_axis_draws_decades() {
+        // |G(jω)| of 1/(s+1) from 0.01 to 100 rad/s: a log-log plot from 1 down to 0.01.
+        let mut c = Chart::new("", Axis::log("ω", "rad/s"), Axis::log("|G|", ""));
+        let pts: Vec<(f64, f64)> = (0..=400)
+            .map(|k| 10f64.powf(-2.0 + f64::from(k) / 100.0))
+            .map(|w| (w, 1.0 / (1.0 + w * w).sqrt()))
+            .collect();
+        c.series.push(Series::line("model", Colour::Blue, pts));
+        let view = View::fit(&c);
+        assert!(view.y.0 > 0.0 && view.y.0 < 0.01 && view.y.1 > 1.0, "{view:?}");
+        let d = draw(&c, &view, 1.0, (640, 360), Box::new(backend::ApproxMeasure)).unwrap();
+        let labels: Vec<&str> = d
+            .ops
+            .iter()
+            .filter_map(|o| match o {
+                backend::Op::Text(t, ..) => Some(t.as_str()),
+                _ => None,
+            })
+            .collect();
+        for decade in ["0.01", "0.1", "1"] {
+            assert!(labels.contains(&decade), "no tick label {decade} in {labels:?}");
+        }
+        // On a log axis 0.1 sits halfway between 0.01 and 1.
+        let f = d.frame;
+        let (_, y_01) = f.to_px(1.0, 0.01);
+        let (_, y_1) = f.to_px(1.0, 1.0);
+        let (_, y_mid) = f.to_px(1.0, 0.1);
+        assert!((y_mid - 0.5 * (y_01 + y_1)).abs() < 1e-9);
+        assert!(y_1 < y_01, "larger values are higher up");
+        // Non-positive values cannot be shown: they map off the plot (the line breaks there).
+        assert!(!f.to_px(1.0, 0.0).1.is_finite());
     }
 
     #[test]
