@@ -99,16 +99,17 @@ pub fn variant_value(student_id: &str, param: &Param) -> f64 {
 
 /// Every parameter's value for `student_id` (defaults when `None` or empty).
 pub fn param_values(params: &[Param], student_id: Option<&str>) -> BTreeMap<String, f64> {
-    params
-        .iter()
-        .map(|p| {
-            let v = match student_id {
-                Some(id) => variant_value(id, p),
-                None => p.default,
-            };
-            (p.name.clone(), v)
-        })
-        .collect()
+    // `extend` rather than `collect`: collecting into a BTreeMap sorts a vector first, which
+    // compiles a stable sort into the page's wasm module for this one call.
+    let mut values = BTreeMap::new();
+    values.extend(params.iter().map(|p| {
+        let v = match student_id {
+            Some(id) => variant_value(id, p),
+            None => p.default,
+        };
+        (p.name.clone(), v)
+    }));
+    values
 }
 
 #[cfg(test)]

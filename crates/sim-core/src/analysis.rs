@@ -28,7 +28,8 @@ fn sorted(mut r: Vec<Complex64>) -> Result<Vec<Complex64>> {
             z.im = 0.0;
         }
     }
-    r.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+    // Unstable is enough (equal keys are equal values) and compiles to much less code.
+    r.sort_unstable_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
     Ok(r)
 }
 

@@ -88,7 +88,9 @@ impl std::fmt::Debug for ExerciseWidget {
 impl ExerciseWidget {
     pub fn mount(page: &Rc<Page>, el: &Element) -> Res<Rc<RefCell<ExerciseWidget>>> {
         let json = el.get_attribute("data-spec").ok_or("the exercise has no data-spec")?;
-        let spec = ExerciseSpec::from_json(&json).map_err(|e| Fail(e.0))?;
+        let spec: ExerciseSpec =
+            crate::json::from_str(&json).map_err(|e| Fail(format!("exercise spec JSON: {e}")))?;
+        spec.validate().map_err(|e| Fail(e.0))?;
         let hint = el.query_selector(".lb-exercise-hint")?;
         let solution = el.query_selector(".lb-exercise-solution")?;
         let form = dom::el("div", "lb-answer")?;
@@ -275,7 +277,9 @@ impl ExerciseWidget {
         let mut p = self.page.progress.borrow_mut();
         let e: &mut ExerciseProgress = p.exercises.entry(self.spec.id.clone()).or_default();
         if self.spec.is_design() {
-            e.inputs = texts.into_iter().collect();
+            // `extend`, not `collect` (see `FigureWidget::save_sliders`).
+            e.inputs.clear();
+            e.inputs.extend(texts);
         } else {
             e.answer = self.inputs.first().map(|(_, i)| i.value()).unwrap_or_default();
         }

@@ -13,6 +13,7 @@ use wasm_bindgen::prelude::*;
 mod dom;
 mod exercise;
 pub mod figures;
+mod json;
 pub mod model;
 mod page;
 mod panic;
@@ -54,8 +55,7 @@ pub fn evaluate(src: &str, variables_json: &str) -> Result<f64, JsError> {
     let env: sim_core::expr::Env = if variables_json.trim().is_empty() {
         sim_core::expr::Env::new()
     } else {
-        serde_json::from_str(variables_json)
-            .map_err(|e| JsError::new(&format!("variables: {e}")))?
+        json::from_str(variables_json).map_err(|e| JsError::new(&format!("variables: {e}")))?
     };
     model::Expr::parse(src).and_then(|e| e.number(&env)).map_err(|e| JsError::new(&e))
 }

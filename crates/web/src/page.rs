@@ -55,7 +55,7 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
     let slug = article.get_attribute("data-lab").unwrap_or_default();
     let params: Vec<Param> = article
         .get_attribute("data-params")
-        .and_then(|j| serde_json::from_str(&j).ok())
+        .and_then(|j| crate::json::from_str(&j).ok())
         .unwrap_or_default();
     let student = store::student_id();
     let values: Env = loopbook_labs::variant::param_values(

@@ -72,7 +72,12 @@ fn answers(page: &Page) -> Answers {
             FigureRecord {
                 id: f.id().to_string(),
                 title: f.title().to_string(),
-                sliders: f.slider_values().into_iter().map(|(n, v, _)| (n, v)).collect(),
+                sliders: {
+                    // `extend`, not `collect` (see `FigureWidget::save_sliders`).
+                    let mut m = BTreeMap::new();
+                    m.extend(f.slider_values().into_iter().map(|(n, v, _)| (n, v)));
+                    m
+                },
             }
         })
         .collect();

@@ -78,7 +78,7 @@ pub fn set_student_id(id: &str) {
 
 /// The saved progress of a lab (defaults when nothing or something unreadable is stored).
 pub fn load(slug: &str) -> LabProgress {
-    get(&format!("lab:{slug}")).and_then(|s| serde_json::from_str(&s).ok()).unwrap_or_default()
+    get(&format!("lab:{slug}")).and_then(|s| crate::json::from_str(&s).ok()).unwrap_or_default()
 }
 
 /// Saves the progress of a lab.

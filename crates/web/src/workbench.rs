@@ -100,7 +100,7 @@ pub fn facts(g: &TransferFunction) -> Vec<(String, String)> {
 /// Adds the box to the page and sets its starting system.
 pub fn mount(page: &Rc<Page>, json: &str) -> Res<()> {
     let wb: Workbench =
-        serde_json::from_str(json).map_err(|e| Fail(format!("workbench settings: {e}")))?;
+        crate::json::from_str(json).map_err(|e| Fail(format!("workbench settings: {e}")))?;
     let saved = page.progress.borrow().workbench.clone();
     let start = if saved.trim().is_empty() { wb.expression.clone() } else { saved };
     let section = dom::el("section", "lb-workbench")?;

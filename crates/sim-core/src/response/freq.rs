@@ -351,7 +351,7 @@ fn positive_real_roots(p: &[f64]) -> Result<Vec<f64>> {
             out.push(x);
         }
     }
-    out.sort_by(f64::total_cmp);
+    out.sort_unstable_by(f64::total_cmp);
     Ok(out)
 }
 

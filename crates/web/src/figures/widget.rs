@@ -105,7 +105,9 @@ impl FigureWidget {
     /// Builds the figure inside its `<figure>` placeholder.
     pub fn mount(page: &Rc<Page>, el: &Element) -> Res<FigureRef> {
         let json = el.get_attribute("data-spec").ok_or("the figure has no data-spec")?;
-        let spec = FigureSpec::from_json(&json).map_err(|e| Fail(e.0))?;
+        let spec: FigureSpec =
+            crate::json::from_str(&json).map_err(|e| Fail(format!("figure spec JSON: {e}")))?;
+        spec.validate().map_err(|e| Fail(e.0))?;
         let model = Model::new(spec).map_err(Fail)?;
         let caption = el.query_selector("figcaption")?;
         let body = dom::el("div", "lb-figure-body")?;
@@ -384,7 +386,10 @@ impl FigureWidget {
     }
 
     fn save_sliders(&self) {
-        let values = self.sliders.iter().map(|s| (s.spec.name.clone(), s.value)).collect();
+        // `extend`, not `collect`: collecting into a BTreeMap sorts first, and each collect
+        // site compiles its own copy of the stable sort into the wasm module.
+        let mut values = std::collections::BTreeMap::new();
+        values.extend(self.sliders.iter().map(|s| (s.spec.name.clone(), s.value)));
         self.page.progress.borrow_mut().sliders.insert(self.model.spec.id.clone(), values);
         self.page.save();
     }
@@ -598,7 +603,7 @@ impl FigureWidget {
                         return;
                     }
                     f.opts.rows.push(w);
-                    f.opts.rows.sort_by(f64::total_cmp);
+                    f.opts.rows.sort_unstable_by(f64::total_cmp);
                     f.save_rows();
                 }
                 FigureWidget::refresh(&t2);
