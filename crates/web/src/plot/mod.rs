@@ -313,7 +313,8 @@ fn err<E: std::fmt::Debug>(e: E) -> PlotError {
 /// The charts' typeface. Given as the enum rather than the string "sans-serif": plotters turns a
 /// family name into its enum with `str::to_lowercase`, which would link Unicode case tables
 /// (about 18 KB) into the wasm module for this one word.
-pub(crate) const FONT: plotters::style::FontFamily<'static> = plotters::style::FontFamily::SansSerif;
+pub(crate) const FONT: plotters::style::FontFamily<'static> =
+    plotters::style::FontFamily::SansSerif;
 
 /// The drawing area every chart is drawn on.
 pub(crate) type Area = DrawingArea<backend::Recorder, Shift>;
