@@ -17,7 +17,8 @@ use std::collections::BTreeSet;
 pub struct ExerciseSpec {
     /// Unique within the lab; the element id is `ex-<id>` and progress is stored under it.
     pub id: String,
-    /// The question, Markdown with `$math$`.
+    /// The question, Markdown with `$math$`. (Required: see [`ExerciseSpec::validate`].)
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub prompt: String,
     /// Answer form: the expected value as an expression over the parameters.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -31,7 +32,8 @@ pub struct ExerciseSpec {
     /// Shown after a wrong attempt. Markdown.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub hint: String,
-    /// Worked solution, revealed after an attempt. Markdown with math.
+    /// Worked solution, revealed after an attempt. Markdown with math. (Required.)
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub solution: String,
     /// Design form: the numbers the student enters.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -120,8 +122,34 @@ impl ExerciseSpec {
         out
     }
 
-    /// Checks the spec on its own.
+    /// The spec as the page carries it in `data-spec`: the prompt, hint and solution are on the
+    /// page already as HTML, so the JSON leaves them out.
+    pub fn page_json(&self) -> String {
+        let page = ExerciseSpec {
+            prompt: String::new(),
+            hint: String::new(),
+            solution: String::new(),
+            ..self.clone()
+        };
+        page.to_json()
+    }
+
+    /// Checks the spec on its own, as written in a lab.
     pub fn validate(&self) -> Result<(), SpecError> {
+        self.validate_page()?;
+        let err = |m: &str| Err(SpecError::new(format!("exercise `{}`: {m}", self.id)));
+        if self.prompt.trim().is_empty() {
+            return err("needs a `prompt`");
+        }
+        if self.solution.trim().is_empty() {
+            return err("needs a worked `solution`");
+        }
+        Ok(())
+    }
+
+    /// Checks what the page needs to check answers: everything but the texts, which a
+    /// [`page_json`](Self::page_json) spec does not carry.
+    pub fn validate_page(&self) -> Result<(), SpecError> {
         let err = |m: String| Err(SpecError::new(format!("exercise `{}`: {m}", self.id)));
         if !is_block_id(&self.id) {
             return Err(SpecError::new(format!(
@@ -129,12 +157,6 @@ impl ExerciseSpec {
                  letter",
                 self.id
             )));
-        }
-        if self.prompt.trim().is_empty() {
-            return err("needs a `prompt`".into());
-        }
-        if self.solution.trim().is_empty() {
-            return err("needs a worked `solution`".into());
         }
         match (&self.answer, self.inputs.is_empty(), self.checks.is_empty()) {
             (Some(a), true, true) => {
@@ -204,6 +226,26 @@ mod tests {
         assert_eq!(e.tolerance, Tolerance::percent(2.0));
         let back = ExerciseSpec::from_json(&e.to_json()).unwrap();
         assert_eq!(back, e);
+    }
+
+    #[test]
+    fn page_json_leaves_the_texts_to_the_page() {
+        let e = ExerciseSpec::from_json(
+            r#"{"id":"tau","prompt":"What is $\\tau$?","answer":"1/wc","unit":"s",
+                "hint":"Use the cutoff.","solution":"tau = 1/wc"}"#,
+        )
+        .unwrap();
+        let json = e.page_json();
+        for text in ["prompt", "hint", "solution", "Use the cutoff"] {
+            assert!(!json.contains(text), "{json}");
+        }
+        let page: ExerciseSpec = serde_json::from_str(&json).unwrap();
+        page.validate_page().unwrap();
+        assert_eq!((page.answer.as_deref(), page.unit.as_str()), (Some("1/wc"), "s"));
+        assert_eq!(page.tolerance, e.tolerance);
+        // A spec as written must still have its texts.
+        assert!(page.validate().unwrap_err().0.contains("prompt"));
+        assert!(ExerciseSpec::from_json(&json).is_err());
     }
 
     #[test]

@@ -320,6 +320,12 @@ impl FigureSpec {
         serde_json::to_string(self).unwrap_or_default()
     }
 
+    /// The spec as the page carries it in `data-spec`: the caption is on the page already as
+    /// HTML, so the JSON leaves it out.
+    pub fn page_json(&self) -> String {
+        FigureSpec { caption: String::new(), ..self.clone() }.to_json()
+    }
+
     /// The optional fields that are set, by their block names.
     pub fn present_fields(&self) -> Vec<&'static str> {
         let mut f = Vec::new();

@@ -90,7 +90,7 @@ impl ExerciseWidget {
         let json = el.get_attribute("data-spec").ok_or("the exercise has no data-spec")?;
         let spec: ExerciseSpec =
             crate::json::from_str(&json).map_err(|e| Fail(format!("exercise spec JSON: {e}")))?;
-        spec.validate().map_err(|e| Fail(e.0))?;
+        spec.validate_page().map_err(|e| Fail(e.0))?;
         let hint = el.query_selector(".lb-exercise-hint")?;
         let solution = el.query_selector(".lb-exercise-solution")?;
         let form = dom::el("div", "lb-answer")?;

@@ -102,7 +102,7 @@ fn answers(page: &Page) -> Answers {
 /// Downloads the JSON file and shows the report.
 pub fn export(page: &Rc<Page>) -> Res<()> {
     let a = answers(page);
-    let json = serde_json::to_string_pretty(&a).map_err(|e| dom::Fail(e.to_string()))?;
+    let json = crate::json::to_string(&a, true).map_err(dom::Fail)?;
     dom::download_bytes(
         &format!("{}-answers.json", page.slug),
         "application/json",

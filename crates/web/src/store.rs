@@ -83,7 +83,7 @@ pub fn load(slug: &str) -> LabProgress {
 
 /// Saves the progress of a lab.
 pub fn save(slug: &str, progress: &LabProgress) {
-    if let Ok(json) = serde_json::to_string(progress) {
+    if let Ok(json) = crate::json::to_string(progress, false) {
         set(&format!("lab:{slug}"), &json);
     }
 }

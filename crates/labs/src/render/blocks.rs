@@ -154,7 +154,7 @@ pub(crate) fn render_block(
              <figcaption><span class=\"lb-figure-title\">{}</span>{}</figcaption></figure>\n",
             escape(&id),
             spec.kind,
-            escape(&spec.to_json()),
+            escape(&spec.page_json()),
             escape(&spec.title),
             caption
         );
@@ -192,7 +192,7 @@ pub(crate) fn render_block(
              <div class=\"lb-exercise-prompt\">{prompt}</div>{hint}\
              <div class=\"lb-exercise-solution\" hidden>{solution}</div></section>\n",
             escape(&id),
-            escape(&spec.to_json()),
+            escape(&spec.page_json()),
         );
         state.exercises.push(spec);
         Ok(html)

@@ -8,7 +8,9 @@ use pulldown_latex::{Parser, RenderConfig, Storage, push_mathml};
 ///
 /// `display` selects block (`$$…$$`) or inline (`$…$`) layout. Errors in the LaTeX are returned
 /// as a message instead of being drawn in red in the page, so that an author sees them at build
-/// time. The LaTeX source is kept as an `<annotation>` for copy and assistive technology.
+/// time. No `<annotation>` with the LaTeX source is written: browsers neither show nor copy it,
+/// screen readers read the MathML itself, and on a lab page those copies were an eighth of the
+/// gzipped HTML. The source is in the lab's Markdown.
 pub fn latex_to_mathml(latex: &str, display: bool) -> Result<String, String> {
     let storage = Storage::new();
     let events: Vec<_> = Parser::new(latex, &storage).collect();
@@ -17,12 +19,14 @@ pub fn latex_to_mathml(latex: &str, display: bool) -> Result<String, String> {
     }
     let config = RenderConfig {
         display_mode: if display { DisplayMode::Block } else { DisplayMode::Inline },
-        annotation: Some(latex.trim()),
+        annotation: None,
         ..RenderConfig::default()
     };
     let mut out = String::new();
     push_mathml(&mut out, events.into_iter(), config)
         .map_err(|e| format!("could not render `{}` to MathML: {e}", latex.trim()))?;
+    // Inline is MathML's default display, so the attribute only costs bytes.
+    let out = out.replacen("<math display=\"inline\">", "<math>", 1);
     Ok(strip_style_attributes(&out))
 }
 
@@ -42,6 +46,13 @@ mod tests {
         assert!(m.contains("<mfrac>"), "{m}");
         assert!(m.contains("τ"), "{m}");
         assert!(!m.contains("style="), "{m}");
+    }
+
+    #[test]
+    fn inline_mode_is_the_default() {
+        let m = latex_to_mathml(r"\omega", false).unwrap();
+        assert!(m.starts_with("<math>"), "{m}");
+        assert!(!m.contains("annotation"), "{m}");
     }
 
     #[test]

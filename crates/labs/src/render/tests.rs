@@ -101,7 +101,7 @@ $y_\infty = 7 K$, with $\tau$ irrelevant.
     assert!(!h.contains("style="), "{h}");
     assert!(!h.contains("<script"), "{h}");
 
-    // The data-spec attribute decodes back to the same spec.
+    // The data-spec attribute decodes back to the same spec, less the caption (on the page).
     let start = h.find("data-spec=\"").unwrap() + "data-spec=\"".len();
     let end = start + h[start..].find('"').unwrap();
     let json = h[start..end]
@@ -111,7 +111,8 @@ $y_\infty = 7 K$, with $\tau$ irrelevant.
         .replace("&gt;", ">")
         .replace("&amp;", "&");
     let spec = FigureSpec::from_json(&json).unwrap();
-    assert_eq!(spec, lab.figures[0]);
+    assert_eq!(spec, FigureSpec { caption: String::new(), ..lab.figures[0].clone() });
+    assert!(!json.contains("caption"), "{json}");
 
     let article = lab.article_html();
     assert!(article.starts_with("<article class=\"lb-lab\" id=\"lab-ok\" data-lab=\"ok\""));

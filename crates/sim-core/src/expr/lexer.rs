@@ -186,10 +186,18 @@ fn unexpected_char(c: char) -> String {
         '!' | '<' | '>' | '&' | '|' => " (comparisons and logic are not part of the language)",
         '.' => " (write a number with digits after the point, e.g. 0.5)",
         '\\' => " (use / to divide)",
-        _ if c.is_alphabetic() => " (names use plain letters a-z, A-Z, digits and _)",
+        _ if looks_like_a_letter(c) => " (names use plain letters a-z, A-Z, digits and _)",
         _ => "",
     };
     format!("unexpected character `{c}`{hint}")
+}
+
+/// The letters a student is likely to type in a name by mistake: accented Latin, Greek (τ, ω,
+/// ζ) and Cyrillic. (`char::is_alphabetic` would answer for every script, but it links a
+/// several-kilobyte Unicode table into the page's wasm module for the sake of this hint.)
+fn looks_like_a_letter(c: char) -> bool {
+    matches!(c, '\u{00C0}'..='\u{024F}' | '\u{0370}'..='\u{03FF}' | '\u{0400}'..='\u{04FF}')
+        && !matches!(c, '×' | '÷')
 }
 
 #[cfg(test)]
@@ -219,6 +227,18 @@ mod tests {
         );
         // `2e` is the number 2 followed by the name e, not a malformed exponent.
         assert_eq!(kinds("2e"), vec![Tok::Num(2.0), Tok::Ident("e".into()), Tok::Eof]);
+    }
+
+    #[test]
+    fn foreign_letters_get_the_naming_hint() {
+        for src in ["τ + 1", "ω", "é", "ж"] {
+            let e = lex(src).unwrap_err().to_string();
+            assert!(e.contains("names use plain letters"), "{src}: {e}");
+        }
+        for src in ["€", "×"] {
+            let e = lex(src).unwrap_err().to_string();
+            assert!(!e.contains("names use plain letters"), "{src}: {e}");
+        }
     }
 
     #[test]
