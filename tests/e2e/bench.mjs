@@ -105,7 +105,9 @@ try {
 
   for (const [name, file] of [['first lab page', lab], ['contents page', 'index.html']]) {
     const w = await weight(browser, server.url + file, server.url);
-    console.log(`\n${name} (${file}), cold cache: ${w.rows.length} requests, ${(w.raw / 1024).toFixed(1)} KiB raw, ${(w.gzip / 1024).toFixed(1)} KiB gzip (goal ≤ 300 KB gzip)`);
+    // KB = 1000 bytes, as in the goal; KiB beside it.
+    const kb = (n) => `${(n / 1000).toFixed(1)} KB (${(n / 1024).toFixed(1)} KiB)`;
+    console.log(`\n${name} (${file}), cold cache: ${w.rows.length} requests, ${kb(w.raw)} raw, ${kb(w.gzip)} gzip (goal ≤ 300 KB gzip)`);
     for (const r of w.rows) console.log(`  ${r.url.padEnd(40)} ${String(r.raw).padStart(9)} B  ${String(r.gzip).padStart(8)} B gzip`);
   }
 } finally {
