@@ -3,7 +3,6 @@
 
 use crate::{Scalar, SpecError, Tolerance, is_block_id, is_identifier};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeSet;
 
 /// An exercise block.
 ///
@@ -178,12 +177,12 @@ impl ExerciseSpec {
                 );
             }
         }
-        let mut names = BTreeSet::new();
-        for i in &self.inputs {
+        // A few inputs: a quadratic check for repeats, no set (see `FigureSpec::validate`).
+        for (k, i) in self.inputs.iter().enumerate() {
             if !is_identifier(&i.name) {
                 return err(format!("input name `{}` is not an identifier", i.name));
             }
-            if !names.insert(i.name.as_str()) {
+            if self.inputs.iter().take(k).any(|o| o.name == i.name) {
                 return err(format!("input `{}` is declared twice", i.name));
             }
             if i.example.trim().is_empty() {
@@ -268,6 +267,12 @@ mod tests {
             "inputs":[{"name":"Kp","example":"1"}],
             "checks":[{"label":"stable","value":"-1","max":0}]}"#;
         assert!(ExerciseSpec::from_json(both).is_err());
+        let twice = r#"{"id":"d","prompt":"p","solution":"s",
+            "inputs":[{"name":"Kp","example":"1"},{"name":"Ki","example":"1"},
+                      {"name":"Kp","example":"2"}],
+            "checks":[{"label":"stable","value":"-1","max":0}]}"#;
+        let e = ExerciseSpec::from_json(twice).unwrap_err().0;
+        assert!(e.contains("input `Kp` is declared twice"), "{e}");
     }
 
     #[test]

@@ -2,7 +2,6 @@
 
 use crate::{Scalar, SpecError, is_block_id, is_identifier};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeSet;
 use std::fmt;
 
 /// The fixed vocabulary of interactive figures. The web crate draws each one.
@@ -510,12 +509,13 @@ impl FigureSpec {
         if let Some(w) = self.frequencies.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
             return err(format!("frequency {w} in `frequencies` must be positive (rad/s)"));
         }
-        let mut names = BTreeSet::new();
-        for s in &self.sliders {
+        // A figure has a few sliders: the quadratic check for repeats is cheaper here than a
+        // set, whose B-tree code the page's wasm module would have to carry.
+        for (k, s) in self.sliders.iter().enumerate() {
             if !is_identifier(&s.name) {
                 return err(format!("slider name `{}` is not an identifier", s.name));
             }
-            if !names.insert(s.name.as_str()) {
+            if self.sliders.iter().take(k).any(|o| o.name == s.name) {
                 return err(format!("slider `{}` is declared twice", s.name));
             }
             if !(s.min.is_finite() && s.max.is_finite() && s.min < s.max) {
@@ -589,6 +589,16 @@ mod tests {
             s.default = Some(Scalar::Number(9.0));
         }
         assert!(f.validate().unwrap_err().0.contains("outside"));
+    }
+
+    #[test]
+    fn repeated_slider_names_are_rejected() {
+        let mut f = step();
+        assert!(f.validate().is_ok());
+        let first = f.sliders.first().cloned().unwrap();
+        f.sliders.push(first.clone());
+        let e = f.validate().unwrap_err().0;
+        assert!(e.contains(&format!("slider `{}` is declared twice", first.name)), "{e}");
     }
 
     #[test]

@@ -1,8 +1,6 @@
 //! Syntax tree → value. Numbers mix with systems (`2*G`, `G + 1`); a number combined with a
 //! discrete system takes its sample time.
 
-use std::collections::BTreeMap;
-
 use num_complex::Complex64;
 
 use super::ast::{BinOp, Expr, ExprKind, Program, Stmt};
@@ -48,7 +46,7 @@ pub fn eval(src: &str, env: &Env) -> crate::Result<Value> {
 
 /// Evaluates a parsed program (parse once, evaluate for every slider move).
 pub fn eval_program(program: &Program, env: &Env) -> crate::Result<Value> {
-    let mut ev = Evaluator { env, locals: BTreeMap::new() };
+    let mut ev = Evaluator { env, locals: Locals::default() };
     let mut last: Option<(Val, usize)> = None;
     for stmt in &program.stmts {
         match stmt {
@@ -158,7 +156,35 @@ fn finite_c(z: Complex64, col: usize) -> R<Val> {
 
 struct Evaluator<'a> {
     env: &'a Env,
-    locals: BTreeMap<String, Val>,
+    locals: Locals,
+}
+
+/// The names a program gives with `=`, sorted by name. A program has a handful of them: a
+/// sorted vector looks them up as fast as a `BTreeMap` and keeps one more instantiation of the
+/// B-tree code (several kilobytes) out of the page's wasm module.
+#[derive(Default)]
+struct Locals(Vec<(String, Val)>);
+
+impl Locals {
+    fn get(&self, name: &str) -> Option<&Val> {
+        let i = self.0.binary_search_by(|(k, _)| k.as_str().cmp(name)).ok()?;
+        self.0.get(i).map(|(_, v)| v)
+    }
+
+    fn insert(&mut self, name: &str, value: Val) {
+        match self.0.binary_search_by(|(k, _)| k.as_str().cmp(name)) {
+            Ok(i) => {
+                if let Some(slot) = self.0.get_mut(i) {
+                    slot.1 = value;
+                }
+            }
+            Err(i) => self.0.insert(i, (name.to_owned(), value)),
+        }
+    }
+
+    fn keys(&self) -> impl Iterator<Item = &str> {
+        self.0.iter().map(|(k, _)| k.as_str())
+    }
 }
 
 /// An evaluated argument and where it was typed.
@@ -312,7 +338,7 @@ impl Evaluator<'_> {
         let mut v: Vec<&str> = FUNCTIONS.iter().map(|d| d.name).collect();
         v.extend(CONSTANTS.iter().copied());
         v.extend(self.env.keys().map(String::as_str));
-        v.extend(self.locals.keys().map(String::as_str));
+        v.extend(self.locals.keys());
         v
     }
 
@@ -388,7 +414,7 @@ impl Evaluator<'_> {
                 col,
             ));
         }
-        self.locals.insert(name.to_owned(), v.clone());
+        self.locals.insert(name, v.clone());
         Ok(())
     }
 
