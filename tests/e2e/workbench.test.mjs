@@ -22,6 +22,10 @@ test('an invalid expression shows the message and does not break the page', asyn
   const plot = await chart.$('canvas.lb-plot');
   assert.ok(!(await page.isVisible('pre.lb-wb-error')));
   assert.match(await page.textContent('dl.lb-wb-facts'), /bandwidth/);
+  // Nothing is graded here: no student ID or export bar, and the title is not repeated.
+  assert.equal(await page.$('.lb-toolbar'), null);
+  const headings = await page.$$eval('h1', (hs) => hs.map((h) => h.textContent.trim()));
+  assert.equal(new Set(headings).size, headings.length, `repeated headings: ${headings}`);
 
   const n = await draws(chart);
   await box.fill('feedback(2.42/(0.0705*s + 1), 1');

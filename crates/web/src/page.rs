@@ -85,7 +85,12 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
         workbench: RefCell::new(None),
         article: article.clone(),
     });
-    toolbar(&page)?;
+    // The student ID, export and reset bar belongs to pages with something to answer or with
+    // per-student numbers; the workbench has neither.
+    let graded = !dom::query_all(&article, "section.lb-exercise")?.is_empty();
+    if graded || page.params.iter().any(|p| p.variant.is_some()) {
+        toolbar(&page)?;
+    }
     if let Some(json) = article.get_attribute("data-workbench") {
         crate::workbench::mount(&page, &json)?;
     }
