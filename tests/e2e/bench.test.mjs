@@ -2,31 +2,21 @@
 // fitted and exported; (b) a fake Web Serial port that speaks the real protocol, with garbage,
 // a frame with a bad CRC and then a pulled cable (read() rejects with NetworkError) in the
 // middle of a recording: nothing received is lost and the page never throws.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { serve, launch, open, download } from './helpers.mjs';
-import { DIST } from './helpers.mjs';
+import { open, download, useSite } from './helpers.mjs';
 
 // The HexaMotor rig's model (issue 4; ../shared/NOTES.md): the fitted K and τ must be within
 // 10 % of these.
 const K = 2.42;
 const TAU = 0.0705;
 
-let server;
-let browser;
-before(async () => {
-  server = await serve(DIST);
-  browser = await launch();
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const site = useSite();
 
 async function openBench(page) {
-  await page.goto(server.url + 'bench.html');
+  await page.goto(site.server.url + 'bench.html');
   await page.waitForSelector('main[data-bench="ready"]', { timeout: 30000 });
 }
 
@@ -71,7 +61,7 @@ function checkCsv(bytes, minRows) {
 }
 
 test('virtual bench: connect, arm, record a 0 → 7 V step, fit K and τ, export', async (t) => {
-  const { page, problems } = await open(browser.context, server.url + 'bench.html', server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + 'bench.html', site.server.url);
   await page.waitForSelector('main[data-bench="ready"]');
   assert.equal(await page.isDisabled('#bench-arm'), true, 'nothing to arm before connecting');
   await page.click('#bench-connect-virtual');
@@ -410,7 +400,7 @@ function golden(name) {
 }
 
 test('fake serial port: garbage and a bad CRC are counted, a pulled cable keeps the recording', async (t) => {
-  const page = await browser.context.newPage();
+  const page = await site.browser.context.newPage();
   const problems = [];
   page.on('console', (msg) => {
     if (msg.type() === 'error') problems.push(`console.error: ${msg.text()}`);
@@ -508,7 +498,7 @@ test('fake serial port: garbage and a bad CRC are counted, a pulled cable keeps 
 });
 
 test('without Web Serial the page says why and still offers the virtual bench', async () => {
-  const page = await browser.context.newPage();
+  const page = await site.browser.context.newPage();
   const problems = [];
   page.on('console', (msg) => msg.type() === 'error' && problems.push(msg.text()));
   page.on('pageerror', (err) => problems.push(err.message));

@@ -1,19 +1,10 @@
 // For every exercise of every lab: a right and a wrong answer get the right feedback (a wrong
 // one shows the hint), an attempt offers the worked solution, and progress survives a reload.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { serve, launch, open, labPages, evaluate, values, DIST } from './helpers.mjs';
+import { open, labPages, evaluate, values, useSite } from './helpers.mjs';
 
-let server;
-let browser;
-before(async () => {
-  server = await serve(DIST);
-  browser = await launch();
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const site = useSite();
 
 async function answer(ex, name, text) {
   const box = await ex.$(`input.lb-answer-input[data-name="${name}"]`);
@@ -32,7 +23,7 @@ function wrong(x) {
 
 for (const file of labPages()) {
   test(`${file}: right and wrong answers`, async () => {
-    const { page, problems } = await open(browser.context, server.url + file, server.url);
+    const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
     const vars = await values(page);
     const exercises = await page.$$('section.lb-exercise');
     for (const ex of exercises) {
@@ -72,7 +63,7 @@ for (const file of labPages()) {
 
 test('progress is kept across a reload and can be cleared', async () => {
   const file = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
-  const { page, problems } = await open(browser.context, server.url + file, server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
   const vars = await values(page);
   let ex;
   let spec;

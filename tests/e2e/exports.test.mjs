@@ -1,24 +1,15 @@
 // Exports download and parse: a figure as PNG, SVG and CSV; the answers as JSON, with the
 // print-friendly report shown in the page.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { serve, launch, open, labPages, download, evaluate, values, DIST } from './helpers.mjs';
+import { open, labPages, download, evaluate, values, useSite } from './helpers.mjs';
 
-let server;
-let browser;
-before(async () => {
-  server = await serve(DIST);
-  browser = await launch();
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const site = useSite();
 
 const lab = () => labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
 
 test('a figure exports PNG, SVG and CSV', async () => {
-  const { page, problems } = await open(browser.context, server.url + lab(), server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + lab(), site.server.url);
   const fig = await page.$('figure.lb-figure');
   const id = (await fig.getAttribute('id')).replace(/^fig-/, '');
   const title = JSON.parse(await fig.getAttribute('data-spec')).title;
@@ -59,7 +50,7 @@ test('a figure exports PNG, SVG and CSV', async () => {
 });
 
 test('export my answers: a JSON file and a report with the figures as left', async () => {
-  const { page, problems } = await open(browser.context, server.url + lab(), server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + lab(), site.server.url);
   const vars = await values(page);
   // Answer the first exercise right, and move a slider, so the export has something to show.
   let answered;

@@ -4,6 +4,7 @@ import fs from 'node:fs';
 import fsp from 'node:fs/promises';
 import os from 'node:os';
 import path from 'node:path';
+import { before, after } from 'node:test';
 import { chromium } from 'playwright-core';
 
 export const DIST = path.resolve(process.env.LOOPBOOK_DIST || path.join(import.meta.dirname, '..', '..', 'dist'));
@@ -195,4 +196,19 @@ export async function download(page, action) {
   const [d] = await Promise.all([page.waitForEvent('download', { timeout: 15000 }), action()]);
   const file = await d.path();
   return { name: d.suggestedFilename(), bytes: await fsp.readFile(file) };
+}
+
+/// The site and a browser for the tests of one file: served from `root` before the first test
+/// and closed after the last. Read `site.server` and `site.browser` inside the tests.
+export function useSite(root = DIST) {
+  const site = { server: null, browser: null };
+  before(async () => {
+    site.server = await serve(root);
+    site.browser = await launch();
+  });
+  after(async () => {
+    await site.browser?.close();
+    await site.server?.close();
+  });
+  return site;
 }

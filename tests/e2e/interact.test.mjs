@@ -1,19 +1,10 @@
 // Moving a slider re-draws the plot (checked by pixel difference); the data tip, pinned
 // points, box zoom and reset work on a chart.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { serve, launch, open, labPages, snapshot, pixelsChanged, draws, waitForDraw, DIST } from './helpers.mjs';
+import { open, labPages, snapshot, pixelsChanged, draws, waitForDraw, useSite } from './helpers.mjs';
 
-let server;
-let browser;
-before(async () => {
-  server = await serve(DIST);
-  browser = await launch();
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const site = useSite();
 
 /// Moves a range input to `fraction` of its travel and fires `input`, as a drag does.
 async function moveSlider(range, fraction) {
@@ -30,7 +21,7 @@ async function moveSlider(range, fraction) {
 
 for (const file of labPages()) {
   test(`${file}: moving each slider changes its plot`, async () => {
-    const { page, problems } = await open(browser.context, server.url + file, server.url);
+    const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
     const figures = await page.$$('figure.lb-figure');
     let checked = 0;
     for (const fig of figures) {
@@ -66,7 +57,7 @@ for (const file of labPages()) {
 
 test('data tip, pins, Δ, box zoom and reset', async () => {
   const file = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
-  const { page, problems } = await open(browser.context, server.url + file, server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
   const chart = await page.$('.lb-chart');
   const overlay = await chart.$('canvas.lb-overlay');
   const plot = await chart.$('canvas.lb-plot');
@@ -115,7 +106,7 @@ test('data tip, pins, Δ, box zoom and reset', async () => {
 
 test('charts redraw at the new size when the window changes', async () => {
   const file = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
-  const { page, problems } = await open(browser.context, server.url + file, server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
   const chart = await page.$('.lb-chart');
   const width = () => chart.$eval('canvas.lb-plot', (c) => c.width);
   const before = await width();
@@ -131,7 +122,7 @@ test('charts redraw at the new size when the window changes', async () => {
 
 test('log axes: offered where the data allow them, and they redraw the plot', async () => {
   const file = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
-  const { page, problems } = await open(browser.context, server.url + file, server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
   const kinds = await page.$$eval('figure.lb-figure', (fs) => fs.map((f) => [f.id, f.dataset.kind]));
   const byKind = (k) => kinds.find(([, kind]) => kind === k)?.[0];
   // A step response from rest has no negative values: log y is offered; its time axis starts

@@ -1,23 +1,14 @@
 // Every page of the built site loads with no console error, page error, failed or third-party
 // request, and every figure on it draws something.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { serve, launch, open, pages, labPages, canvasStats, DIST } from './helpers.mjs';
+import { open, pages, labPages, canvasStats, useSite } from './helpers.mjs';
 
-let server;
-let browser;
-before(async () => {
-  server = await serve(DIST);
-  browser = await launch();
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const site = useSite();
 
 for (const file of pages().filter((f) => f !== '404.html')) {
   test(`${file} loads cleanly`, async () => {
-    const { page, problems } = await open(browser.context, server.url + file, server.url);
+    const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
     if (await page.$('.lb-footer')) assert.match(await page.textContent('.lb-footer'), /v\d+\.\d+/);
     // Let pending frames run so late errors are caught too.
     await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
@@ -27,7 +18,7 @@ for (const file of pages().filter((f) => f !== '404.html')) {
 }
 
 test('the index lists every lab', async () => {
-  const { page, problems } = await open(browser.context, server.url + 'index.html', server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + 'index.html', site.server.url);
   const links = await page.$$eval('.lb-lab-list a', (as) => as.map((a) => a.getAttribute('href')));
   for (const lab of labPages()) assert.ok(links.includes(lab), `${lab} is not listed`);
   assert.ok(links.every((h) => !h.startsWith('/') && !h.includes('//')), 'links must be relative');
@@ -37,7 +28,7 @@ test('the index lists every lab', async () => {
 
 for (const file of labPages()) {
   test(`${file}: every figure draws`, async () => {
-    const { page, problems } = await open(browser.context, server.url + file, server.url);
+    const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
     const figures = await page.$$('figure.lb-figure');
     assert.ok(figures.length > 0, 'a lab page has figures');
     for (const fig of figures) {
@@ -58,8 +49,8 @@ for (const file of labPages()) {
 }
 
 test('an unknown page gets the 404 page', async () => {
-  const page = await browser.context.newPage();
-  const res = await page.goto(server.url + 'no-such-page.html');
+  const page = await site.browser.context.newPage();
+  const res = await page.goto(site.server.url + 'no-such-page.html');
   assert.equal(res.status(), 404);
   await page.close();
 });

@@ -1,18 +1,9 @@
 // A student ID gives that student's numbers, in the text and in the checker.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { serve, launch, open, labPages, values, evaluate, DIST } from './helpers.mjs';
+import { open, labPages, values, evaluate, useSite } from './helpers.mjs';
 
-let server;
-let browser;
-before(async () => {
-  server = await serve(DIST);
-  browser = await launch();
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const site = useSite();
 
 /// The lab format's tolerance rule (`docs/lab-format.md`): "2%", "0.01" or "2% or 0.01".
 function accepts(tolerance, expected, given) {
@@ -24,7 +15,7 @@ function accepts(tolerance, expected, given) {
 
 test('a student ID changes the numbers and the checker follows', async () => {
   const file = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
-  const { page, problems } = await open(browser.context, server.url + file, server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
   const params = JSON.parse(await page.getAttribute('article.lb-lab', 'data-params'));
   const varied = params.filter((p) => p.variant);
   assert.ok(varied.length > 0, 'the lab has per-student parameters');

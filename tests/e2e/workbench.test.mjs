@@ -1,22 +1,13 @@
 // The workbench: a valid system drives the figures and the numbers; an invalid expression shows
 // the message with a caret and breaks nothing; a measured CSV is overlaid.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { serve, launch, open, draws, waitForDraw, snapshot, pixelsChanged, DIST } from './helpers.mjs';
+import { open, draws, waitForDraw, snapshot, pixelsChanged, useSite } from './helpers.mjs';
 
-let server;
-let browser;
-before(async () => {
-  server = await serve(DIST);
-  browser = await launch();
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const site = useSite();
 
 test('an invalid expression shows the message and does not break the page', async () => {
-  const { page, problems } = await open(browser.context, server.url + 'workbench.html', server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + 'workbench.html', site.server.url);
   const box = await page.$('textarea.lb-wb-input');
   const chart = await page.$('figure.lb-figure .lb-chart');
   const plot = await chart.$('canvas.lb-plot');
@@ -59,7 +50,7 @@ test('an invalid expression shows the message and does not break the page', asyn
 });
 
 test('a measured CSV is drawn over the model with its own step characteristics', async () => {
-  const { page, problems } = await open(browser.context, server.url + 'workbench.html', server.url);
+  const { page, problems } = await open(site.browser.context, site.server.url + 'workbench.html', site.server.url);
   const fig = await page.$('figure.lb-figure:has(input.lb-csv-file)');
   const chart = await fig.$('.lb-chart');
   const plot = await chart.$('canvas.lb-plot');
