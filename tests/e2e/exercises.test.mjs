@@ -89,3 +89,22 @@ test('progress is kept across a reload and can be cleared', async () => {
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('unreadable saved progress is set aside and the page still works', async () => {
+  const file = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
+  const slug = file.replace(/\.html$/, '');
+  const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
+  const deep = '['.repeat(100000) + ']'.repeat(100000);
+  const bad = ['{bad', 'null', '42', deep, '{"exercises": 5}', `{"exercises": {"x": ${deep}}}`, '{"sliders": {"a": {"K": "fast"}}}'];
+  for (const text of bad) {
+    await page.evaluate(([k, v]) => localStorage.setItem(k, v), [`loopbook:v1:lab:${slug}`, text]);
+    await page.reload();
+    await page.waitForSelector('body[data-ready="true"]');
+    const ex = await page.$('section.lb-exercise');
+    assert.equal(await ex.$eval('input.lb-answer-input', (i) => i.value), '', `stored ${text.slice(0, 30)}`);
+    await answer(ex, 'answer', '0');
+    assert.equal(await check(ex), 'wrong', `the page works after ${text.slice(0, 30)}`);
+  }
+  assert.deepEqual(problems, []);
+  await page.close();
+});
