@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use csv::{ByteRecord, ReaderBuilder, Trim};
+use csv::{ByteRecord, ReaderBuilder};
 
 /// Two numeric columns read from a file.
 #[derive(Debug, Default)]
@@ -46,8 +46,9 @@ pub fn parse(bytes: &[u8], path: &str, names: [&str; 2]) -> Result<Columns, Stri
             "{path} is empty: it needs the header `{header_text}` on line 1 and then one row of numbers per sample"
         ));
     }
-    let mut reader =
-        ReaderBuilder::new().has_headers(false).flexible(true).trim(Trim::All).from_reader(bytes);
+    // Fields are trimmed here rather than by the reader: `Trim::All` rebuilds every record,
+    // an allocation per row that cost a tenth of the run on a million-row file.
+    let mut reader = ReaderBuilder::new().has_headers(false).flexible(true).from_reader(bytes);
     let mut rec = ByteRecord::new();
     let read_rec = |reader: &mut csv::Reader<&[u8]>, rec: &mut ByteRecord| {
         reader.read_byte_record(rec).map_err(|e| csv_error(path, &e))
@@ -92,7 +93,8 @@ pub fn parse(bytes: &[u8], path: &str, names: [&str; 2]) -> Result<Columns, Stri
         for (k, field) in rec.iter().enumerate() {
             let name = names.get(k).copied().unwrap_or("?");
             let at = || format!("{}, column {} (`{name}`)", place(path, row, line), k + 1);
-            let text = std::str::from_utf8(field).map_err(|_| format!("{} is not text", at()))?;
+            let text = std::str::from_utf8(field.trim_ascii())
+                .map_err(|_| format!("{} is not text", at()))?;
             if text.is_empty() {
                 return Err(format!("{} is empty", at()));
             }
