@@ -100,6 +100,19 @@ fn a_log_axis_chart_draws() {
 }
 
 #[wasm_bindgen_test]
+fn a_log_log_chart_draws() {
+    // |G(jω)| of 1/(0.0705 s + 1) as a ratio: a log-log plot, both axes logarithmic.
+    let c = canvas(600, 300);
+    let mut chart = Chart::new("Gain", Axis::log("ω", "rad/s"), Axis::log("|G|", ""));
+    let w = (0..2000).map(|k| 10f64.powf(-1.0 + 4.0 * k as f64 / 1999.0));
+    let pts = w.map(|w| (w, 1.0 / (1.0 + (w * 0.0705).powi(2)).sqrt())).collect();
+    chart.series.push(Series::line("model", Colour::Vermillion, pts));
+    let f = draw_on(&c, &chart, 1.0);
+    assert_eq!(f.y_scale, plot::Scale::Log);
+    assert!(count_colour(&pixels(&c), (0xD5, 0x5E, 0x00)) > 300);
+}
+
+#[wasm_bindgen_test]
 fn the_overlay_draws_a_tip_on_a_transparent_layer() {
     let base = canvas(600, 340);
     let chart = step_chart();
