@@ -38,10 +38,10 @@ pub struct Param {
     /// The value used when no student ID is given.
     pub default: f64,
     /// Unit as shown to the student, e.g. `"rad/s/V"`; empty for a pure number.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub unit: String,
     /// What the parameter is, for the parameter table.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub label: String,
     /// Range `[lo, hi]` that per-student variants are drawn from (see [`crate::variant`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -121,9 +121,16 @@ impl RenderedLab {
     /// The whole lab as one `<article>`: header, parameter table, sections.
     ///
     /// The article carries `data-lab` (slug), `data-params` (the parameters as JSON, with their
-    /// variant ranges, for the page to apply a student ID) and, on the workbench, `data-workbench`.
+    /// variant ranges, for the page to apply a student ID; their labels and units are in the
+    /// parameter table and stay out of it) and, on the workbench, `data-workbench`.
     pub fn article_html(&self) -> String {
-        let params_json = serde_json::to_string(&self.lab.params).unwrap_or_default();
+        let page_params: Vec<Param> = self
+            .lab
+            .params
+            .iter()
+            .map(|p| Param { unit: String::new(), label: String::new(), ..p.clone() })
+            .collect();
+        let params_json = serde_json::to_string(&page_params).unwrap_or_default();
         let mut s = format!(
             "<article class=\"lb-lab\" id=\"lab-{slug}\" data-lab=\"{slug}\" data-params=\"{}\"",
             escape(&params_json),

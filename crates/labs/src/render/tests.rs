@@ -117,6 +117,9 @@ $y_\infty = 7 K$, with $\tau$ irrelevant.
     let article = lab.article_html();
     assert!(article.starts_with("<article class=\"lb-lab\" id=\"lab-ok\" data-lab=\"ok\""));
     assert!(article.contains("data-params=\"[{&quot;name&quot;:&quot;K&quot;"), "{article}");
+    // Labels and units are in the table, not repeated in the attribute.
+    let params = article.split("data-params=\"").nth(1).and_then(|r| r.split('"').next()).unwrap();
+    assert!(!params.contains("label") && !params.contains("unit"), "{params}");
     assert!(article.contains("<td>2 to 2.9</td>"), "{article}");
 }
 
