@@ -277,7 +277,7 @@ impl ExerciseWidget {
         let mut p = self.page.progress.borrow_mut();
         let e: &mut ExerciseProgress = p.exercises.entry(self.spec.id.clone()).or_default();
         if self.spec.is_design() {
-            // `extend`, not `collect` (see `FigureWidget::save_sliders`).
+            // `extend`, not `collect` (see `store::map_of`).
             e.inputs.clear();
             e.inputs.extend(texts);
         } else {

@@ -87,8 +87,8 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
     });
     // The student ID, export and reset bar belongs to pages with something to answer or with
     // per-student numbers; the workbench has neither.
-    let graded = !dom::query_all(&article, "section.lb-exercise")?.is_empty();
-    if graded || page.params.iter().any(|p| p.variant.is_some()) {
+    let exercises = dom::query_all(&article, "section.lb-exercise")?;
+    if !exercises.is_empty() || page.params.iter().any(|p| p.variant.is_some()) {
         toolbar(&page)?;
     }
     if let Some(json) = article.get_attribute("data-workbench") {
@@ -107,7 +107,7 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
             }
         }
     }
-    for el in dom::query_all(&article, "section.lb-exercise")? {
+    for el in exercises {
         match ExerciseWidget::mount(&page, &el) {
             Ok(w) => page.exercises.borrow_mut().push(w),
             Err(e) => {

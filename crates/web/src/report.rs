@@ -72,12 +72,9 @@ fn answers(page: &Page) -> Answers {
             FigureRecord {
                 id: f.id().to_string(),
                 title: f.title().to_string(),
-                sliders: {
-                    // `extend`, not `collect` (see `FigureWidget::save_sliders`).
-                    let mut m = BTreeMap::new();
-                    m.extend(f.slider_values().into_iter().map(|(n, v, _)| (n, v)));
-                    m
-                },
+                sliders: crate::store::map_of(
+                    f.slider_values().into_iter().map(|(n, v, _)| (n, v)),
+                ),
             }
         })
         .collect();

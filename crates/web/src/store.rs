@@ -9,6 +9,16 @@ use std::collections::BTreeMap;
 
 const PREFIX: &str = "loopbook:v1:";
 
+/// A map of the stored kind from name–value pairs (later pairs win, as with `collect`).
+///
+/// Built with `extend` rather than `collect`: collecting into a `BTreeMap` sorts a vector
+/// first, and each collect site compiles its own copy of the stable sort into the wasm module.
+pub fn map_of<V>(pairs: impl IntoIterator<Item = (String, V)>) -> BTreeMap<String, V> {
+    let mut map = BTreeMap::new();
+    map.extend(pairs);
+    map
+}
+
 /// What a student did with one exercise.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ExerciseProgress {
@@ -91,4 +101,15 @@ pub fn save(slug: &str, progress: &LabProgress) {
 /// Forgets the progress of a lab.
 pub fn clear(slug: &str) {
     remove(&format!("lab:{slug}"));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn map_of_keeps_the_last_value_of_a_name() {
+        let m = map_of([("K".to_string(), 1.0), ("tau".to_string(), 0.07), ("K".to_string(), 2.0)]);
+        assert_eq!(m.into_iter().collect::<Vec<_>>(), [("K".into(), 2.0), ("tau".into(), 0.07)]);
+    }
 }

@@ -386,10 +386,8 @@ impl FigureWidget {
     }
 
     fn save_sliders(&self) {
-        // `extend`, not `collect`: collecting into a BTreeMap sorts first, and each collect
-        // site compiles its own copy of the stable sort into the wasm module.
-        let mut values = std::collections::BTreeMap::new();
-        values.extend(self.sliders.iter().map(|s| (s.spec.name.clone(), s.value)));
+        let values =
+            crate::store::map_of(self.sliders.iter().map(|s| (s.spec.name.clone(), s.value)));
         self.page.progress.borrow_mut().sliders.insert(self.model.spec.id.clone(), values);
         self.page.save();
     }
