@@ -10,7 +10,8 @@ Run from the repository root (bench/lsim_vs_scipy.sh creates bench/.venv; the ge
 needs python-control there):
     bench/.venv/bin/pip install control==0.10.2 scipy==1.17.1 numpy==2.4.6
     bench/.venv/bin/python tests/reference/generate.py
-The output is deterministic: rerunning it with these versions reproduces golden.json.
+The output is deterministic up to the last digit: rerunning it with these versions reproduces
+golden.json to rounding (a different BLAS or CPU can change the last bits of some values).
 
 Sources, per quantity (each entry in the JSON also names its own source):
 - step, impulse: control.step_response / control.impulse_response on an explicit grid
@@ -283,6 +284,28 @@ def refine_margins(g, pc):
     return out
 
 
+def end_crossings(g, dc):
+    """Phase crossovers at the ends of the frequency axis, which control.stability_margins leaves
+    out: w = 0 when the DC gain is finite and negative, and w = pi/Ts (z = -1) for a discrete
+    loop whose response there is real and negative. Each is checked on the closed loop: the
+    poles of 1 + k L cross the stability boundary between k = 0.99 GM and k = 1.01 GM."""
+    num, den = coeffs(g)
+    ts = float(g.dt) if g.isdtime(strict=True) else None
+    found = []
+    if np.isfinite(dc) and dc < 0:
+        found.append((1.0 / abs(dc), 0.0))
+    if ts:
+        h = np.polyval(num, -1.0) / np.polyval(den, -1.0)
+        if np.isfinite(h) and h < 0:
+            found.append((1.0 / abs(h), math.pi / ts))
+    for gm, _ in found:
+        def worst(k):
+            r = np.roots(np.polyadd(den, k * np.asarray(num)))
+            return max(abs(r)) - 1.0 if ts else max(r.real)
+        assert worst(0.99 * gm) < 0 < worst(1.01 * gm), (gm, worst(0.99 * gm), worst(1.01 * gm))
+    return found
+
+
 def bandwidth_brentq(g, dc, w_hint=None):
     target = abs(dc) * 10 ** (-3 / 20)
     ts = float(g.dt) if g.isdtime(strict=True) else None
@@ -405,8 +428,18 @@ def compute_case(c):
             if key in ref:
                 assert abs(ref[key] - val) <= 1e-6 * max(1.0, abs(val)), (c["name"], key, ref[key], val)
         none = lambda x: None if not np.isfinite(x) else float(x)
+        source = "control.stability_margins" + (f" ({method_note})" if method_note else "")
+        # The crossing closest to 0 dB, as control.stability_margins chooses, among its own and
+        # those at the ends of the axis that it does not consider.
+        for gm_end, w_end in end_crossings(g, dc):
+            if not np.isfinite(gm) or abs(math.log(gm_end)) < abs(math.log(gm)):
+                gm, wpc = gm_end, w_end
+                source += (f"; the gain margin is at w = {'0' if w_end == 0 else 'pi/Ts'}, which "
+                           "control.stability_margins does not consider: L is real and negative "
+                           "there, and the closed-loop poles of 1 + k L cross the stability "
+                           "boundary between k = 0.99 GM and 1.01 GM")
         out["margin"] = {
-            "source": "control.stability_margins" + (f" ({method_note})" if method_note else ""),
+            "source": source,
             "check": "scipy.optimize.brentq on the exact frequency response agrees to 1e-6",
             "gain_margin_db": None if not np.isfinite(gm) else float(20 * np.log10(gm)),
             "phase_margin_deg": none(pm),

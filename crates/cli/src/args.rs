@@ -95,8 +95,11 @@ Examples:
 
     /// Poles, zeros, DC gain, stability and damping.
     #[command(after_help = "\
-Prints {\"poles\":[{\"re\",\"im\"}…],\"zeros\":[…],\"dc_gain\",\"stable\",\"damping\":[{\"wn\",\"zeta\"}…]}.
-dc_gain is null when it is infinite (an integrator); damping has one entry per pole.
+Prints {\"poles\":[{\"re\",\"im\"}…],\"zeros\":[…],\"dc_gain\",\"stable\",\"marginal\",\"damping\":[{\"wn\",\"zeta\"}…]}.
+dc_gain is null when it is infinite (an integrator); damping has one entry per pole. stable is
+true when every pole lies strictly inside the stability region; marginal is true when no pole
+lies outside it and the poles on its boundary (integrators, undamped oscillations) are simple.
+Poles within rounding of the boundary count as on it.
 
 Examples:
   loopbook poles '16/(s^2+2*s+16)'

@@ -241,6 +241,7 @@ struct PolesOut {
     zeros: Vec<Complex>,
     dc_gain: Option<f64>,
     stable: bool,
+    marginal: bool,
     damping: Vec<DampingOut>,
 }
 
@@ -409,15 +410,16 @@ fn bode<W: Write>(a: &BodeArgs, env: &Env, out: &mut W) -> Result<(), Emit> {
     }
     let b = response::bode(&g, &w)?;
     for (k, wk) in b.w.iter().enumerate() {
-        let m = b.mag.get(k).copied().unwrap_or(f64::NAN);
+        // mag_db is exact where |G| itself under- or overflows f64, so it decides.
+        let m = b.mag_db.get(k).copied().unwrap_or(f64::NAN);
         let p = b.phase_deg.get(k).copied().unwrap_or(f64::NAN);
-        if !m.is_finite() {
+        if m == f64::INFINITY || m.is_nan() {
             return Err(Failure(format!(
                 "the gain is infinite at w = {wk} rad/s: the system has a pole on the stability boundary there; leave that frequency out"
             ))
             .into());
         }
-        if m == 0.0 || !p.is_finite() {
+        if m == f64::NEG_INFINITY || !p.is_finite() {
             return Err(Failure(format!(
                 "the gain is 0 at w = {wk} rad/s (a zero on the stability boundary), so its dB value and phase do not exist; leave that frequency out"
             ))
@@ -471,6 +473,7 @@ fn stepinfo<W: Write>(a: &StepinfoArgs, env: &Env, out: &mut W) -> Result<(), Em
             );
         }
     };
+    warn(&info.warnings);
     json(out, &stepinfo_out(&info))
 }
 
@@ -490,6 +493,16 @@ fn poles<W: Write>(g: &TransferFunction, out: &mut W) -> Result<(), Emit> {
         .into_iter()
         .map(|d| DampingOut { wn: finite(Some(d.wn)), zeta: finite(Some(d.zeta)) })
         .collect();
-    let stable = analysis::is_stable(g)?;
-    json(out, &PolesOut { poles: to(p), zeros: to(z), dc_gain: finite(Some(dc)), stable, damping })
+    let stability = analysis::stability(g)?;
+    json(
+        out,
+        &PolesOut {
+            poles: to(p),
+            zeros: to(z),
+            dc_gain: finite(Some(dc)),
+            stable: stability == analysis::Stability::Stable,
+            marginal: stability == analysis::Stability::Marginal,
+            damping,
+        },
+    )
 }

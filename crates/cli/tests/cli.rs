@@ -451,7 +451,7 @@ fn stepinfo_of_models_and_of_data() {
 #[test]
 fn poles_zeros_damping_and_dc_gain() {
     let v = ok(&["poles", LIGHT]);
-    assert_eq!(keys(&v), ["damping", "dc_gain", "poles", "stable", "zeros"]);
+    assert_eq!(keys(&v), ["damping", "dc_gain", "marginal", "poles", "stable", "zeros"]);
     let poles = v["poles"].as_array().unwrap();
     assert_eq!(poles.len(), 2);
     for p in poles {
@@ -489,7 +489,7 @@ fn poles_zeros_damping_and_dc_gain() {
     close(v["poles"][0]["re"].as_f64().unwrap(), (-0.1f64).exp(), 1e-12);
     close(v["damping"][0]["wn"].as_f64().unwrap(), 1.0, 1e-12);
     close(v["damping"][0]["zeta"].as_f64().unwrap(), 1.0, 1e-12);
-    assert_eq!(v["dc_gain"].as_f64(), Some(1.0));
+    close(v["dc_gain"].as_f64().unwrap(), 1.0, 1e-14);
     // A pole-zero cancellation at the origin has the limit as DC gain (python-control #640).
     assert_eq!(ok(&["poles", "s/(s*(s+1))"])["dc_gain"].as_f64(), Some(1.0));
 }
@@ -530,7 +530,7 @@ fn eval_prints_numbers_and_systems() {
     let v = ok(&["eval", MOTOR]);
     assert_eq!(keys(&v), ["den", "num"]);
     let e = bad(&["eval", "settling_time(1/(s-1))"]);
-    assert!(e.contains("not stable"), "{e}");
+    assert!(e.contains("unstable"), "{e}");
 }
 
 #[test]

@@ -33,43 +33,190 @@ fn sorted(mut r: Vec<Complex64>) -> Result<Vec<Complex64>> {
     Ok(r)
 }
 
+/// Where a root lies relative to the stability boundary (the imaginary axis, or the unit circle
+/// for discrete models).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Region {
+    /// Strictly inside the stability region: `Re s < 0` or `|z| < 1`.
+    Inside,
+    /// On the boundary, within rounding (see [`root_tolerances`]).
+    Boundary,
+    /// Outside: `Re s > 0` or `|z| > 1`.
+    Outside,
+}
+
+/// Stability of a model, decided from its poles with a tolerance that scales with them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stability {
+    /// Every pole strictly inside the stability region.
+    Stable,
+    /// No pole outside, and simple (non-repeated) poles on the boundary: an integrator or an
+    /// undamped oscillation. Such a response never settles, and it does not grow either (for
+    /// an integrator, the step response grows, but not the free response).
+    Marginal,
+    /// A pole outside, or a repeated pole on the boundary (`1/s²`, `1/(s²+1)²`).
+    Unstable,
+}
+
+/// How far from where it was computed each root of `p` may truly lie, from the rounding of
+/// the coefficients alone: `64·n·ε·(κ + S)`, where `κ` is the root's condition number
+/// `Σ|aₖ||r|ᵏ / |p′(r)|` (for a verified multiple root of multiplicity `m`, the same quantity
+/// for the `(m−1)`-th derivative, whose simple root it is) and `S` the roots' scale (the
+/// largest magnitude; at least 1 for discrete models, whose boundary is the unit circle).
+///
+/// A root closer than this to the stability boundary, or to `s = 0` / `z = 1`, is taken as
+/// lying on it. Scaling with the roots and their conditioning is what separates a slow pole
+/// from an integrator: the four poles of `1/(1000s+1)^4` at −10⁻³ are 10¹³ tolerances away
+/// from the origin; the pole at `z = 1` of a sampled integrator, computed 3·10⁻¹³ away from
+/// it because its neighbours at 0.95 and 0.90 make it ill-conditioned, is within its
+/// tolerance of 7·10⁻¹¹.
+pub fn root_tolerances(p: &[f64], roots: &[Complex64], domain: Domain) -> Vec<f64> {
+    let largest = roots.iter().map(|r| r.norm()).fold(0.0_f64, f64::max);
+    let scale = match domain {
+        Domain::Continuous => largest,
+        Domain::Discrete { .. } => largest.max(1.0),
+    };
+    let n = roots.len().max(1) as f64;
+    roots
+        .iter()
+        .map(|r| {
+            let m = roots.iter().filter(|q| *q == r).count().max(1);
+            let mut d = p.to_vec();
+            for _ in 1..m {
+                d = poly::derivative(&d);
+            }
+            let slope = poly::eval(&poly::derivative(&d), *r).norm();
+            let size: f64 =
+                d.iter().rev().enumerate().map(|(k, c)| c.abs() * r.norm().powi(k as i32)).sum();
+            let kappa = if slope > 0.0 { size / slope } else { f64::INFINITY };
+            let t = 64.0 * n * f64::EPSILON * (kappa + scale);
+            if t.is_finite() { t } else { scale }
+        })
+        .collect()
+}
+
+/// The boundary point where integrators sit: `s = 0`, or `z = 1`.
+fn origin(domain: Domain) -> Complex64 {
+    match domain {
+        Domain::Continuous => Complex64::new(0.0, 0.0),
+        Domain::Discrete { .. } => Complex64::new(1.0, 0.0),
+    }
+}
+
+/// The region of each root of `p` (given as computed by [`poly::roots`]).
+pub fn regions(p: &[f64], roots: &[Complex64], domain: Domain) -> Vec<Region> {
+    let tol = root_tolerances(p, roots, domain);
+    roots
+        .iter()
+        .zip(&tol)
+        .map(|(r, &t)| {
+            let d = match domain {
+                Domain::Continuous => r.re,
+                Domain::Discrete { .. } => r.norm() - 1.0,
+            };
+            if d.abs() <= t {
+                Region::Boundary
+            } else if d < 0.0 {
+                Region::Inside
+            } else {
+                Region::Outside
+            }
+        })
+        .collect()
+}
+
+/// Which roots of `p` lie at the boundary point `s = 0` (or `z = 1`), within their
+/// [`root_tolerances`].
+pub fn at_origin(p: &[f64], roots: &[Complex64], domain: Domain) -> Vec<bool> {
+    let o = origin(domain);
+    root_tolerances(p, roots, domain).iter().zip(roots).map(|(t, r)| (r - o).norm() <= *t).collect()
+}
+
+/// Stable, marginally stable or unstable, from the poles.
+pub fn stability(g: &TransferFunction) -> Result<Stability> {
+    let p = poles(g)?;
+    Ok(stability_of(g.den(), &p, g.domain()))
+}
+
+/// [`stability`] from a denominator and its roots.
+pub fn stability_of(den: &[f64], p: &[Complex64], domain: Domain) -> Stability {
+    let regions = regions(den, p, domain);
+    if regions.contains(&Region::Outside) {
+        return Stability::Unstable;
+    }
+    let tol = root_tolerances(den, p, domain);
+    let on: Vec<(Complex64, f64)> = p
+        .iter()
+        .zip(&regions)
+        .zip(&tol)
+        .filter(|((_, r), _)| **r == Region::Boundary)
+        .map(|((z, _), t)| (*z, *t))
+        .collect();
+    if on.is_empty() {
+        return Stability::Stable;
+    }
+    // Repeated boundary poles grow like t^(m−1): unstable.
+    let repeated = on.iter().enumerate().any(|(i, (a, ta))| {
+        on.iter().enumerate().any(|(j, (b, tb))| i != j && (a - b).norm() <= ta.max(*tb))
+    });
+    if repeated { Stability::Unstable } else { Stability::Marginal }
+}
+
 /// The steady-state gain `G(0)` (continuous) or `G(1)` (discrete).
 ///
-/// Common factors at the boundary point (a pole–zero cancellation at `s = 0`, as in
-/// `s/(s(s+1))`) are removed first, so the answer is the limit, never NaN. A model with more
-/// integrators than differentiators has an infinite DC gain (returned as `±∞`).
+/// Whether a pole or zero sits at the boundary point is decided from the roots, with a
+/// tolerance that scales with them ([`root_tolerances`]), never from the size of one
+/// coefficient: `1/(1000s+1)^4` has DC gain 1, although its denominator at `s = 0` is 10⁻¹².
+/// Common factors there (a pole–zero cancellation at `s = 0`, as in `s/(s(s+1))`) are removed
+/// first, so the answer is the limit, never NaN. A model with more integrators than
+/// differentiators has an infinite DC gain (returned as `±∞`, with the sign of the gain as
+/// `s → 0⁺` or `z → 1⁺`).
+///
+/// Continuous models are evaluated from their coefficients (`num(0)/den(0)` is the ratio of the
+/// last coefficients, exact). Discrete models are evaluated as `num(1)/Π(1 − pᵢ)` over the
+/// poles: a slow discrete pole sits close to `z = 1`, where the expanded denominator loses every
+/// digit to cancellation but the factored form keeps them.
 pub fn dcgain(g: &TransferFunction) -> Result<f64> {
-    let x = match g.domain() {
-        Domain::Continuous => 0.0,
-        Domain::Discrete { .. } => 1.0,
-    };
+    let domain = g.domain();
     if poly::is_zero(g.num()) {
         return Ok(0.0);
     }
-    // Divide out (s - x) from both polynomials as often as it divides both exactly (synthetic
-    // division), then evaluate.
+    let zeros = poly::roots(g.num())?;
+    let pole_list = poly::roots(g.den())?;
+    let nz = at_origin(g.num(), &zeros, domain).iter().filter(|b| **b).count();
+    let np = at_origin(g.den(), &pole_list, domain).iter().filter(|b| **b).count();
+    let x = origin(domain).re;
+    let cancel = nz.min(np);
     let mut num = g.num().to_vec();
-    let mut den = g.den().to_vec();
-    loop {
-        let nn = poly::eval_real(&num, x);
-        let dd = poly::eval_real(&den, x);
-        let scale_n = num.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
-        let scale_d = den.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
-        let n_zero = nn.abs() <= 1e-12 * scale_n;
-        let d_zero = dd.abs() <= 1e-12 * scale_d;
-        match (n_zero, d_zero) {
-            (true, true) if num.len() > 1 && den.len() > 1 => {
-                num = deflate(&num, x);
+    for _ in 0..nz {
+        num = deflate(&num, x);
+    }
+    let nn = poly::eval_real(&num, x);
+    if nz > np {
+        return Ok(0.0);
+    }
+    let dd = match domain {
+        Domain::Continuous => {
+            let mut den = g.den().to_vec();
+            for _ in 0..np {
                 den = deflate(&den, x);
             }
-            (_, true) => {
-                let sign = if nn == 0.0 { 1.0 } else { nn.signum() };
-                return Ok(sign * f64::INFINITY);
-            }
-            (true, false) => return Ok(0.0),
-            (false, false) => return Ok(nn / dd),
+            poly::eval_real(&den, x)
         }
+        Domain::Discrete { .. } => {
+            // Leave out the poles at z = 1 (the ones nearest to it) and multiply the rest.
+            let mut sorted = pole_list.clone();
+            sorted.sort_unstable_by(|a, b| (a - 1.0).norm().total_cmp(&(b - 1.0).norm()));
+            sorted.iter().skip(np).fold(Complex64::new(1.0, 0.0), |acc, p| acc * (1.0 - p)).re
+        }
+    };
+    if np > cancel {
+        let sign = if nn == 0.0 || dd == 0.0 { 1.0 } else { (nn / dd).signum() };
+        return Ok(sign * f64::INFINITY);
     }
+    Ok(nn / dd)
 }
 
 /// Divides `p` by `(s − x)`, dropping the (near-zero) remainder.
@@ -112,13 +259,10 @@ pub fn damp(g: &TransferFunction) -> Result<Vec<Damping>> {
         .collect())
 }
 
-/// True when every pole is strictly inside the stability region (Re s < 0, or |z| < 1).
+/// True when every pole is strictly inside the stability region (Re s < 0, or |z| < 1), beyond
+/// rounding: a pole on the boundary makes the model marginally stable at best, never stable.
 pub fn is_stable(g: &TransferFunction) -> Result<bool> {
-    let p = poles(g)?;
-    Ok(match g.domain() {
-        Domain::Continuous => p.iter().all(|z| z.re < 0.0),
-        Domain::Discrete { .. } => p.iter().all(|z| z.norm() < 1.0),
-    })
+    Ok(stability(g)? == Stability::Stable)
 }
 
 #[cfg(test)]

@@ -30,6 +30,7 @@ pub mod analysis;
 pub mod control;
 pub mod error;
 pub mod expr;
+pub mod fmt;
 pub mod ident;
 pub mod lti;
 pub mod poly;

@@ -66,9 +66,167 @@ pub fn mul(a: &[f64], b: &[f64]) -> Vec<f64> {
     trim(&out)
 }
 
-/// Evaluates `p` at a complex point by Horner's rule.
+/// Evaluates `p` at a complex point by Horner's rule. The result overflows to infinity (or
+/// underflows to zero) only when the true value is outside f64's range; use [`eval_scaled`] when
+/// the value itself may be out of range.
 pub fn eval(p: &[f64], z: Complex64) -> Complex64 {
-    p.iter().fold(Complex64::new(0.0, 0.0), |acc, &c| acc * z + c)
+    eval_scaled(p, z).to_complex()
+}
+
+/// A complex number as `mantissa · 2^exp2`, so that values far beyond f64's range (the gain of
+/// `1/(s+1)^60` at 10⁹ rad/s is 10⁻⁵⁴⁰) keep their magnitude and direction. Scaling by powers of
+/// two is exact, so nothing is lost where plain arithmetic would not have overflowed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scaled {
+    /// The mantissa; zero, or with its larger component in [1, 2) once normalised.
+    pub mantissa: Complex64,
+    /// The power of two.
+    pub exp2: i64,
+}
+
+/// Mantissas are renormalised only when they leave this range, which keeps the common case
+/// (no rescaling at all) as fast as plain Horner.
+const RESCALE_ABOVE: f64 = 1.2676506002282294e30; // 2^100
+const RESCALE_BELOW: f64 = 7.888609052210118e-31; // 2^-100
+
+impl Scaled {
+    /// Zero.
+    pub const ZERO: Scaled = Scaled { mantissa: Complex64::new(0.0, 0.0), exp2: 0 };
+
+    /// A finite complex number (non-finite parts are kept as they are, with exponent 0).
+    pub fn new(z: Complex64) -> Self {
+        Scaled { mantissa: z, exp2: 0 }.normalised()
+    }
+
+    fn normalised(self) -> Self {
+        let big = self.mantissa.re.abs().max(self.mantissa.im.abs());
+        if big == 0.0 || !big.is_finite() {
+            return Scaled {
+                mantissa: self.mantissa,
+                exp2: if big == 0.0 { 0 } else { self.exp2 },
+            };
+        }
+        let k = exponent_of(big);
+        Scaled { mantissa: self.mantissa * pow2(-k), exp2: self.exp2 + k }
+    }
+
+    fn tidy(self) -> Self {
+        let big = self.mantissa.re.abs().max(self.mantissa.im.abs());
+        if (RESCALE_BELOW..=RESCALE_ABOVE).contains(&big) { self } else { self.normalised() }
+    }
+
+    /// True for zero.
+    pub fn is_zero(&self) -> bool {
+        self.mantissa.re == 0.0 && self.mantissa.im == 0.0
+    }
+
+    /// `self · other`.
+    pub fn mul(self, other: Scaled) -> Scaled {
+        Scaled { mantissa: self.mantissa * other.mantissa, exp2: self.exp2 + other.exp2 }.tidy()
+    }
+
+    /// `self / other`; dividing by zero gives a non-finite mantissa, as f64 division would.
+    pub fn div(self, other: Scaled) -> Scaled {
+        if other.is_zero() {
+            let inf = if self.is_zero() { f64::NAN } else { f64::INFINITY };
+            return Scaled { mantissa: Complex64::new(inf, 0.0), exp2: 0 };
+        }
+        let (a, b) = (self.normalised(), other.normalised());
+        Scaled { mantissa: a.mantissa / b.mantissa, exp2: a.exp2 - b.exp2 }.tidy()
+    }
+
+    /// `self + other`.
+    pub fn add(self, other: Scaled) -> Scaled {
+        if other.is_zero() {
+            return self;
+        }
+        if self.is_zero() {
+            return other;
+        }
+        let e = self.exp2.max(other.exp2);
+        let m = self.mantissa * pow2(self.exp2 - e) + other.mantissa * pow2(other.exp2 - e);
+        Scaled { mantissa: m, exp2: e }.tidy()
+    }
+
+    /// The value as an f64 complex number: infinite or zero only when it is out of range.
+    pub fn to_complex(self) -> Complex64 {
+        let (mut m, mut e) = (self.mantissa, self.exp2);
+        // Apply the exponent in steps that each stay inside f64's exponent range.
+        while e != 0 && !(m.re == 0.0 && m.im == 0.0) && m.is_finite() {
+            let step = e.clamp(-1000, 1000);
+            m *= pow2(step);
+            e -= step;
+        }
+        m
+    }
+
+    /// `log10 |self|` (−∞ for zero), exact in range even where `|self|` is not representable.
+    pub fn log10_abs(self) -> f64 {
+        let n = self.normalised();
+        n.mantissa.norm().log10() + n.exp2 as f64 * std::f64::consts::LOG10_2
+    }
+
+    /// The argument in radians.
+    pub fn arg(self) -> f64 {
+        self.mantissa.arg()
+    }
+}
+
+/// The binary exponent of a positive finite `x`: `2^k ≤ x < 2^(k+1)`.
+fn exponent_of(x: f64) -> i64 {
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i64;
+    if biased == 0 {
+        // Subnormal: scale into the normal range first.
+        exponent_of(x * pow2(64)) - 64
+    } else {
+        biased - 1023
+    }
+}
+
+/// `2^k` for `k` in f64's exponent range, saturating to 0 or ∞ beyond it.
+fn pow2(k: i64) -> f64 {
+    if k > 1023 {
+        f64::INFINITY
+    } else if k < -1074 {
+        0.0
+    } else if k < -1022 {
+        // Subnormal powers of two.
+        f64::from_bits(1u64 << (k + 1074))
+    } else {
+        f64::from_bits(((k + 1023) as u64) << 52)
+    }
+}
+
+/// Evaluates `p` at `z` by Horner's rule on scaled numbers: the same operations as plain Horner
+/// (so the same rounding) while the values stay in range, and no overflow or underflow beyond it.
+pub fn eval_scaled(p: &[f64], z: Complex64) -> Scaled {
+    let x = Scaled::new(z);
+    let (xm, xe) = (x.mantissa, x.exp2);
+    let (mut m, mut e) = (Complex64::new(0.0, 0.0), 0i64);
+    for &c in p {
+        m *= xm;
+        e += xe;
+        if c != 0.0 {
+            if e >= 0 {
+                m += c * pow2(-e);
+            } else {
+                // The accumulated value is below 1 in magnitude: bring it to exponent 0 (it can
+                // only underflow where `c` dominates it anyway).
+                m = m * pow2(e) + c;
+                e = 0;
+            }
+        }
+        let big = m.re.abs().max(m.im.abs());
+        if big == 0.0 {
+            e = 0;
+        } else if !(RESCALE_BELOW..=RESCALE_ABOVE).contains(&big) && big.is_finite() {
+            let k = exponent_of(big);
+            m *= pow2(-k);
+            e += k;
+        }
+    }
+    Scaled { mantissa: m, exp2: e }
 }
 
 /// Evaluates `p` at a real point by Horner's rule.

@@ -116,10 +116,9 @@ fn never_settling_responses_report_none() {
     let i = stepinfo(&tf(&[1.0], &[1.0, 0.0, 1.0]).unwrap(), &opts).unwrap();
     assert_eq!(i.settling_time, None, "{i:?}");
     // Integrating and unstable models: nothing exists.
-    assert_eq!(
-        stepinfo(&tf(&[1.0], &[1.0, 1.0, 0.0]).unwrap(), &opts).unwrap(),
-        StepInfo::default()
-    );
+    let i = stepinfo(&tf(&[1.0], &[1.0, 1.0, 0.0]).unwrap(), &opts).unwrap();
+    assert_eq!(i, StepInfo { warnings: i.warnings.clone(), ..StepInfo::default() });
+    assert!(!i.warnings.is_empty());
     let i = stepinfo(&tf(&[1.0], &[1.0, -1.0]).unwrap(), &opts).unwrap();
     assert_eq!((i.settling_time, i.rise_time), (None, None), "{i:?}");
     // A marginally stable closed loop (poles at ±j√2, see below).

@@ -658,11 +658,15 @@ fn sys_op(op: BinOp, a: SysArg, b: SysArg, col: usize, exp_col: usize) -> R<Val>
 /// Why a step-response metric does not exist, in words.
 fn step_reason(g: &TransferFunction, what: &str, col: usize) -> ExprError {
     let reduced = g.minreal(1e-9).unwrap_or_else(|_| g.clone());
-    let stable = analysis::is_stable(&reduced).unwrap_or(false);
+    let stability = analysis::stability(&reduced).unwrap_or(analysis::Stability::Unstable);
     let dc = analysis::dcgain(&reduced).unwrap_or(f64::NAN);
-    let msg = if !stable {
+    let msg = if stability == analysis::Stability::Marginal {
         format!(
-            "the {what} does not exist: the system is not stable, so its step response never settles to a final value"
+            "the {what} does not exist: the system is marginally stable (a pole on the stability boundary), so its step response never settles to a final value"
+        )
+    } else if stability == analysis::Stability::Unstable {
+        format!(
+            "the {what} does not exist: the system is unstable, so its step response never settles to a final value"
         )
     } else if dc == 0.0 {
         format!(
@@ -903,9 +907,11 @@ fn builtin(c: &Call) -> R<Val> {
         "mag_at" | "mag_db_at" | "phase_at" => {
             let g = c.system(0)?;
             let w = freq_arg(c, 1)?;
-            let h = g.freq_point(w);
-            let m = h.norm();
-            if !m.is_finite() {
+            // Scaled, so a tiny but non-zero gain is not taken for a zero on the boundary.
+            let h = g.freq_point_scaled(w);
+            let zero = h.is_zero();
+            let m = h.to_complex().norm();
+            if !h.mantissa.is_finite() {
                 return Err(ExprError::at(
                     format!(
                         "the gain is infinite at w = {w} rad/s: the system has a pole exactly on the stability boundary there"
@@ -916,7 +922,7 @@ fn builtin(c: &Call) -> R<Val> {
             match c.doc.name {
                 "mag_at" => Ok(Val::Num(m)),
                 "mag_db_at" => {
-                    if m == 0.0 {
+                    if zero {
                         Err(ExprError::at(
                             format!(
                                 "the gain is 0 at w = {w} rad/s, so its value in dB is minus infinity"
@@ -924,11 +930,11 @@ fn builtin(c: &Call) -> R<Val> {
                             col,
                         ))
                     } else {
-                        Ok(Val::Num(20.0 * m.log10()))
+                        Ok(Val::Num(20.0 * h.log10_abs()))
                     }
                 }
                 _ => {
-                    if m == 0.0 {
+                    if zero {
                         return Err(ExprError::at(
                             format!(
                                 "the phase is not defined at w = {w} rad/s: the gain is 0 there (a zero on the stability boundary)"

@@ -281,9 +281,11 @@ fn system_queries() {
 #[test]
 fn queries_that_do_not_exist_say_why() {
     let e = err("settling_time(1/(s-1))");
-    assert!(e.message.contains("not stable"), "{}", e.message);
+    assert!(e.message.contains("unstable"), "{}", e.message);
     assert_eq!(e.column, Some(0));
-    assert!(err("overshoot(1/s)").message.contains("not stable"));
+    assert!(err("overshoot(1/s)").message.contains("marginally stable"));
+    assert!(err("overshoot(1/((s^2+4)*(s+2)))").message.contains("marginally stable"));
+    assert!(err("overshoot(1/s^2)").message.contains("unstable"));
     let e = err("dcgain(1/s)");
     assert!(
         e.message.contains("DC gain is infinite") && e.message.contains("s = 0"),

@@ -109,31 +109,108 @@ pub fn c2d(g: &TransferFunction, ts: f64, method: Discretization) -> Result<Tran
     if g.is_static() {
         return Ok(g.with_domain(domain));
     }
-    let sys = g.to_ss()?.balanced();
-    let n = sys.order();
-    let (ad, bd, cd, dd) = match method {
-        Discretization::Zoh => {
-            let s = sample(&sys, ts, false)?;
-            (s.ad, s.bd0, sys.c.clone(), sys.d)
-        }
-        Discretization::Tustin => {
-            // scipy.signal.cont2discrete(method='bilinear'), alpha = 1/2.
-            let eye = DMatrix::<f64>::identity(n, n);
-            let ima = &eye - &sys.a * (0.5 * ts);
-            let lu = ima.clone().lu();
-            let ad = lu.solve(&(&eye + &sys.a * (0.5 * ts))).ok_or_else(|| singular_tustin(ts))?;
-            let bd = lu.solve(&(&sys.b * ts)).ok_or_else(|| singular_tustin(ts))?;
-            let cd = ima
-                .transpose()
-                .lu()
-                .solve(&sys.c.transpose())
-                .ok_or_else(|| singular_tustin(ts))?
-                .transpose();
-            let dd = sys.d + 0.5 * (&sys.c * &bd).get(0).copied().unwrap_or(0.0);
-            (ad, bd, cd, dd)
-        }
+    match method {
+        Discretization::Zoh => c2d_zoh(g, ts, domain),
+        Discretization::Tustin => c2d_tustin(g, ts, domain),
+    }
+}
+
+/// Zero-order-hold discretisation, accurate to rounding in every coefficient.
+///
+/// The usual route (realise, `expm`, then `ss2tf` as `poly(Ad − Bd·Cd) − poly(Ad)`) loses the
+/// numerator to cancellation: for a sampling much faster than the dynamics the numerator
+/// coefficients are of order `T^r` (`r` the relative degree) and come out as differences of
+/// numbers of order 1. scipy's `cont2discrete` is off by 7·10⁻¹⁰ (relative) on
+/// `40/((s+1)(s+2)(s+5))` at `T = 5 ms`. Here instead:
+/// - time is rescaled so that the sample time is 1 (`s = σ/T`), so every entry of the sampled
+///   matrices is of order 1 and computed to full relative precision;
+/// - the denominator is `Π(z − e^{pᵢT})` over the continuous poles (exact: ZOH maps each pole
+///   through the exponential);
+/// - the numerator comes from the Markov parameters `hₖ = C·Ad^{k−1}·Bd` of the sampled model
+///   (`h₀ = D`) convolved with the denominator, `bₘ = Σⱼ aⱼ·h_{m−j}`, which needs no
+///   subtraction of nearly equal polynomials.
+fn c2d_zoh(g: &TransferFunction, ts: f64, domain: Domain) -> Result<TransferFunction> {
+    let den = g.den();
+    let n = den.len() - 1;
+    let mut num = vec![0.0; (n + 1).saturating_sub(g.num().len())];
+    num.extend_from_slice(g.num());
+    // G(σ/T): coefficient k (of σ^(n−k)) times T^k, for numerator and (monic) denominator.
+    let scale = |p: &[f64]| -> Vec<f64> {
+        let mut f = 1.0;
+        p.iter()
+            .map(|&c| {
+                let v = c * f;
+                f *= ts;
+                v
+            })
+            .collect()
     };
-    StateSpace { a: ad, b: bd, c: cd, d: dd, domain }.to_tf()
+    let scaled = TransferFunction::new(scale(&num), scale(den), Domain::Continuous)?;
+    let sys = scaled.to_ss()?;
+    let sampled = sample(&sys, 1.0, false)?;
+    // Markov parameters h_0 … h_n.
+    let mut h = Vec::with_capacity(n + 1);
+    h.push(sys.d);
+    let mut v = sampled.bd0.clone();
+    for _ in 0..n {
+        h.push((&sys.c * &v).get(0).copied().unwrap_or(0.0));
+        v = &sampled.ad * v;
+    }
+    let poles = crate::poly::roots(den)?;
+    let mapped: Vec<num_complex::Complex64> = poles.iter().map(|p| (p * ts).exp()).collect();
+    let den_d = crate::poly::from_roots(&mapped, 1.0);
+    let num_d: Vec<f64> = (0..=n)
+        .map(|m| {
+            den_d
+                .iter()
+                .take(m + 1)
+                .enumerate()
+                .map(|(j, a)| a * h.get(m - j).copied().unwrap_or(0.0))
+                .sum()
+        })
+        .collect();
+    TransferFunction::new(num_d, den_d, domain)
+}
+
+/// Bilinear (Tustin) discretisation by substituting `s = (2/T)(z − 1)/(z + 1)` into the
+/// polynomials: `N(s)/D(s)` becomes `Σ bₖ (2/T)^{n−k} (z−1)^{n−k} (z+1)^k` over the same
+/// sum for `D`. This is scipy's `cont2discrete(method='bilinear')` without the detour through
+/// a state-space realisation.
+fn c2d_tustin(g: &TransferFunction, ts: f64, domain: Domain) -> Result<TransferFunction> {
+    let den = g.den();
+    let n = den.len() - 1;
+    let mut num = vec![0.0; (n + 1).saturating_sub(g.num().len())];
+    num.extend_from_slice(g.num());
+    let c = 2.0 / ts;
+    // A pole at s = 2/T maps to z = ∞: the discrete model would lose an order.
+    if crate::poly::eval_real(den, c).abs() <= 1e-12 * den.iter().map(|a| a.abs()).sum::<f64>() {
+        return Err(singular_tustin(ts));
+    }
+    // Powers (z − 1)^i and (z + 1)^j for i, j ≤ n.
+    let powers = |root: f64| {
+        let mut out = vec![vec![1.0]];
+        for k in 1..=n {
+            let prev = out.get(k - 1).cloned().unwrap_or_else(|| vec![1.0]);
+            out.push(crate::poly::mul(&prev, &[1.0, -root]));
+        }
+        out
+    };
+    let minus = powers(1.0);
+    let plus = powers(-1.0);
+    let map = |p: &[f64]| -> Vec<f64> {
+        let mut acc = vec![0.0; n + 1];
+        for (k, &b) in p.iter().enumerate() {
+            let (Some(zm), Some(zp)) = (minus.get(n - k), plus.get(k)) else { continue };
+            let term = crate::poly::mul(zm, zp);
+            let w = b * c.powi((n - k) as i32);
+            let pad = (n + 1).saturating_sub(term.len());
+            for (slot, t) in acc.iter_mut().skip(pad).zip(&term) {
+                *slot += w * t;
+            }
+        }
+        acc
+    };
+    TransferFunction::new(map(&num), map(den), domain)
 }
 
 fn singular_tustin(ts: f64) -> SimError {

@@ -122,14 +122,27 @@ impl TransferFunction {
         self.den_order() == 0 && self.num_order() == 0
     }
 
-    /// `G(x)` at a complex point `x` (`s` or `z`).
+    /// `G(x)` at a complex point `x` (`s` or `z`). Numerator and denominator are evaluated on
+    /// scaled numbers, so a high-order model far from its poles neither overflows nor is taken
+    /// for zero: the result is infinite or zero only when the true value is out of f64's range.
     pub fn eval(&self, x: Complex64) -> Complex64 {
-        poly::eval(&self.num, x) / poly::eval(&self.den, x)
+        self.eval_scaled(x).to_complex()
+    }
+
+    /// `G(x)` as a scaled number (see [`poly::Scaled`]): its magnitude in dB and its phase exist
+    /// even where `|G|` itself is below the smallest f64.
+    pub fn eval_scaled(&self, x: Complex64) -> poly::Scaled {
+        poly::eval_scaled(&self.num, x).div(poly::eval_scaled(&self.den, x))
     }
 
     /// `G(jω)` for continuous time, or `G(e^{jωTs})` for discrete time.
     pub fn freq_point(&self, w_rad_s: f64) -> Complex64 {
         self.eval(self.freq_var(w_rad_s))
+    }
+
+    /// `G(jω)` (or `G(e^{jωTs})`) as a scaled number.
+    pub fn freq_point_scaled(&self, w_rad_s: f64) -> poly::Scaled {
+        self.eval_scaled(self.freq_var(w_rad_s))
     }
 
     /// The point on the stability boundary that corresponds to frequency `w_rad_s`.
@@ -237,6 +250,11 @@ impl TransferFunction {
         let k = self.num.first().copied().unwrap_or(0.0);
         if poly::is_zero(&self.num) {
             return self.with(vec![0.0], vec![1.0], self.domain);
+        }
+        if poles_left.len() == self.den_order() {
+            // Nothing cancels: keep the coefficients as they are (rebuilding them from the
+            // roots would only add rounding).
+            return Ok(self.clone());
         }
         self.with(poly::from_roots(&zeros_left, k), poly::from_roots(&poles_left, 1.0), self.domain)
     }

@@ -70,10 +70,26 @@ pub struct Bode {
 }
 
 /// Magnitude and phase over `w`.
+///
+/// `mag_db` is computed from the scaled value, so it stays exact where `|G|` is beyond f64's
+/// range: `1/(s+1)^60` at 10⁹ rad/s has `mag_db` −10 800 while its `mag` underflows to 0.
+/// Both are infinite (−∞ dB, or +∞) only at a zero or a pole on the stability boundary.
 pub fn bode(g: &TransferFunction, w: &[f64]) -> Result<Bode> {
-    let h = freqresp(g, w)?;
-    let mag: Vec<f64> = h.iter().map(|c| c.norm()).collect();
-    let mag_db = mag.iter().map(|m| 20.0 * m.log10()).collect();
+    check_w(w)?;
+    let h: Vec<poly::Scaled> = w.iter().map(|&wk| g.freq_point_scaled(wk)).collect();
+    let mag: Vec<f64> = h.iter().map(|c| c.to_complex().norm()).collect();
+    let mag_db = h
+        .iter()
+        .map(|c| {
+            if c.is_zero() {
+                f64::NEG_INFINITY
+            } else if !c.mantissa.is_finite() {
+                f64::INFINITY
+            } else {
+                20.0 * c.log10_abs()
+            }
+        })
+        .collect();
     Ok(Bode { w: w.to_vec(), mag, mag_db, phase_deg: phase_deg(g, w)? })
 }
 
@@ -123,9 +139,9 @@ pub fn phase_deg(g: &TransferFunction, w: &[f64]) -> Result<Vec<f64>> {
         .map(|&wk| {
             let x = boundary(wk);
             let branch = factor_sum(x) + shift;
-            let h = g.eval(x);
+            let h = g.eval_scaled(x);
             let raw = h.arg();
-            let value = if h.norm().is_finite() && h.norm() > 0.0 {
+            let value = if h.mantissa.is_finite() && !h.is_zero() {
                 raw + tau * ((branch - raw) / tau).round()
             } else {
                 branch
@@ -190,7 +206,7 @@ pub fn margin(l: &TransferFunction) -> Result<Margins> {
     let (dr, di) = split_jw(&den);
     let eval_w = |v: f64| {
         let x = Complex64::new(0.0, v);
-        poly::eval(&num, x) / poly::eval(&den, x)
+        poly::eval_scaled(&num, x).div(poly::eval_scaled(&den, x)).to_complex()
     };
     // Phase crossings: Im(N·conj(D)) = Ni·Dr − Nr·Di = 0, with Re G ≤ 0.
     let im_poly = poly::sub(&poly::mul(&ni, &dr), &poly::mul(&nr, &di));
@@ -203,6 +219,28 @@ pub fn margin(l: &TransferFunction) -> Result<Margins> {
         let g = 1.0 / h.norm();
         if gm.is_none_or(|(best, _)| g.ln().abs() < best.ln().abs()) {
             gm = Some((g, v));
+        }
+    }
+    // The ends of the frequency axis are phase crossovers too when the response is real and
+    // negative there: ω = 0 for every loop with a negative DC gain (−2/((s+1)(s+2)(s+3)) is
+    // destabilised by a gain of 3), and ω = π/Ts, where z = −1, for discrete loops. The
+    // crossing polynomial above has ω = 0 as a root of its odd part, which is divided out.
+    let mut ends: Vec<(f64, f64)> = Vec::new(); // (L at the end, frequency in rad/s)
+    let dc = analysis::dcgain(l)?;
+    if dc.is_finite() && dc < 0.0 {
+        ends.push((dc, 0.0));
+    }
+    if let Domain::Discrete { ts } = l.domain() {
+        let h = l.eval(Complex64::new(-1.0, 0.0));
+        if h.re.is_finite() && h.re < 0.0 {
+            ends.push((h.re, std::f64::consts::PI / ts));
+        }
+    }
+    let mut gm_w: Option<(f64, f64)> = gm.map(|(g, v)| (g, to_w(v)));
+    for (h, w) in ends {
+        let g = 1.0 / h.abs();
+        if gm_w.is_none_or(|(best, _)| g.ln().abs() < best.ln().abs()) {
+            gm_w = Some((g, w));
         }
     }
     // Gain crossings: |N|² − |D|² = 0.
@@ -221,10 +259,10 @@ pub fn margin(l: &TransferFunction) -> Result<Margins> {
         }
     }
     Ok(Margins {
-        gain_margin_db: gm.map(|(g, _)| 20.0 * g.log10()),
+        gain_margin_db: gm_w.map(|(g, _)| 20.0 * g.log10()),
         phase_margin_deg: pm.map(|(p, _)| p),
         w_gain_crossover: pm.map(|(_, v)| to_w(v)),
-        w_phase_crossover: gm.map(|(_, v)| to_w(v)),
+        w_phase_crossover: gm_w.map(|(_, w)| w),
     })
 }
 

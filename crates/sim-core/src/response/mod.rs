@@ -10,5 +10,6 @@ mod time;
 pub use freq::{Bode, Margins, bandwidth, bode, freqresp, logspace, margin, phase_deg};
 pub use stepinfo::{StepInfo, StepInfoOptions, stepinfo, stepinfo_data};
 pub use time::{
-    Hold, Simulator, TimeResponse, TimeSpec, auto_time, impulse, initial, lsim, lsim_owned, step,
+    AUTO_T_MAX, Hold, Simulator, TimeResponse, TimeSpec, auto_time, auto_window, impulse, initial,
+    lsim, lsim_owned, step,
 };

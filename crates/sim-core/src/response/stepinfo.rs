@@ -20,7 +20,7 @@ use crate::error::{Result, SimError};
 use crate::lti::TransferFunction;
 
 /// The metrics; `None` means "does not exist" (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct StepInfo {
     /// 10 → 90 % rise time, s.
     pub rise_time: Option<f64>,
@@ -40,6 +40,9 @@ pub struct StepInfo {
     pub settling_min: Option<f64>,
     /// Largest y after the rise.
     pub settling_max: Option<f64>,
+    /// Why metrics are missing, or what bounded the computation (an automatic window cut off
+    /// at its limit), for the student to read.
+    pub warnings: Vec<String>,
 }
 
 /// Thresholds and overrides.
@@ -96,13 +99,28 @@ pub fn stepinfo(g: &TransferFunction, opts: &StepInfoOptions) -> Result<StepInfo
         Some(v) => v,
         None => analysis::dcgain(&reduced)?,
     };
-    if !analysis::is_stable(&reduced)? || !y_final.is_finite() {
-        return Ok(StepInfo::default());
+    let stability = analysis::stability(&reduced)?;
+    if stability != analysis::Stability::Stable || !y_final.is_finite() {
+        let why = match stability {
+            analysis::Stability::Marginal => {
+                "the system is marginally stable (a pole on the stability boundary): its step response never settles, so it has no rise time, settling time, overshoot or peak"
+            }
+            analysis::Stability::Unstable => {
+                "the system is unstable: its step response grows without bound, so it has no rise time, settling time, overshoot or peak"
+            }
+            analysis::Stability::Stable => {
+                "the final value is not finite, so the step metrics do not exist"
+            }
+        };
+        return Ok(StepInfo { warnings: vec![why.to_owned()], ..StepInfo::default() });
     }
+    let mut warnings = Vec::new();
     let spec = match opts.time {
         TimeSpec::Auto => {
             // A finer grid than a plot needs: metrics are interpolated between samples anyway.
-            let (t_final, dt, _) = super::time::auto_time(&reduced)?;
+            let (t_final, dt, w) =
+                super::time::auto_window(&reduced, opts.settling_threshold.min(0.02))?;
+            warnings = w;
             match reduced.domain().ts() {
                 Some(_) => TimeSpec::Uniform { t_final, dt },
                 None => TimeSpec::Uniform { t_final, dt: (t_final / 20_000.0).min(dt) },
@@ -111,7 +129,10 @@ pub fn stepinfo(g: &TransferFunction, opts: &StepInfoOptions) -> Result<StepInfo
         other => other,
     };
     let r = step(g, &spec)?;
-    Ok(metrics(&r.t, &r.y, y_final, opts.y_init.unwrap_or(0.0), opts))
+    warnings.extend(r.warnings);
+    let mut info = metrics(&r.t, &r.y, y_final, opts.y_init.unwrap_or(0.0), opts);
+    info.warnings = warnings;
+    Ok(info)
 }
 
 /// Metrics of measured data `(t, y)`; `t` must increase (it need not be evenly spaced).
@@ -255,7 +276,8 @@ mod tests {
         // python-control #564 returned numbers for 1/(s(s+1)); here they do not exist.
         let i =
             stepinfo(&tf(&[1.0], &[1.0, 1.0, 0.0]).unwrap(), &StepInfoOptions::default()).unwrap();
-        assert_eq!(i, StepInfo::default());
+        assert_eq!(i, StepInfo { warnings: i.warnings.clone(), ..StepInfo::default() });
+        assert!(i.warnings[0].contains("marginally stable"), "{:?}", i.warnings);
         let i = stepinfo(&tf(&[1.0], &[1.0, -1.0]).unwrap(), &StepInfoOptions::default()).unwrap();
         assert_eq!(i.settling_time, None);
     }

@@ -253,45 +253,79 @@ fn grid(g: &TransferFunction, spec: &TimeSpec) -> Result<(Vec<f64>, Vec<String>)
     Ok(((0..n).map(|k| k as f64 * dt).collect(), warnings))
 }
 
-/// The automatic time vector: about seven times the slowest stable time constant (enough for a
-/// 2 % settling band), with a step that resolves the fastest mode and at most a few thousand
-/// samples. Unstable or marginal systems get a bounded window and a warning. Returns
-/// `(t_final, dt, warnings)`.
+/// The automatic time vector for a unit step with the default 2 % settling band; see
+/// [`auto_window`]. Returns `(t_final, dt, warnings)`.
 pub fn auto_time(g: &TransferFunction) -> Result<(f64, f64, Vec<String>)> {
+    auto_window(g, 0.02)
+}
+
+/// Longest automatic window, s: a day. (An automatic window of 3·10¹⁵ s is a known bug
+/// elsewhere.)
+pub const AUTO_T_MAX: f64 = 86_400.0;
+
+/// The automatic time vector: long enough that the step response of a stable model has entered
+/// and stays within the settling `band` (a fraction of the final value, 0.02 = 2 %) by at most
+/// 70 % of the window, with a step that resolves the fastest mode where the sample budget
+/// allows (500 to 5000 samples). Returns `(t_final, dt, warnings)`.
+///
+/// The window starts from the slowest decay rate, lengthened for poles clustered near it
+/// (`1/(s+1)^3` settles at 7.5 s, later than the 3.9 s of `1/(s+1)`), and is then checked on
+/// the response itself and doubled until the response has settled; stiff models (a fast
+/// electrical pole next to a slow mechanical one) are covered to their slow pole. Unstable and
+/// marginally stable models get a bounded window and a warning, as does any window that the
+/// [`AUTO_T_MAX`] cap shortens.
+pub fn auto_window(g: &TransferFunction, band: f64) -> Result<(f64, f64, Vec<String>)> {
     const POINTS_MIN: f64 = 500.0;
     const POINTS_MAX: f64 = 5000.0;
     let mut warnings = Vec::new();
-    let ts = g.domain().ts();
-    // Poles as continuous-time rates (discrete poles mapped through ln(z)/Ts).
-    let rates: Vec<num_complex::Complex64> = analysis::poles(g)?
-        .into_iter()
-        .filter(|p| p.norm() > 0.0 || ts.is_none())
-        .map(|p| match ts {
-            Some(ts) => p.ln() / ts,
-            None => p,
-        })
-        .collect();
-    let scale = rates.iter().map(|p| p.norm()).fold(0.0, f64::max).max(1e-300);
-    let marginal_tol = 1e-9 * scale.max(1.0);
-    let mut slow = f64::INFINITY; // slowest decay rate of stable modes
+    let domain = g.domain();
+    let ts = domain.ts();
+    let poles = analysis::poles(g)?;
+    let regions = analysis::regions(g.den(), &poles, domain);
+    let stability = analysis::stability_of(g.den(), &poles, domain);
+    let at_origin = analysis::at_origin(g.den(), &poles, domain);
+    // Poles as continuous-time rates (discrete poles mapped through ln(z)/Ts; a pole at z = 0
+    // is a one-sample delay with no dynamics of its own).
+    let rate = |p: &num_complex::Complex64| match ts {
+        Some(ts) => p.ln() / ts,
+        None => *p,
+    };
+    let mut slow = f64::INFINITY; // slowest decay rate of the modes inside the region
     let mut fast: f64 = 0.0; // fastest dynamics (rad/s)
     let mut grow: f64 = 0.0; // fastest growth rate
     let mut osc_marginal: f64 = 0.0; // slowest undamped oscillation
     let mut integrator = false;
-    for p in &rates {
-        fast = fast.max(p.norm());
-        if p.re < -marginal_tol {
-            slow = slow.min(-p.re);
-        } else if p.re > marginal_tol {
-            grow = grow.max(p.re);
-        } else if p.im.abs() > marginal_tol {
-            osc_marginal =
-                if osc_marginal == 0.0 { p.im.abs() } else { osc_marginal.min(p.im.abs()) };
-        } else {
-            integrator = true;
+    let mut inside_rates: Vec<f64> = Vec::new();
+    for ((p, region), &origin) in poles.iter().zip(&regions).zip(&at_origin) {
+        if ts.is_some() && p.norm() == 0.0 {
+            continue;
+        }
+        let r = rate(p);
+        fast = fast.max(r.norm());
+        match region {
+            analysis::Region::Inside => {
+                slow = slow.min(-r.re);
+                inside_rates.push(-r.re);
+            }
+            analysis::Region::Outside => grow = grow.max(r.re),
+            analysis::Region::Boundary => {
+                if origin {
+                    integrator = true;
+                } else {
+                    let w = r.im.abs();
+                    osc_marginal = if osc_marginal == 0.0 { w } else { osc_marginal.min(w) };
+                }
+            }
         }
     }
-    let mut t_final = if slow.is_finite() { 7.0 / slow } else { 10.0 };
+    let mut t_final = if slow.is_finite() && slow > 0.0 {
+        // Poles whose decay is within 1.5× of the slowest behave like a repeated pole: each one
+        // adds a factor t to the slowest envelope.
+        let cluster = inside_rates.iter().filter(|&&r| r <= 1.5 * slow).count().max(1);
+        (7.0 + 2.5 * (cluster - 1) as f64) / slow
+    } else {
+        10.0
+    };
     if osc_marginal > 0.0 {
         t_final = t_final.max(10.0 * 2.0 * std::f64::consts::PI / osc_marginal);
         warnings.push("the system is marginally stable (poles on the imaginary axis): the oscillation never dies out, so the plot shows ten periods".into());
@@ -303,18 +337,31 @@ pub fn auto_time(g: &TransferFunction) -> Result<(f64, f64, Vec<String>)> {
         // Enough to see the growth clearly (about e^6 ≈ 400×), never astronomically long.
         t_final = t_final.min(6.0 / grow);
         warnings.push(format!(
-            "the system is unstable (a pole with real part {grow:.4}): the response grows without bound, so it is shown only up to {t_final:.4} s"
+            "the system is unstable (a pole with real part {}): the response grows without bound, so it is shown only up to {} s",
+            crate::fmt::num(grow),
+            crate::fmt::num(t_final)
         ));
     }
-    // Bound the window: never more than a million of the fastest time constants, and never
-    // beyond a day (3e15 s windows are a known bug elsewhere).
-    if fast > 0.0 {
+    if stability != analysis::Stability::Stable && fast > 0.0 {
+        // No settling to wait for: never more than a million of the fastest time constants.
         t_final = t_final.min(1e6 / fast);
     }
-    t_final = t_final.clamp(1e-9, 86_400.0);
+    let wanted = t_final;
+    t_final = t_final.clamp(1e-9, AUTO_T_MAX);
+    if stability == analysis::Stability::Stable && wanted <= AUTO_T_MAX {
+        t_final = settled_window(g, t_final, band, &mut warnings);
+    } else if wanted > AUTO_T_MAX {
+        warnings.push(cap_warning(wanted));
+    }
     let dt = match ts {
         Some(ts) => {
             let n = (t_final / ts).ceil().clamp(10.0, 100_000.0);
+            if t_final / ts > 100_000.0 {
+                warnings.push(format!(
+                    "the response is shown for 100000 samples ({} s); it has not settled yet by then",
+                    crate::fmt::num(n * ts)
+                ));
+            }
             t_final = n * ts;
             ts
         }
@@ -325,6 +372,62 @@ pub fn auto_time(g: &TransferFunction) -> Result<(f64, f64, Vec<String>)> {
         }
     };
     Ok((t_final, dt, warnings))
+}
+
+fn cap_warning(wanted: f64) -> String {
+    format!(
+        "the response would need about {} s to settle, longer than the automatic limit of {} s (a day), so it is cut off there; give a final time to see more",
+        crate::fmt::num(wanted),
+        crate::fmt::num(AUTO_T_MAX)
+    )
+}
+
+/// Lengthens `t` (doubling, up to [`AUTO_T_MAX`]) until the step response of the stable model
+/// `g` has stayed within `band` of its final value from at most 70 % of the window on.
+fn settled_window(g: &TransferFunction, t: f64, band: f64, warnings: &mut Vec<String>) -> f64 {
+    const CHECK_POINTS: f64 = 4000.0;
+    let Ok(y_final) = analysis::dcgain(g) else { return t };
+    if !y_final.is_finite() || g.require_proper("step response").is_err() {
+        return t;
+    }
+    let mut t = t;
+    for _ in 0..40 {
+        let dt = match g.domain().ts() {
+            Some(ts) => ts,
+            None => t / CHECK_POINTS,
+        };
+        if t / dt > 200_000.0 {
+            return t;
+        }
+        let Ok(r) = step(g, &TimeSpec::Uniform { t_final: t, dt }) else { return t };
+        // The band is relative to the final value, or to the largest excursion when the final
+        // value is 0 (a model with a zero at s = 0).
+        let scale = if y_final != 0.0 {
+            y_final.abs()
+        } else {
+            r.y.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+        };
+        if scale == 0.0 || !scale.is_finite() {
+            return t;
+        }
+        let last_out = r.y.iter().rposition(|v| (v - y_final).abs() > band * scale);
+        let settled_at = match last_out {
+            None => 0.0,
+            Some(k) => r.t.get(k + 1).copied().unwrap_or(f64::INFINITY),
+        };
+        if settled_at <= 0.7 * t {
+            return t;
+        }
+        let next = if settled_at.is_finite() { (settled_at / 0.7).max(1.25 * t) } else { 2.0 * t };
+        if next > AUTO_T_MAX {
+            if t < AUTO_T_MAX {
+                warnings.push(cap_warning(next));
+            }
+            return AUTO_T_MAX;
+        }
+        t = next;
+    }
+    t
 }
 
 fn realise(g: &TransferFunction, response: &'static str) -> Result<StateSpace> {

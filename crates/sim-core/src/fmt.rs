@@ -1,0 +1,53 @@
+//! Numbers in messages written for students: as typed where that is short (`0.005`, `2.42`),
+//! otherwise at most six significant digits, and in exponent form outside 10⁻⁴ … 10⁶, so that
+//! `1e308` never prints as 309 digits.
+
+/// A number for a message.
+///
+/// ```
+/// use sim_core::fmt::num;
+/// assert_eq!(num(0.005), "0.005");
+/// assert_eq!(num(1e308), "1e308");
+/// assert_eq!(num(-2.5e-9), "-2.5e-9");
+/// assert_eq!(num(1.0 / 3.0), "0.333333");
+/// assert_eq!(num(123456789.0), "1.23457e8");
+/// assert_eq!(num(f64::INFINITY), "inf");
+/// ```
+pub fn num(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let a = x.abs();
+    if (1e-4..1e6).contains(&a) {
+        let short = format!("{x}");
+        if significant_digits(&short) <= 6 {
+            return short;
+        }
+        let decimals = (5 - a.log10().floor() as i32).max(0) as usize;
+        trim_fraction(&format!("{x:.decimals$}"))
+    } else {
+        let short = format!("{x:e}");
+        let mantissa = short.split('e').next().unwrap_or("");
+        if significant_digits(mantissa) <= 6 {
+            return short;
+        }
+        let s = format!("{x:.5e}");
+        match s.split_once('e') {
+            Some((m, e)) => format!("{}e{e}", trim_fraction(m)),
+            None => s,
+        }
+    }
+}
+
+fn significant_digits(s: &str) -> usize {
+    let digits: String = s.chars().filter(char::is_ascii_digit).collect();
+    digits.trim_start_matches('0').len()
+}
+
+fn trim_fraction(s: &str) -> String {
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s.to_owned()
+    }
+}
