@@ -1,4 +1,4 @@
-//! The streaming receiver (`docs/protocol.md`, sections 2.3 and 2.4).
+//! The streaming receiver (`docs/protocol.md`, sections 2.3, 2.4 and 10).
 
 use core::marker::PhantomData;
 
@@ -15,6 +15,9 @@ pub struct Stats {
     pub frames: u32,
     /// Empty frames (two delimiters in a row); not an error.
     pub empty: u32,
+    /// Text lines (section 10), such as the device's replies to a serial monitor's `h`: skipped,
+    /// not an error, and the frame after one is received intact.
+    pub text_lines: u32,
     /// [`FrameError::Oversize`].
     pub oversize: u32,
     /// [`FrameError::Cobs`].
@@ -94,16 +97,43 @@ pub struct Frame<M> {
     pub seq: SeqCheck,
 }
 
+/// Where the bytes since the last frame boundary stand against the text-line rule of section
+/// 10: a line starts with a letter and holds only printable bytes (0x20–0x7E); a `\r` is
+/// ignored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Line {
+    /// No byte yet but `\r`.
+    Empty,
+    /// A letter, then printable bytes only: a `\n` now ends a text line.
+    Text,
+    /// Not a text line: a `\n` is an ordinary byte of a frame.
+    Binary,
+}
+
+impl Line {
+    const fn after(self, byte: u8) -> Self {
+        match (self, byte) {
+            (line, b'\r') => line,
+            (Self::Empty, b) if b.is_ascii_alphabetic() => Self::Text,
+            (Self::Text, 0x20..=0x7E) => Self::Text,
+            _ => Self::Binary,
+        }
+    }
+}
+
 /// The streaming receiver: push bytes in any chunking, get frames or typed errors out.
 ///
 /// `M` is the direction being received: `Decoder<Event>` on the host, `Decoder<Command>` on
 /// a (simulated) device. It never panics and never allocates; after garbage it is back in step
-/// at the next 0x00.
+/// at the next 0x00. Text lines (section 10) are skipped and counted in
+/// [`Stats::text_lines`]: a frame never looks like one, because its second byte on the wire is
+/// the protocol version, which is not printable.
 #[derive(Debug, Clone)]
 pub struct Decoder<M> {
     buf: [u8; MAX_ENCODED],
     len: usize,
     overflow: bool,
+    line: Line,
     last_seq: Option<u16>,
     stats: Stats,
     _direction: PhantomData<fn() -> M>,
@@ -122,11 +152,13 @@ impl<M: Message> Decoder<M> {
             buf: [0; MAX_ENCODED],
             len: 0,
             overflow: false,
+            line: Line::Empty,
             last_seq: None,
             stats: Stats {
                 bytes: 0,
                 frames: 0,
                 empty: 0,
+                text_lines: 0,
                 oversize: 0,
                 cobs: 0,
                 too_short: 0,
@@ -153,14 +185,24 @@ impl<M: Message> Decoder<M> {
     pub fn resync(&mut self) {
         self.len = 0;
         self.overflow = false;
+        self.line = Line::Empty;
         self.last_seq = None;
     }
 
     /// Pushes one byte. Returns `Some` when the byte was a delimiter that ended a non-empty
-    /// frame.
+    /// frame; a `\n` that ends a text line returns `None`.
     pub fn push_byte(&mut self, byte: u8) -> Option<Result<Frame<M>, FrameError>> {
         self.stats.bytes = self.stats.bytes.wrapping_add(1);
+        if byte == b'\n' && self.line == Line::Text {
+            // A text line, however long: its bytes were never a frame.
+            self.len = 0;
+            self.overflow = false;
+            self.line = Line::Empty;
+            self.stats.text_lines = self.stats.text_lines.wrapping_add(1);
+            return None;
+        }
         if byte != 0 {
+            self.line = self.line.after(byte);
             match self.buf.get_mut(self.len) {
                 Some(slot) if !self.overflow => {
                     *slot = byte;
@@ -171,6 +213,7 @@ impl<M: Message> Decoder<M> {
             return None;
         }
         let len = core::mem::take(&mut self.len);
+        self.line = Line::Empty;
         if core::mem::take(&mut self.overflow) {
             return Some(Err(self.fail(FrameError::Oversize)));
         }

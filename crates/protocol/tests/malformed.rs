@@ -65,6 +65,56 @@ fn empty_frames_are_not_errors() {
 }
 
 #[test]
+fn text_lines_are_skipped_and_the_next_frame_survives() {
+    // The device's replies to a serial monitor (section 10) sit between two frames, with no
+    // delimiter before the next frame: they are text lines, not a dropped frame.
+    let hello = b"loopbook protocol=1 firmware=0.1.0 board=uno-hbridge cpr=979.62 supply=12.00\r\n";
+    let mut bytes = arm(1);
+    bytes.extend_from_slice(hello);
+    bytes.extend_from_slice(b"ok\r\n");
+    bytes.extend(arm(2));
+    let mut dec = Decoder::<Command>::new();
+    let out = run(&mut dec, &bytes);
+    assert_eq!(out, vec![Ok(Command::Arm { nonce: 0xCAFE_F00D }); 2]);
+    let s = dec.stats();
+    assert_eq!((s.text_lines, s.errors(), s.seq_gaps, s.frames), (2, 0, 0, 2));
+    // A line longer than a frame is still one text line.
+    let mut dec = Decoder::<Command>::new();
+    let mut long = vec![b'a'; MAX_ENCODED + 10];
+    long.push(b'\n');
+    assert_recovers(&mut dec, &long);
+    assert_eq!((dec.stats().text_lines, dec.stats().errors()), (1, 0));
+    // A '\r' is ignored, also in front of the letter; a line of '\r' alone is no text line.
+    let mut dec = Decoder::<Command>::new();
+    assert_recovers(&mut dec, b"\rs\r\n");
+    assert_eq!((dec.stats().text_lines, dec.stats().errors()), (1, 0));
+    let mut dec = Decoder::<Command>::new();
+    let out = assert_recovers(&mut dec, b"\r\n\x00");
+    assert_eq!((out.len(), dec.stats().text_lines, dec.stats().errors()), (2, 0, 1));
+    // Not text: a non-letter first, or a byte that is not printable. The '\n' then belongs to
+    // the frame, which is dropped and counted as before.
+    for bytes in [&b"1 ok\n\x00"[..], b"ok\x01\n\x00", b"o\tk\n\x00", b"\nok\x00"] {
+        let mut dec = Decoder::<Command>::new();
+        let out = assert_recovers(&mut dec, bytes);
+        assert_eq!(out.len(), 2, "{bytes:?}");
+        assert_eq!((dec.stats().text_lines, dec.stats().errors()), (0, 1), "{bytes:?}");
+    }
+}
+
+#[test]
+fn a_frame_full_of_line_feeds_is_never_text() {
+    // The COBS code byte is 'A' (64 bytes before the first zero) and the body is all 0x0A:
+    // the second wire byte, the version, keeps it from ever looking like a text line.
+    let frame = raw(1, codes::ARM, 0x0101, &[b'\n'; 58]);
+    assert_eq!(frame[0], b'A');
+    assert_eq!(frame[1], codes::PROTOCOL_VERSION);
+    let mut dec = Decoder::<Command>::new();
+    let out = assert_recovers(&mut dec, &frame);
+    assert!(matches!(out[0], Err(FrameError::BadLength { .. })), "{:?}", out[0]);
+    assert_eq!((dec.stats().text_lines, dec.stats().bad_length), (0, 1));
+}
+
+#[test]
 fn truncation_at_every_length() {
     let frame = arm(1);
     for cut in 1..frame.len() - 1 {

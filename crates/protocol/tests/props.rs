@@ -1,6 +1,6 @@
-//! Property tests: arbitrary messages round-trip through arbitrary chunkings; arbitrary bytes
-//! never panic the decoder, every dropped frame is counted, and it recovers for the next valid
-//! frame.
+//! Property tests: arbitrary messages round-trip through arbitrary chunkings, also with text
+//! lines between them; arbitrary bytes never panic the decoder, every dropped frame is counted,
+//! and it recovers for the next valid frame.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 use loopbook_protocol::{
@@ -241,6 +241,32 @@ proptest! {
             prop_assert!(same(m, orig), "{:?} != {:?}", m, orig);
         }
         prop_assert_eq!(dec.stats().errors(), 0);
+    }
+
+    #[test]
+    fn text_lines_between_frames_lose_nothing(
+        msgs in prop::collection::vec(event(), 1..12),
+        lines in prop::collection::vec(("[a-zA-Z][ -~]{0,90}", any::<bool>()), 0..12),
+        sizes in prop::collection::vec(1_usize..300, 1..10),
+    ) {
+        // Text lines (section 10) after any of the frames, ended by "\r\n" or "\n".
+        let mut stream = Vec::new();
+        for (i, m) in msgs.iter().enumerate() {
+            stream.extend(wire(m, i as u16));
+            if let Some((line, crlf)) = lines.get(i) {
+                stream.extend_from_slice(line.as_bytes());
+                stream.extend_from_slice(if *crlf { b"\r\n" } else { b"\n" });
+            }
+        }
+        let mut dec = Decoder::<Event>::new();
+        let got = push_chunked(&mut dec, &stream, &sizes);
+        prop_assert_eq!(got.len(), msgs.len());
+        for ((_, m), orig) in got.iter().zip(&msgs) {
+            prop_assert!(same(m, orig), "{:?} != {:?}", m, orig);
+        }
+        let s = dec.stats();
+        prop_assert_eq!(s.text_lines as usize, lines.len().min(msgs.len()));
+        prop_assert_eq!((s.errors(), s.seq_gaps, s.seq_resets), (0, 0, 0));
     }
 
     #[test]
