@@ -3,7 +3,7 @@
  * model on its H-bridge pins and a quadrature encoder on its interrupt pins, and its UART on a
  * pseudo-terminal.
  *
- *   loopbook-fil FIRMWARE.elf [--speed X] [--max-sim-s S] [--baud B]
+ *   loopbook-fil FIRMWARE.elf [--speed X] [--max-sim-s S] [--baud B] [--corrupt-tx N]
  *
  * The motor is the HexaMotor rig's first-order model (K = 2.42 rad/s/V, tau = 0.0705 s) with
  * Coulomb friction 0.28 V, stiction 0.32 V and a 12 V supply, driven by the averaged PWM voltage
@@ -20,7 +20,9 @@
  *   motor t_us=T w=W counts=C   the model's state, every 100 ms
  *   end t_us=T reason=R ... stack_gap=N
  *                               the harness stops (stdin closed, quit, time limit); N is the
- *                               RAM (bytes) the stack never reached, measured by painting
+ *                               RAM (bytes) the stack never reached, measured by painting;
+ *                               tx_bytes and tx_corrupted count the bytes the AVR sent and
+ *                               those --corrupt-tx altered
  *
  * Commands on stdin, one per line: "lock" (block the rotor), "free", "quit". Closing stdin
  * also quits, so the harness never outlives the test that started it.
@@ -28,6 +30,9 @@
  * --speed X (default 1.0) keeps simulated time from running ahead of X times wall-clock time,
  * so that the host's heartbeats, sent in wall-clock time, are not starved by a simulator
  * that runs faster than real time; 0 means as fast as possible.
+ *
+ * --corrupt-tx N flips one bit (0x10) of the N-th byte (from 0) the AVR sends, on its way to the
+ * pseudo-terminal: a corrupted byte on the line, for the test that checks that the host notices.
  */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -79,6 +84,8 @@ static uint8_t rx_buf[4096];
 static size_t rx_len = 0, rx_pos = 0;
 static uint32_t byte_us = 87; /* one UART byte (10 bits) at the baud rate */
 static unsigned long tx_dropped = 0;
+static unsigned long tx_bytes = 0, tx_corrupted = 0;
+static long corrupt_tx_at = -1;
 static int quit = 0;
 static const char *quit_reason = "";
 
@@ -187,7 +194,12 @@ static avr_cycle_count_t uart_feed(avr_t *a, avr_cycle_count_t when, void *param
 static void uart_out(struct avr_irq_t *irq, uint32_t value, void *param) {
   (void)irq;
   (void)param;
-  const uint8_t b = (uint8_t)value;
+  uint8_t b = (uint8_t)value;
+  if (corrupt_tx_at >= 0 && tx_bytes == (unsigned long)corrupt_tx_at) {
+    b ^= 0x10;
+    ++tx_corrupted;
+  }
+  ++tx_bytes;
   if (write(master, &b, 1) != 1) ++tx_dropped; /* nobody reading and the pty is full */
 }
 static void uart_xon_cb(struct avr_irq_t *irq, uint32_t value, void *param) {
@@ -236,7 +248,7 @@ static double wall_s(void) {
 }
 
 static void usage(void) {
-  fprintf(stderr, "usage: loopbook-fil FIRMWARE.elf [--speed X] [--max-sim-s S] [--baud B]\n");
+  fprintf(stderr, "usage: loopbook-fil FIRMWARE.elf [--speed X] [--max-sim-s S] [--baud B] [--corrupt-tx N]\n");
   exit(2);
 }
 
@@ -248,6 +260,7 @@ int main(int argc, char **argv) {
     if (strcmp(argv[i], "--speed") == 0 && i + 1 < argc) speed = atof(argv[++i]);
     else if (strcmp(argv[i], "--max-sim-s") == 0 && i + 1 < argc) max_sim_s = atof(argv[++i]);
     else if (strcmp(argv[i], "--baud") == 0 && i + 1 < argc) baud = strtoul(argv[++i], NULL, 10);
+    else if (strcmp(argv[i], "--corrupt-tx") == 0 && i + 1 < argc) corrupt_tx_at = strtol(argv[++i], NULL, 10);
     else if (argv[i][0] == '-') usage();
     else elf = argv[i];
   }
@@ -347,7 +360,7 @@ int main(int argc, char **argv) {
     run = avr->data[a] == 0xA5 ? run + 1 : 0;
     if (run > best) best = run;
   }
-  printf("end t_us=%llu reason=%s wall_s=%.3f tx_dropped=%lu stack_gap=%u\n", (unsigned long long)sim_us(),
-         quit_reason, wall_s() - t0, tx_dropped, best);
+  printf("end t_us=%llu reason=%s wall_s=%.3f tx_bytes=%lu tx_dropped=%lu tx_corrupted=%lu stack_gap=%u\n",
+         (unsigned long long)sim_us(), quit_reason, wall_s() - t0, tx_bytes, tx_dropped, tx_corrupted, best);
   return 0;
 }
