@@ -107,9 +107,11 @@ struct Bench {
 }
 
 impl Bench {
-    fn start(harness: &Path, elf: &Path) -> Self {
+    /// Starts the harness on `elf` with extra harness options (`firmware/sim/fil.c`).
+    fn start(harness: &Path, elf: &Path, options: &[&str]) -> Self {
         let mut child = Process::new(harness)
             .arg(elf)
+            .args(options)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .spawn()
@@ -245,6 +247,14 @@ impl Bench {
                 other => self.events.push(other),
             }
         }
+    }
+
+    /// `None` when every frame the device sent so far reached the host's decoder intact and in
+    /// order (its text-mode replies aside); else the decoder's counters.
+    fn link_errors(&self) -> Option<String> {
+        let s = self.decoder.stats();
+        (s.errors() != 0 || s.seq_gaps != 0 || s.seq_resets != 0)
+            .then(|| format!("the host decoder dropped or missed frames: {s:?}"))
     }
 
     fn wait_for<T>(&mut self, what: &str, mut found: impl FnMut(&Self) -> Option<T>) -> T {
@@ -396,23 +406,29 @@ fn fit_first_order(points: &[(f64, f64)]) -> (f64, f64) {
     (best_w(tau).0, tau)
 }
 
-#[test]
-fn firmware_in_the_loop() {
+/// The harness and the Uno firmware, or `None` (with a message) when the test is skipped.
+fn harness_and_firmware() -> Option<(PathBuf, PathBuf)> {
     let harness = path_from_env("LOOPBOOK_FIL_HARNESS", "firmware/build/sim/loopbook-fil");
     let elf = path_from_env("LOOPBOOK_FIL_ELF", "firmware/build/uno/loopbook.ino.elf");
-    if !harness.exists() || !elf.exists() {
-        let required = std::env::var("LOOPBOOK_FIL_REQUIRED").is_ok_and(|v| v == "1");
-        let msg = format!(
-            "SKIPPED firmware-in-the-loop test: {} or {} is missing; run `cargo xtask firmware` \
-             to build the simavr harness and the Uno firmware and run this test for real",
-            harness.display(),
-            elf.display()
-        );
-        assert!(!required, "{msg}");
-        say!("{msg}");
-        return;
+    if harness.exists() && elf.exists() {
+        return Some((harness, elf));
     }
-    let mut bench = Bench::start(&harness, &elf);
+    let required = std::env::var("LOOPBOOK_FIL_REQUIRED").is_ok_and(|v| v == "1");
+    let msg = format!(
+        "SKIPPED firmware-in-the-loop test: {} or {} is missing; run `cargo xtask firmware` \
+         to build the simavr harness and the Uno firmware and run this test for real",
+        harness.display(),
+        elf.display()
+    );
+    assert!(!required, "{msg}");
+    say!("{msg}");
+    None
+}
+
+#[test]
+fn firmware_in_the_loop() {
+    let Some((harness, elf)) = harness_and_firmware() else { return };
+    let mut bench = Bench::start(&harness, &elf, &[]);
 
     // 1. Hello after reset: the first frame of the boot is DeviceHello with seq 0.
     bench.write(&[0]);
@@ -684,6 +700,11 @@ fn firmware_in_the_loop() {
         after.jitter_max_us
     );
     assert_eq!(after.loop_overruns, before.loop_overruns, "missed ticks at 1 kHz");
+    assert_eq!(after.tx_overruns, before.tx_overruns, "sample batches dropped at 1 kHz");
+    // Every frame of the run so far, the 1 kHz stream included, arrived intact and in order.
+    if let Some(e) = bench.link_errors() {
+        panic!("at 1 kHz: {e}");
+    }
     assert!(after.exec_max_us < 1000);
     assert!(spacing_dev_us < 1000, "a streamed sample went missing");
     let tail = &bench.samples[bench.samples.len() - 50..];
@@ -692,7 +713,8 @@ fn firmware_in_the_loop() {
     bench.heartbeat = None;
     bench.ok(&Command::Disarm);
     // 9. The serial-monitor text mode, on the real AVR (its float printing included). The
-    // replies are not frames: the host decoder drops them with the frame they run into.
+    // replies are not frames: the host decoder skips them as text lines (section 10), and the
+    // frame after each reply is received intact.
     let raw_from = bench.raw.len();
     bench.write(b"h\n");
     bench.write(b"s\r\n");
@@ -710,8 +732,25 @@ fn firmware_in_the_loop() {
     assert!(text.contains("armed=0 loop=0 signal=0 wd=1 crc="), "{text:?}");
     assert!(text.contains("ok\r\n"), "{text:?}");
 
+    // The whole run: no frame was dropped, corrupted or lost between the AVR and the host (the
+    // three replies are text lines), and the harness passed on every byte the AVR sent.
+    if let Some(e) = bench.link_errors() {
+        panic!("{e}");
+    }
+    let host = *bench.decoder.stats();
+    assert_eq!(host.text_lines, 3, "{host:?}");
+    say!(
+        "fil: the host received {} frames, {} dropped, {} lost in sequence gaps, {} text lines",
+        host.frames,
+        host.errors(),
+        host.seq_lost,
+        host.text_lines
+    );
+
     // Stack depth over the whole run, from the harness's RAM painting.
     let end = bench.finish();
+    assert_eq!(field(&end, "tx_dropped"), Some(0.0), "{end}");
+    assert_eq!(field(&end, "tx_corrupted"), Some(0.0), "{end}");
     let gap = field(&end, "stack_gap").expect("no stack figure") as u32;
     say!("fil: {gap} bytes of the Uno's RAM were never reached by the stack ({end})");
     assert!(gap >= 128, "the stack came within {gap} bytes of the static data");
@@ -720,4 +759,27 @@ fn firmware_in_the_loop() {
         bench.started.elapsed().as_secs_f64(),
         f64::from(bench.now()) * 1e-6
     );
+}
+
+/// The check above can fail: one bit flipped by the harness in one byte the AVR sends is a
+/// dropped frame for the host.
+#[test]
+fn a_corrupted_byte_on_the_line_is_caught() {
+    let Some((harness, elf)) = harness_and_firmware() else { return };
+    let mut bench = Bench::start(&harness, &elf, &["--corrupt-tx", "300"]);
+    bench.write(&[0]);
+    bench.wait_for("DeviceHello", |b| {
+        b.events.iter().any(|e| matches!(e, Event::Hello(_))).then_some(())
+    });
+    bench.ok(&Command::SetRate(RateConfig {
+        rate_hz: 200,
+        samples_per_batch: 2,
+        stream_divider: 1,
+    }));
+    bench.wait_for("600 bytes from the device", |b| (b.raw.len() >= 600).then_some(()));
+    let end = bench.finish();
+    assert_eq!(field(&end, "tx_corrupted"), Some(1.0), "{end}");
+    let e = bench.link_errors().expect("a corrupted byte went unnoticed");
+    say!("fil: one corrupted byte on the line: {e}");
+    assert_eq!(bench.decoder.stats().errors(), 1, "{e}");
 }
