@@ -104,6 +104,8 @@ struct Bench {
     heartbeat: Option<u32>,
     last_heartbeat_t: u32,
     started: Instant,
+    /// Prefix of the decoder's log lines, naming the run.
+    label: String,
 }
 
 impl Bench {
@@ -169,6 +171,10 @@ impl Bench {
             heartbeat: None,
             last_heartbeat_t: 0,
             started: Instant::now(),
+            label: std::iter::once("fil")
+                .chain(options.iter().copied())
+                .collect::<Vec<_>>()
+                .join(" "),
         }
     }
 
@@ -238,7 +244,7 @@ impl Bench {
         for frame in self.decoder.push(chunk) {
             match frame {
                 Ok(f) => got.push(f.message),
-                Err(e) => say!("fil: host decoder dropped a frame: {e}"),
+                Err(e) => say!("{}: host decoder dropped a frame: {e}", self.label),
             }
         }
         for m in got {
