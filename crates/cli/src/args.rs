@@ -146,10 +146,10 @@ pub struct TimeArgs {
 #[derive(Debug, Args)]
 pub struct TimeOpts {
     /// Final time in s.
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_negative_numbers = true, value_parser = finite)]
     pub t_final: Option<f64>,
     /// Time step in s.
-    #[arg(long, value_name = "DT", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DT", allow_negative_numbers = true, value_parser = finite)]
     pub dt: Option<f64>,
 }
 
@@ -179,13 +179,13 @@ pub struct BodeArgs {
     #[arg(value_name = "EXPR", help = EXPR_HELP, allow_hyphen_values = true)]
     pub expr: String,
     /// Frequencies in rad/s, comma-separated.
-    #[arg(long, value_name = "W1,W2,…", value_delimiter = ',', num_args = 1.., allow_negative_numbers = true, conflicts_with_all = ["w_min", "w_max", "points"])]
+    #[arg(long, value_name = "W1,W2,…", value_delimiter = ',', num_args = 1.., allow_negative_numbers = true, value_parser = finite, conflicts_with_all = ["w_min", "w_max", "points"])]
     pub w: Option<Vec<f64>>,
     /// Lowest frequency of a log-spaced grid, rad/s.
-    #[arg(long, value_name = "A", allow_negative_numbers = true, requires_all = ["w_max", "points"])]
+    #[arg(long, value_name = "A", allow_negative_numbers = true, value_parser = finite, requires_all = ["w_max", "points"])]
     pub w_min: Option<f64>,
     /// Highest frequency of a log-spaced grid, rad/s.
-    #[arg(long, value_name = "B", allow_negative_numbers = true, requires_all = ["w_min", "points"])]
+    #[arg(long, value_name = "B", allow_negative_numbers = true, value_parser = finite, requires_all = ["w_min", "points"])]
     pub w_max: Option<f64>,
     /// Number of grid points (both ends included).
     #[arg(long, value_name = "N", requires_all = ["w_min", "w_max"])]
@@ -203,15 +203,27 @@ pub struct StepinfoArgs {
     #[command(flatten)]
     pub time: TimeOpts,
     /// Settling band as a fraction of the final value.
-    #[arg(long, value_name = "FRACTION", default_value_t = 0.02, allow_negative_numbers = true)]
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.02, allow_negative_numbers = true, value_parser = finite)]
     pub settling: f64,
-    /// Rise-time limits as fractions of the final value.
-    #[arg(long, value_name = "LOW,HIGH", value_delimiter = ',', num_args = 2, default_values_t = [0.1, 0.9])]
+    /// Rise-time limits as fractions of the final value, e.g. 0.05,0.95.
+    // One argument split at the comma: `num_args = 2` would want two separate arguments and
+    // reject the documented `LOW,HIGH` form.
+    #[arg(long, value_name = "LOW,HIGH", value_delimiter = ',', num_args = 1, allow_negative_numbers = true, value_parser = finite, default_values_t = [0.1, 0.9])]
     pub rise_limits: Vec<f64>,
     /// Final value to measure against (default: the DC gain of a model, the last sample of data).
-    #[arg(long, value_name = "Y", allow_negative_numbers = true)]
+    #[arg(long, value_name = "Y", allow_negative_numbers = true, value_parser = finite)]
     pub y_final: Option<f64>,
     /// Value before the step (default: 0 for a model, the first sample of data).
-    #[arg(long, value_name = "Y", allow_negative_numbers = true)]
+    #[arg(long, value_name = "Y", allow_negative_numbers = true, value_parser = finite)]
     pub y_init: Option<f64>,
+}
+
+/// A finite number: `nan`, `inf` and `1e999` are refused where they are typed, with the option
+/// named by clap.
+fn finite(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(format!("`{text}` is not a finite number; give a number such as 0.5")),
+        Err(_) => Err(format!("`{text}` is not a number; give a number such as 0.5")),
+    }
 }

@@ -44,8 +44,17 @@ enum Outcome {
     Io(io::Error),
 }
 
+/// Exit code of a panic: a bug in loopbook, never bad input (which exits with 2). The same code
+/// Rust gives an uncaught panic, so scripts and the test suite can tell the two apart.
+const EXIT_INTERNAL_ERROR: u8 = 101;
+
+/// Set to make the command panic on purpose, so that the test suite can check that it tells a
+/// panic from bad input. Nothing else reads it.
+const PANIC_FOR_TESTS: &str = "LOOPBOOK_PANIC_FOR_TESTS";
+
 fn main() -> ExitCode {
-    // The last line of defence: no backtrace ever reaches a student.
+    // The last line of defence: no backtrace ever reaches a student, and the message and exit
+    // code say it is loopbook's fault, not theirs.
     std::panic::set_hook(Box::new(|info| {
         let what = info
             .payload()
@@ -53,13 +62,20 @@ fn main() -> ExitCode {
             .map(|s| (*s).to_owned())
             .or_else(|| info.payload().downcast_ref::<String>().cloned())
             .unwrap_or_default();
+        let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
         let _ = writeln!(
             io::stderr(),
-            "error: internal error in loopbook (please report it with the command you ran): {}",
+            "error: internal error in loopbook (a bug, not a problem with your input; please report it with the command you ran): {}{at}",
             one_line(&what)
         );
-        std::process::exit(2);
+        std::process::exit(i32::from(EXIT_INTERNAL_ERROR));
     }));
+    if std::env::var_os(PANIC_FOR_TESTS).is_some() {
+        #[allow(clippy::panic, reason = "the test suite's check that a panic is reported as one")]
+        {
+            panic!("{PANIC_FOR_TESTS} is set");
+        }
+    }
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => return clap_error(&e),
@@ -183,6 +199,14 @@ fn params(list: &[String]) -> Res<Env> {
         if !valid {
             return Err(Failure(format!(
                 "`{name}` is not a valid parameter name: use letters, digits and _, starting with a letter"
+            )));
+        }
+        if let Some(why) = expr::reserved(name) {
+            return Err(Failure(format!("-p {name}=…: {why}")));
+        }
+        if env.contains_key(name) {
+            return Err(Failure(format!(
+                "the parameter {name} is given twice; give each -p NAME=VALUE once"
             )));
         }
         let v: f64 = match value.trim().parse() {

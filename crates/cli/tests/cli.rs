@@ -36,13 +36,34 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// How a run ended, from its exit code and stderr: a panic (exit 101, "internal error") is told
+/// apart from bad input (exit 2, one `error:` line).
+#[derive(Debug, PartialEq)]
+enum Outcome {
+    Success,
+    BadInput,
+    Panic,
+    Other(Option<i32>),
+}
+
+fn outcome(o: &Output) -> Outcome {
+    let err = stderr(o);
+    let panicked = err.contains("internal error") || err.contains("panicked");
+    match o.status.code() {
+        Some(101) => Outcome::Panic,
+        _ if panicked => Outcome::Panic,
+        Some(0) => Outcome::Success,
+        Some(2) => Outcome::BadInput,
+        other => Outcome::Other(other),
+    }
+}
+
 /// Runs a command that must succeed and returns its JSON.
 #[track_caller]
 fn ok(args: &[&str]) -> Value {
     let o = loopbook(args);
     let err = stderr(&o);
-    assert!(o.status.success(), "{args:?} failed: {err}");
-    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(outcome(&o), Outcome::Success, "{args:?} failed: {err}");
     let text = String::from_utf8(o.stdout).unwrap();
     assert!(text.ends_with('\n'));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{args:?}: not JSON ({e}): {text}"))
@@ -54,7 +75,7 @@ fn ok(args: &[&str]) -> Value {
 fn bad(args: &[&str]) -> String {
     let o = loopbook(args);
     let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(outcome(&o), Outcome::BadInput, "{args:?}: {err}");
     assert!(o.stdout.is_empty(), "{args:?} printed {:?}", String::from_utf8_lossy(&o.stdout));
     let lines: Vec<&str> = err.lines().collect();
     assert_eq!(lines.len(), 1, "{args:?}: expected one line, got {err:?}");
@@ -610,4 +631,182 @@ fn every_subcommand_has_help_with_examples() {
     let o = loopbook(&["help", "bode"]);
     assert!(o.status.success());
     assert!(loopbook(&["--version"]).status.success());
+}
+
+#[test]
+fn a_panic_is_told_apart_from_bad_input() {
+    // The binary panics on purpose when LOOPBOOK_PANIC_FOR_TESTS is set: the checks that `ok`
+    // and `bad` make must see it as a panic (exit 101, an "internal error" line), never as bad
+    // input or success.
+    let o = Command::new(env!("CARGO_BIN_EXE_loopbook"))
+        .args(["tf", MOTOR])
+        .env("LOOPBOOK_PANIC_FOR_TESTS", "1")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(101), "{}", stderr(&o));
+    assert_eq!(outcome(&o), Outcome::Panic);
+    let err = stderr(&o);
+    assert!(err.starts_with("error: internal error in loopbook"), "{err}");
+    assert!(err.contains("not a problem with your input"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(o.stdout.is_empty());
+    // And bad input is still bad input.
+    assert_eq!(outcome(&loopbook(&["tf", "feedback(G, 1"])), Outcome::BadInput);
+}
+
+#[test]
+fn every_documented_option_form_is_accepted() {
+    let v = ok(&["stepinfo", MOTOR, "--rise-limits", "0.05,0.95"]);
+    // 5 → 95 % of a first-order lag: τ ln 19 (analytic).
+    close(v["rise_time"].as_f64().unwrap(), TAU * 19f64.ln(), 1e-4);
+    let v = ok(&["stepinfo", MOTOR, "--rise-limits=0.2,0.8", "--settling", "0.05"]);
+    close(v["rise_time"].as_f64().unwrap(), TAU * 4f64.ln(), 1e-4);
+    close(v["settling_time"].as_f64().unwrap(), TAU * 20f64.ln(), 1e-4);
+    assert!(bad(&["stepinfo", MOTOR, "--rise-limits", "0.2"]).contains("two fractions"));
+    assert!(bad(&["stepinfo", MOTOR, "--rise-limits", "0.9,0.1"]).contains("rise-time limits"));
+    let v = ok(&["stepinfo", MOTOR, "--y-final", "2", "--y-init", "0"]);
+    close(v["steady_state"].as_f64().unwrap(), 2.0, 1e-12);
+    let v = ok(&["step", MOTOR, "--t-final", "0.5", "--dt", "0.001"]);
+    assert_eq!(v["t"].as_array().unwrap().len(), 501);
+    let v = ok(&["step", MOTOR, "--t-final=0.5"]);
+    close(*floats(&v["t"]).last().unwrap(), 0.5, 1e-12);
+    let v = ok(&["step", MOTOR, "--dt", "0.01"]);
+    close(floats(&v["t"])[1], 0.01, 1e-12);
+    let v = ok(&["impulse", MOTOR, "--t-final", "1", "--dt", "0.01"]);
+    assert_eq!(v["y"].as_array().unwrap().len(), 101);
+    let v = ok(&["bode", MOTOR, "--w", "1,10,100"]);
+    assert_eq!(floats(&v["w"]), [1.0, 10.0, 100.0]);
+    let v = ok(&["bode", MOTOR, "--w", "1", "--w", "10"]);
+    assert_eq!(floats(&v["w"]), [1.0, 10.0]);
+    let v = ok(&["bode", MOTOR, "--w-min", "0.1", "--w-max", "100", "--points", "7"]);
+    assert_eq!(v["w"].as_array().unwrap().len(), 7);
+    let v = ok(&["-p", "K=2", "--param", "tau=0.5", "tf", "K/(tau*s+1)"]);
+    assert_eq!(floats(&v["num"]), [4.0]);
+    let v = ok(&["tf", "K/(s+1)", "-p", "K=3"]);
+    assert_eq!(floats(&v["num"]), [3.0]);
+    let input = temp_file("options_input.csv", "t,u\n0,1\n0.1,1\n0.2,1\n");
+    for hold in ["foh", "zoh"] {
+        let v = ok(&["lsim", MOTOR, "--input", input.to_str().unwrap(), "--hold", hold]);
+        assert_eq!(v["y"].as_array().unwrap().len(), 3);
+    }
+    let rows: String = (0..=200)
+        .map(|k| {
+            let t = k as f64 * 0.005;
+            format!("{t},{}\n", K * (1.0 - (-t / TAU).exp()))
+        })
+        .collect();
+    let data = temp_file("options_data.csv", &format!("t,y\n{rows}"));
+    let v = ok(&["stepinfo", "--data", data.to_str().unwrap(), "--y-final", "2.42"]);
+    close(v["rise_time"].as_f64().unwrap(), TAU * 9f64.ln(), 1e-3);
+}
+
+#[test]
+fn numbers_that_are_not_finite_are_refused_where_typed() {
+    for (args, option) in [
+        (vec!["stepinfo", MOTOR, "--y-final", "nan"], "--y-final"),
+        (vec!["stepinfo", MOTOR, "--y-init", "inf"], "--y-init"),
+        (vec!["stepinfo", MOTOR, "--settling", "NaN"], "--settling"),
+        (vec!["stepinfo", MOTOR, "--rise-limits", "0.1,nan"], "--rise-limits"),
+        (vec!["step", MOTOR, "--t-final", "inf"], "--t-final"),
+        (vec!["step", MOTOR, "--dt", "1e999"], "--dt"),
+        (vec!["bode", MOTOR, "--w", "1,nan"], "--w"),
+        (vec!["bode", MOTOR, "--w-min=-inf", "--w-max", "1", "--points", "3"], "--w-min"),
+    ] {
+        let e = bad(&args);
+        assert!(e.contains(option) && e.contains("finite"), "{args:?}: {e}");
+    }
+    let e = bad(&["-p", "K=nan", "tf", "K/s"]);
+    assert!(e.contains("finite"), "{e}");
+}
+
+#[test]
+fn reserved_names_are_refused_as_parameters() {
+    let e = bad(&["-p", "s=1", "tf", "s"]);
+    assert!(e.contains("Laplace variable"), "{e}");
+    let e = bad(&["-p", "pi=3", "eval", "pi"]);
+    assert!(e.contains("3.14159"), "{e}");
+    let e = bad(&["-p", "K=1", "-p", "K=2", "tf", "K"]);
+    assert!(e.contains("twice"), "{e}");
+}
+
+#[test]
+fn a_final_time_that_is_not_a_whole_number_of_steps_is_said_so() {
+    // 1 s in steps of 0.4 s: the samples are 0, 0.4, 0.8 and the warning says where it ends.
+    let o = loopbook(&["step", MOTOR, "--t-final", "1", "--dt", "0.4"]);
+    assert_eq!(outcome(&o), Outcome::Success);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(floats(&v["t"]), [0.0, 0.4, 0.8]);
+    let err = stderr(&o);
+    assert!(err.starts_with("warning: ") && err.contains("ends at 0.8 s"), "{err}");
+    // 1 s in steps of 0.1 s is whole (within the rounding of the decimals): no warning.
+    let o = loopbook(&["step", MOTOR, "--t-final", "1", "--dt", "0.1"]);
+    assert!(stderr(&o).is_empty(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["t"].as_array().unwrap().len(), 11);
+}
+
+#[test]
+fn messages_print_short_numbers_and_the_right_advice() {
+    // A sample count, not a step count, against the sample limit; no 309-digit numbers.
+    let e = bad(&["step", MOTOR, "--t-final", "1e300", "--dt", "1e-3"]);
+    assert!(e.contains("1e300 s") && e.contains("samples"), "{e}");
+    assert!(!e.contains("000000000"), "{e}");
+    let e = bad(&["step", MOTOR, "--t-final", "2", "--dt", "1e-7"]);
+    assert!(e.contains("20000001 samples"), "{e}");
+    // lsim has no --dt: its advice is about the input's sampling.
+    let input = temp_file("coarse_input.csv", "t,u\n0,1\n1e13,1\n2e13,1\n");
+    let e = bad(&["lsim", "1/(s+1)", "--input", input.to_str().unwrap()]);
+    assert!(e.contains("sample the input more finely") && !e.contains("dt"), "{e}");
+    let e = bad(&["tf", "c2d(1/(s+1), 1e13)"]);
+    assert!(e.contains("shorter sample time"), "{e}");
+}
+
+#[test]
+fn edge_cases_of_the_issue_tracker_give_the_true_numbers() {
+    // Slow repeated poles are not an integrator: dcgain(1/(1000s+1)^4) = 1 (analytic).
+    let v = ok(&["eval", "dcgain(1/(1000*s+1)^4)"]);
+    close(v["value"].as_f64().unwrap(), 1.0, 1e-12);
+    let v = ok(&["poles", "1/(1000*s+1)^4"]);
+    close(v["dc_gain"].as_f64().unwrap(), 1.0, 1e-12);
+    assert_eq!(v["stable"].as_bool(), Some(true));
+    // python-control 0.10.2 step_info(tf(1,[1,3,3,1])): SettlingTime 7.5167.
+    let v = ok(&["stepinfo", "1/(s+1)^3"]);
+    close(v["settling_time"].as_f64().unwrap(), 7.5167, 2e-4);
+    // Poles on the imaginary axis: marginal, not stable, and no step metrics.
+    let v = ok(&["poles", "1/((s^2+4)*(s+2))"]);
+    assert_eq!((v["stable"].as_bool(), v["marginal"].as_bool()), (Some(false), Some(true)));
+    let o = loopbook(&["stepinfo", "1/((s^2+4)*(s+2))"]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["overshoot"].is_null() && v["settling_time"].is_null(), "{v}");
+    assert!(stderr(&o).contains("marginally stable"), "{}", stderr(&o));
+    let v = ok(&["poles", "c2d(1/(s*(s+1)), 0.1)"]);
+    assert_eq!((v["stable"].as_bool(), v["marginal"].as_bool()), (Some(false), Some(true)));
+    // python-control 0.10.2 stability_margins(tf(-2,[1,6,11,6])): GM = 3 at w = 0.
+    let v = ok(&["margin", "-2/((s+1)*(s+2)*(s+3))"]);
+    close(v["gain_margin_db"].as_f64().unwrap(), 20.0 * 3f64.log10(), 1e-12);
+    assert_eq!(v["w_phase_crossover"].as_f64(), Some(0.0));
+    // |1/(j w + 1)^20| at w = 6.28e7 is (1 + w²)^-10 (analytic), about 1e-157.
+    let v = ok(&["bode", "1/(s+1)^20", "--w", "6.28e7"]);
+    let w: f64 = 6.28e7;
+    close(v["mag_db"][0].as_f64().unwrap(), -200.0 * (1.0 + w * w).log10(), 1e-12);
+    close(v["mag"][0].as_f64().unwrap(), (1.0 + w * w).powi(-10), 1e-10);
+}
+
+#[test]
+fn repeated_queries_are_cached_and_the_work_is_bounded() {
+    // 600 copies of one query: computed once.
+    let many = vec!["overshoot(G)"; 600].join(", ");
+    let v = ok(&["eval", &format!("G = 16/(s^2+2*s+16); max({many})")]);
+    // ζ = 0.25: 100·exp(−πζ/√(1−ζ²)) % (analytic).
+    let zeta: f64 = 0.25;
+    let os = 100.0 * (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp();
+    close(v["value"].as_f64().unwrap(), os, 1e-4);
+    // 400 different queries of a 20th-order model: stopped by the work budget, with a message.
+    let g: Vec<String> = (0..10).map(|k| format!("(s^2+0.2*s+{})", 1.0 + 0.3 * k as f64)).collect();
+    let many: Vec<String> =
+        (0..400).map(|k| format!("overshoot({}*G)", 1.0 + k as f64 * 1e-3)).collect();
+    let src = format!("G = 1/({}); max({})", g.join("*"), many.join(", "));
+    assert!(src.len() < 10_000);
+    let e = bad(&["eval", &src]);
+    assert!(e.contains("more computation than a page can do"), "{e}");
 }

@@ -81,6 +81,15 @@ pub enum SimError {
         what: &'static str,
     },
 
+    /// A time step so long that one step of the model's fastest mode leaves f64's range.
+    #[error("{}", step_too_long(*dt, *context))]
+    StepTooLong {
+        /// The step, s.
+        dt: f64,
+        /// Where the step came from, which decides the advice.
+        context: StepContext,
+    },
+
     /// Feedback that leaves 1 + G·H identically zero.
     #[error("the feedback loop is algebraic and singular (1 + G·H is identically zero)")]
     SingularFeedback,
@@ -88,6 +97,42 @@ pub enum SimError {
     /// A syntax or evaluation error in the expression language.
     #[error("{0}")]
     Expr(#[from] crate::expr::ExprError),
+}
+
+/// Where a time step came from (for the advice in [`SimError::StepTooLong`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepContext {
+    /// A simulation whose step the caller chose (`dt`).
+    Simulation,
+    /// The spacing of a measured or given input's time column.
+    InputSampling,
+    /// The sample time of a discretisation.
+    Discretisation,
+}
+
+fn step_too_long(dt: f64, context: StepContext) -> String {
+    let what = crate::fmt::num(dt);
+    match context {
+        StepContext::Simulation => format!(
+            "the time step {what} s is far too long for this model's fastest dynamics (one step would overflow); use a smaller dt"
+        ),
+        StepContext::InputSampling => format!(
+            "the input is sampled every {what} s, far too coarsely for this model's fastest dynamics (one step would overflow); sample the input more finely (a smaller step in its time column)"
+        ),
+        StepContext::Discretisation => format!(
+            "the sample time {what} s is far too long for this model's fastest dynamics (one step would overflow); choose a shorter sample time"
+        ),
+    }
+}
+
+impl SimError {
+    /// The same error with the advice for a time step that came from `context`.
+    pub fn in_context(self, context: StepContext) -> Self {
+        match self {
+            SimError::StepTooLong { dt, .. } => SimError::StepTooLong { dt, context },
+            other => other,
+        }
+    }
 }
 
 /// Shorthand used across the crate.

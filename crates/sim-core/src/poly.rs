@@ -288,6 +288,11 @@ pub fn roots(p: &[f64]) -> Result<Vec<Complex64>> {
         Err(e) => return Err(e),
     };
     out.extend(merge_multiple_roots(&monic, found));
+    // Every root is accounted for, finite: a polynomial of degree n has n roots, and a missing
+    // one would be a wrong answer that looks right.
+    if out.len() != p.len() - 1 || out.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+        return Err(SimError::NoConvergence { what: "polynomial root" });
+    }
     Ok(out)
 }
 
@@ -366,7 +371,7 @@ fn merge_multiple_roots(p: &[f64], roots: Vec<Complex64>) -> Vec<Complex64> {
             centroid.im = 0.0;
         }
         if m > 1 && is_multiple_root(p, centroid, m) {
-            out.extend(std::iter::repeat_n(centroid, m));
+            out.extend(std::iter::repeat_n(polish_multiple(p, centroid, m), m));
         } else {
             out.extend(members.iter().filter_map(|&j| roots.get(j)).copied());
         }
@@ -377,6 +382,38 @@ fn merge_multiple_roots(p: &[f64], roots: Vec<Complex64>) -> Vec<Complex64> {
         }
     }
     out
+}
+
+/// Newton steps on the `(m−1)`-th derivative of `p`, whose simple root a root of multiplicity
+/// `m` is: the centroid of the perturbed cluster is only as accurate as the cluster is
+/// symmetric, but this root is well-conditioned. A step is taken only while it shrinks the
+/// residual.
+fn polish_multiple(p: &[f64], x: Complex64, m: usize) -> Complex64 {
+    let mut d = p.to_vec();
+    for _ in 1..m {
+        d = derivative(&d);
+    }
+    let dd = derivative(&d);
+    let mut x = x;
+    let mut residual = eval(&d, x).norm();
+    for _ in 0..4 {
+        let slope = eval(&dd, x);
+        if slope.norm() == 0.0 || residual == 0.0 {
+            break;
+        }
+        let step = eval(&d, x) / slope;
+        let next = x - step;
+        let r = eval(&d, next).norm();
+        if !(step.is_finite() && step.norm() <= 1e-3 * x.norm().max(1e-300) && r < residual) {
+            break;
+        }
+        x = next;
+        residual = r;
+    }
+    if x.im.abs() <= 1e-12 * x.norm() {
+        x.im = 0.0;
+    }
+    x
 }
 
 /// True when `p` and its derivatives of order 1 … m−1 vanish at `x` within a generous multiple
@@ -441,10 +478,47 @@ pub fn eigenvalues(mut m: DMatrix<f64>, what: &'static str) -> Result<Vec<Comple
         return Ok(vec![Complex64::new(v, 0.0)]);
     }
     balance(&mut m);
-    let max_iter = 100 * m.nrows().max(10);
+    let n = m.nrows();
+    let max_iter = 100 * n.max(10);
     let schur = nalgebra::Schur::try_new(m, f64::EPSILON, max_iter)
         .ok_or(SimError::NoConvergence { what })?;
-    Ok(schur.complex_eigenvalues().iter().copied().collect())
+    // The eigenvalues are read off the quasi-triangular factor here rather than with
+    // `complex_eigenvalues`, which returns NaN imaginary parts for a 2×2 block whose two
+    // eigenvalues are equal (a double real pole, as in (0.11 s + 1)²·(184 s + 1)).
+    let (_, t) = schur.unpack();
+    let at = |i: usize, j: usize| t.get((i, j)).copied().unwrap_or(0.0);
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < n {
+        if i + 1 < n && at(i + 1, i) != 0.0 {
+            let (a, b, c, d) = (at(i, i), at(i, i + 1), at(i + 1, i), at(i + 1, i + 1));
+            let mean = 0.5 * (a + d);
+            let half = 0.5 * (a - d);
+            let disc = half * half + b * c;
+            if disc >= 0.0 {
+                // Real pair: the larger-magnitude root first, the other from the product
+                // (no cancellation).
+                let root = disc.sqrt();
+                let big = if mean >= 0.0 { mean + root } else { mean - root };
+                let det = a * d - b * c;
+                let small = if big != 0.0 { det / big } else { mean };
+                out.push(Complex64::new(big, 0.0));
+                out.push(Complex64::new(small, 0.0));
+            } else {
+                let im = (-disc).sqrt();
+                out.push(Complex64::new(mean, im));
+                out.push(Complex64::new(mean, -im));
+            }
+            i += 2;
+        } else {
+            out.push(Complex64::new(at(i, i), 0.0));
+            i += 1;
+        }
+    }
+    if out.len() != n || out.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+        return Err(SimError::NoConvergence { what });
+    }
+    Ok(out)
 }
 
 /// Diagonal similarity balancing `D⁻¹·M·D` with powers of two (Parlett and Reinsch, as LAPACK

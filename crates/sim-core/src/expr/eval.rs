@@ -46,7 +46,7 @@ pub fn eval(src: &str, env: &Env) -> crate::Result<Value> {
 
 /// Evaluates a parsed program (parse once, evaluate for every slider move).
 pub fn eval_program(program: &Program, env: &Env) -> crate::Result<Value> {
-    let mut ev = Evaluator { env, locals: Locals::default() };
+    let mut ev = Evaluator { env, locals: Locals::default(), work: Work::default() };
     let mut last: Option<(Val, usize)> = None;
     for stmt in &program.stmts {
         match stmt {
@@ -157,6 +157,63 @@ fn finite_c(z: Complex64, col: usize) -> R<Val> {
 struct Evaluator<'a> {
     env: &'a Env,
     locals: Locals,
+    work: Work,
+}
+
+/// The work an evaluation may do, in nanoseconds of native computation (the costs below were
+/// fitted to release-build timings; the browser takes about twice as long). An input under the
+/// length limit can still ask for a lot: 600 step-response metrics of a 59th-order model took
+/// 35 s. Repeated queries are answered from a cache (the same call on the same values is
+/// computed once), and every call of a built-in is charged its cost before it runs; an
+/// evaluation that would go over the budget stops with an error that says so. 0.3 s allows one
+/// step metric of a model of the largest order (100, about 0.22 s) and some 250 of a
+/// fifth-order model.
+pub const WORK_BUDGET: u64 = 300_000_000;
+
+/// The remaining budget, and the results of the expensive calls made so far.
+struct Work {
+    left: u64,
+    cache: Vec<(&'static str, Vec<Val>, Val)>,
+}
+
+impl Default for Work {
+    fn default() -> Self {
+        Work { left: WORK_BUDGET, cache: Vec::new() }
+    }
+}
+
+/// Calls cheaper than this are not cached (looking them up would cost more than redoing them).
+const CACHE_ABOVE: u64 = 20_000;
+
+/// A rough operation count for a built-in call, from the orders of its system arguments.
+fn cost(name: &str, args: &[Arg]) -> u64 {
+    let n = args
+        .iter()
+        .map(|a| match &a.val {
+            Val::Sys(g) => order(g) as u64,
+            Val::List(l) => l.len() as u64,
+            _ => 0,
+        })
+        .max()
+        .unwrap_or(0)
+        .max(1);
+    match name {
+        // A step response to the settling band: an automatic window checked on the response
+        // and 20 000 samples for the metrics, each sample an n×n product (0.62 ms and 21.7 µs
+        // per n², measured at orders 5 and 20).
+        "rise_time" | "settling_time" | "overshoot" | "peak_time" | "peak" => {
+            620_000 + 21_700 * n * n + 200 * n * n * n
+        }
+        // Root finding on polynomials of degree up to 2n.
+        "gain_margin_db" | "phase_margin_deg" | "wgc" | "wpc" | "bandwidth" => {
+            20_000 + 160 * n * n * n
+        }
+        "dcgain" | "pole_real_max" | "minreal" | "zpk" | "mag_at" | "mag_db_at" | "phase_at" => {
+            5_000 + 40 * n * n * n
+        }
+        "c2d" => 20_000 + 100 * n * n * n,
+        _ => 200 + 4 * n * n,
+    }
 }
 
 /// The names a program gives with `=`, sorted by name. A program has a handful of them: a
@@ -505,8 +562,38 @@ impl Evaluator<'_> {
         for a in args {
             vals.push(Arg { val: self.expr(a)?, col: a.start });
         }
+        let units = cost(doc.name, &vals);
+        if units >= CACHE_ABOVE
+            && let Some((_, _, v)) = self.work.cache.iter().find(|(n, a, _)| {
+                *n == doc.name && a.len() == vals.len() && a.iter().zip(&vals).all(|(x, y)| *x == y.val)
+            })
+        {
+            return Ok(v.clone());
+        }
+        if units > self.work.left {
+            return Err(ExprError::at(
+                format!(
+                    "this expression asks for more computation than a page can do at once ({name} of a model of order {} is one call too many): compute fewer queries per expression, or of lower-order models",
+                    vals.iter()
+                        .filter_map(|a| match &a.val {
+                            Val::Sys(g) => Some(order(g)),
+                            _ => None,
+                        })
+                        .max()
+                        .unwrap_or(0)
+                ),
+                col,
+            ));
+        }
+        self.work.left -= units;
+        let key: Vec<Val> =
+            if units >= CACHE_ABOVE { vals.iter().map(|a| a.val.clone()).collect() } else { Vec::new() };
         let c = Call { doc, args: vals, col };
-        builtin(&c)
+        let out = builtin(&c)?;
+        if units >= CACHE_ABOVE {
+            self.work.cache.push((doc.name, key, out.clone()));
+        }
+        Ok(out)
     }
 }
 

@@ -40,6 +40,21 @@ use crate::error::SimError;
 /// Local assignments shadow them; they cannot redefine `s` or `pi`.
 pub type Env = BTreeMap<String, f64>;
 
+/// Why `name` cannot be a parameter, if it cannot: `s` and `pi` always mean the Laplace
+/// variable and π in an expression, so a parameter of that name would be silently ignored.
+///
+/// ```
+/// assert!(sim_core::expr::reserved("s").is_some());
+/// assert!(sim_core::expr::reserved("Kp").is_none());
+/// ```
+pub fn reserved(name: &str) -> Option<&'static str> {
+    match name {
+        "s" => Some("`s` is the Laplace variable in every expression, so it cannot be a parameter; choose another name"),
+        "pi" => Some("`pi` is the constant 3.14159… in every expression, so it cannot be a parameter; choose another name"),
+        _ => None,
+    }
+}
+
 /// Longest accepted input, in characters.
 pub const MAX_LEN: usize = 10_000;
 /// Deepest accepted nesting (parentheses, unary signs, calls, and operator chains).

@@ -238,16 +238,39 @@ fn grid(g: &TransferFunction, spec: &TimeSpec) -> Result<(Vec<f64>, Vec<String>)
         }
         TimeSpec::Auto => auto_time(g)?,
     };
+    let mut warnings = warnings;
     if !(t_final.is_finite() && t_final >= 0.0) {
         return Err(SimError::InvalidArgument(format!(
-            "the final time must be a non-negative number of seconds, not {t_final}"
+            "the final time must be a non-negative number of seconds, not {}",
+            crate::fmt::num(t_final)
         )));
     }
-    let steps = (t_final / dt).round();
-    if steps + 1.0 > MAX_SAMPLES as f64 {
+    // Whole steps up to t_final, never beyond it (as MATLAB's 0:dt:T); a final time that is
+    // not a whole number of steps (within rounding of the decimal input) is said so.
+    let ratio = t_final / dt;
+    let steps = (ratio * (1.0 + 1e-9)).floor();
+    let samples = steps + 1.0;
+    if samples > MAX_SAMPLES as f64 {
         return Err(SimError::InvalidArgument(format!(
-            "{t_final} s in steps of {dt} s is {steps} samples, more than the limit of {MAX_SAMPLES}; use a larger dt"
+            "{} s in steps of {} s is {} samples, more than the limit of {MAX_SAMPLES}; use a larger time step or a shorter final time",
+            crate::fmt::num(t_final),
+            crate::fmt::num(dt),
+            if samples < 1e15 {
+                format!("{samples:.0}")
+            } else if samples.is_finite() {
+                crate::fmt::num(samples)
+            } else {
+                "far too many".into()
+            }
         )));
+    }
+    if (ratio - steps).abs() > 1e-9 * ratio.max(1.0) {
+        warnings.push(format!(
+            "{} s is not a whole number of {} s steps, so the response ends at {} s, the last whole step before it",
+            crate::fmt::num(t_final),
+            crate::fmt::num(dt),
+            crate::fmt::num(steps * dt)
+        ));
     }
     let n = steps as usize + 1;
     Ok(((0..n).map(|k| k as f64 * dt).collect(), warnings))
@@ -391,7 +414,9 @@ fn settled_window(g: &TransferFunction, t: f64, band: f64, warnings: &mut Vec<St
         return t;
     }
     let mut t = t;
-    for _ in 0..40 {
+    // Each round lengthens the window at least 1.25-fold; twelve rounds cover any model whose
+    // slowest pole set the first guess (one or two rounds are the rule).
+    for _ in 0..12 {
         let dt = match g.domain().ts() {
             Some(ts) => ts,
             None => t / CHECK_POINTS,
@@ -532,7 +557,9 @@ pub fn lsim_owned(
         (None, Some(ts)) => ts,
         (None, None) => 1.0,
     };
-    let y = Simulator::new(&sys, dt, hold)?.run(u, None)?;
+    let y = Simulator::new(&sys, dt, hold)
+        .map_err(|e| e.in_context(crate::error::StepContext::InputSampling))?
+        .run(u, None)?;
     Ok(TimeResponse { t, y, warnings: Vec::new() })
 }
 
