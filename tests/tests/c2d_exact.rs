@@ -88,7 +88,11 @@ fn check(method: Discretization, pick: fn(&Case) -> &Coeffs, what: &str) {
             ));
         }
     }
-    assert!(failures.is_empty(), "{what}: coefficients off the exact values:\n  {}", failures.join("\n  "));
+    assert!(
+        failures.is_empty(),
+        "{what}: coefficients off the exact values:\n  {}",
+        failures.join("\n  ")
+    );
     eprintln!(
         "{what}: worst error {largest:.2} of the allowed one over {} cases",
         file.cases.len()

@@ -4,21 +4,20 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 use crate::error::Result;
-use crate::lti::{Domain, TransferFunction};
+use crate::lti::{Domain, RootSet, TransferFunction};
 use crate::poly;
 
 /// The poles: eigenvalues of the realisation's A matrix (the roots of the denominator), with an
 /// iteration cap so that a hard case is an error, never a hang.
+/// Computed factor by factor where the model was built from factors (see
+/// [`TransferFunction`]).
 pub fn poles(g: &TransferFunction) -> Result<Vec<Complex64>> {
-    sorted(poly::roots(g.den())?)
+    sorted(g.pole_roots()?.roots)
 }
 
 /// The zeros (roots of the numerator). A zero numerator has no zeros.
 pub fn zeros(g: &TransferFunction) -> Result<Vec<Complex64>> {
-    if poly::is_zero(g.num()) {
-        return Ok(Vec::new());
-    }
-    sorted(poly::roots(g.num())?)
+    sorted(g.zero_roots()?.roots)
 }
 
 fn sorted(mut r: Vec<Complex64>) -> Result<Vec<Complex64>> {
@@ -105,12 +104,11 @@ fn origin(domain: Domain) -> Complex64 {
     }
 }
 
-/// The region of each root of `p` (given as computed by [`poly::roots`]).
-pub fn regions(p: &[f64], roots: &[Complex64], domain: Domain) -> Vec<Region> {
-    let tol = root_tolerances(p, roots, domain);
-    roots
+/// The region of each root of a set.
+pub fn regions(set: &RootSet, domain: Domain) -> Vec<Region> {
+    set.roots
         .iter()
-        .zip(&tol)
+        .zip(&set.tolerances)
         .map(|(r, &t)| {
             let d = match domain {
                 Domain::Continuous => r.re,
@@ -127,30 +125,29 @@ pub fn regions(p: &[f64], roots: &[Complex64], domain: Domain) -> Vec<Region> {
         .collect()
 }
 
-/// Which roots of `p` lie at the boundary point `s = 0` (or `z = 1`), within their
-/// [`root_tolerances`].
-pub fn at_origin(p: &[f64], roots: &[Complex64], domain: Domain) -> Vec<bool> {
+/// Which roots of a set lie at the boundary point `s = 0` (or `z = 1`), within their
+/// tolerances.
+pub fn at_origin(set: &RootSet, domain: Domain) -> Vec<bool> {
     let o = origin(domain);
-    root_tolerances(p, roots, domain).iter().zip(roots).map(|(t, r)| (r - o).norm() <= *t).collect()
+    set.tolerances.iter().zip(&set.roots).map(|(t, r)| (r - o).norm() <= *t).collect()
 }
 
 /// Stable, marginally stable or unstable, from the poles.
 pub fn stability(g: &TransferFunction) -> Result<Stability> {
-    let p = poles(g)?;
-    Ok(stability_of(g.den(), &p, g.domain()))
+    Ok(stability_of(&g.pole_roots()?, g.domain()))
 }
 
-/// [`stability`] from a denominator and its roots.
-pub fn stability_of(den: &[f64], p: &[Complex64], domain: Domain) -> Stability {
-    let regions = regions(den, p, domain);
+/// [`stability`] of a set of poles.
+pub fn stability_of(p: &RootSet, domain: Domain) -> Stability {
+    let regions = regions(p, domain);
     if regions.contains(&Region::Outside) {
         return Stability::Unstable;
     }
-    let tol = root_tolerances(den, p, domain);
     let on: Vec<(Complex64, f64)> = p
+        .roots
         .iter()
         .zip(&regions)
-        .zip(&tol)
+        .zip(&p.tolerances)
         .filter(|((_, r), _)| **r == Region::Boundary)
         .map(|((z, _), t)| (*z, *t))
         .collect();
@@ -183,10 +180,11 @@ pub fn dcgain(g: &TransferFunction) -> Result<f64> {
     if poly::is_zero(g.num()) {
         return Ok(0.0);
     }
-    let zeros = poly::roots(g.num())?;
-    let pole_list = poly::roots(g.den())?;
-    let nz = at_origin(g.num(), &zeros, domain).iter().filter(|b| **b).count();
-    let np = at_origin(g.den(), &pole_list, domain).iter().filter(|b| **b).count();
+    let zeros = g.zero_roots()?;
+    let pole_set = g.pole_roots()?;
+    let nz = at_origin(&zeros, domain).iter().filter(|b| **b).count();
+    let np = at_origin(&pole_set, domain).iter().filter(|b| **b).count();
+    let pole_list = pole_set.roots;
     let x = origin(domain).re;
     let cancel = nz.min(np);
     let mut num = g.num().to_vec();

@@ -120,34 +120,6 @@ impl Scaled {
         self.mantissa.re == 0.0 && self.mantissa.im == 0.0
     }
 
-    /// `self · other`.
-    pub fn mul(self, other: Scaled) -> Scaled {
-        Scaled { mantissa: self.mantissa * other.mantissa, exp2: self.exp2 + other.exp2 }.tidy()
-    }
-
-    /// `self / other`; dividing by zero gives a non-finite mantissa, as f64 division would.
-    pub fn div(self, other: Scaled) -> Scaled {
-        if other.is_zero() {
-            let inf = if self.is_zero() { f64::NAN } else { f64::INFINITY };
-            return Scaled { mantissa: Complex64::new(inf, 0.0), exp2: 0 };
-        }
-        let (a, b) = (self.normalised(), other.normalised());
-        Scaled { mantissa: a.mantissa / b.mantissa, exp2: a.exp2 - b.exp2 }.tidy()
-    }
-
-    /// `self + other`.
-    pub fn add(self, other: Scaled) -> Scaled {
-        if other.is_zero() {
-            return self;
-        }
-        if self.is_zero() {
-            return other;
-        }
-        let e = self.exp2.max(other.exp2);
-        let m = self.mantissa * pow2(self.exp2 - e) + other.mantissa * pow2(other.exp2 - e);
-        Scaled { mantissa: m, exp2: e }.tidy()
-    }
-
     /// The value as an f64 complex number: infinite or zero only when it is out of range.
     pub fn to_complex(self) -> Complex64 {
         let (mut m, mut e) = (self.mantissa, self.exp2);
@@ -169,6 +141,46 @@ impl Scaled {
     /// The argument in radians.
     pub fn arg(self) -> f64 {
         self.mantissa.arg()
+    }
+}
+
+impl std::ops::Mul for Scaled {
+    type Output = Scaled;
+
+    /// `self · other`.
+    fn mul(self, other: Scaled) -> Scaled {
+        Scaled { mantissa: self.mantissa * other.mantissa, exp2: self.exp2 + other.exp2 }.tidy()
+    }
+}
+
+impl std::ops::Div for Scaled {
+    type Output = Scaled;
+
+    /// `self / other`; dividing by zero gives a non-finite mantissa, as f64 division would.
+    fn div(self, other: Scaled) -> Scaled {
+        if other.is_zero() {
+            let inf = if self.is_zero() { f64::NAN } else { f64::INFINITY };
+            return Scaled { mantissa: Complex64::new(inf, 0.0), exp2: 0 };
+        }
+        let (a, b) = (self.normalised(), other.normalised());
+        Scaled { mantissa: a.mantissa / b.mantissa, exp2: a.exp2 - b.exp2 }.tidy()
+    }
+}
+
+impl std::ops::Add for Scaled {
+    type Output = Scaled;
+
+    /// `self + other`.
+    fn add(self, other: Scaled) -> Scaled {
+        if other.is_zero() {
+            return self;
+        }
+        if self.is_zero() {
+            return other;
+        }
+        let e = self.exp2.max(other.exp2);
+        let m = self.mantissa * pow2(self.exp2 - e) + other.mantissa * pow2(other.exp2 - e);
+        Scaled { mantissa: m, exp2: e }.tidy()
     }
 }
 
@@ -427,7 +439,7 @@ fn is_multiple_root(p: &[f64], x: Complex64, m: usize) -> bool {
             d.iter().rev().enumerate().map(|(k, c)| c.abs() * x.norm().powi(k as i32)).sum::<f64>()
                 * f64::EPSILON
                 * (n as f64)
-                * 1e3;
+                * 16.0;
         if value > bound {
             return false;
         }

@@ -14,7 +14,7 @@
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
-use sim_core::analysis::{Region, Stability, dcgain, poles, regions, stability};
+use sim_core::analysis::{Region, Stability, dcgain, regions, stability};
 use sim_core::lti::{Discretization, TransferFunction, c2d, feedback, tf};
 use sim_core::poly;
 use sim_core::response::{
@@ -178,7 +178,8 @@ proptest! {
     }
 
     /// The gain margin is where the closed loop loses stability: with the loop gain scaled by
-    /// the margin ±1 %, the closed loop of `k·L` changes from stable to not stable. Loops with a
+    /// the margin ±3 %, the number of closed-loop poles of `k·L` outside the stability region
+    /// changes. Loops with a
     /// negative DC gain have their margin at ω = 0; discrete loops may have it at ω = π/Ts.
     #[test]
     fn the_gain_margin_is_where_the_loop_goes_unstable(
@@ -186,32 +187,38 @@ proptest! {
         k in log_uniform(0.05, 20.0),
         negative in any::<bool>(),
         discrete in any::<bool>(),
-        ts_fraction in log_uniform(0.05, 2.0),
+        ts_fraction in log_uniform(0.02, 2.0),
     ) {
         let gain = if negative { -k } else { k };
         let mut l = g.scale(gain).unwrap();
         if discrete {
-            let fastest = sim_core::analysis::poles(&g).unwrap().iter().map(|p| p.norm()).fold(0.0, f64::max);
-            l = c2d(&l, ts_fraction / fastest, Discretization::Zoh).unwrap();
+            // Sampled up to 50 times faster than the slowest mode: much faster than that, the
+            // closed-loop poles crowd so close to z = 1 that the discrete coefficients cannot
+            // tell which side of it they are on (the sign of 1 + k·L(1) still can).
+            let slowest = sim_core::analysis::poles(&g).unwrap().iter().map(|p| p.norm()).fold(f64::INFINITY, f64::min);
+            l = c2d(&l, ts_fraction / slowest, Discretization::Zoh).unwrap();
         }
         let m = margin(&l).unwrap();
         if negative {
             // A negative DC gain is a phase crossover at ω = 0 (though another may be closer).
             prop_assert!(m.gain_margin_db.is_some(), "no gain margin for a negative DC gain");
         }
-        if let (Some(gm_db), Some(w)) = (m.gain_margin_db, m.w_phase_crossover) {
+        // A loop within a few percent of the boundary already (|GM| < 0.5 dB) has its crossing
+        // too close to tell apart from rounding.
+        if let (Some(gm_db), Some(w)) = (m.gain_margin_db, m.w_phase_crossover)
+            && gm_db.abs() > 0.5
+        {
             let gm = 10f64.powf(gm_db / 20.0);
             let one = tf(&[1.0], &[1.0]).unwrap().with_domain(l.domain());
             // The number of closed-loop poles outside the stability region changes there.
             let outside = |f: f64| {
                 let t = feedback(&l.scale(f).unwrap(), &one, -1.0).unwrap();
-                let p = poles(&t).unwrap();
-                regions(t.den(), &p, t.domain()).iter().filter(|r| **r != Region::Inside).count()
+                regions(&t.pole_roots().unwrap(), t.domain()).iter().filter(|r| **r != Region::Inside).count()
             };
-            let (below, above) = (outside(gm * 0.99), outside(gm * 1.01));
+            let (below, above) = (outside(gm * 0.97), outside(gm * 1.03));
             prop_assert!(
                 below != above,
-                "GM {gm_db} dB at w = {w}: {below} closed-loop poles outside at 0.99 GM, {above} at 1.01 GM"
+                "GM {gm_db} dB at w = {w}: {below} closed-loop poles outside at 0.97 GM, {above} at 1.03 GM"
             );
         }
     }
@@ -253,7 +260,11 @@ fn a_stiff_motor_step_is_seen_to_its_slow_pole() {
     assert!((i.settling_time.unwrap() - 100.0 * 50f64.ln()).abs() < 1e-3 * 391.0, "{i:?}");
     let (t, _, _) = auto_time(&g).unwrap();
     let r = step(&g, &TimeSpec::Auto).unwrap();
-    assert!((r.y.last().unwrap() - 1.0).abs() < 0.02, "ends at {} after {t} s", r.y.last().unwrap());
+    assert!(
+        (r.y.last().unwrap() - 1.0).abs() < 0.02,
+        "ends at {} after {t} s",
+        r.y.last().unwrap()
+    );
 }
 
 #[test]

@@ -565,7 +565,9 @@ impl Evaluator<'_> {
         let units = cost(doc.name, &vals);
         if units >= CACHE_ABOVE
             && let Some((_, _, v)) = self.work.cache.iter().find(|(n, a, _)| {
-                *n == doc.name && a.len() == vals.len() && a.iter().zip(&vals).all(|(x, y)| *x == y.val)
+                *n == doc.name
+                    && a.len() == vals.len()
+                    && a.iter().zip(&vals).all(|(x, y)| *x == y.val)
             })
         {
             return Ok(v.clone());
@@ -586,8 +588,11 @@ impl Evaluator<'_> {
             ));
         }
         self.work.left -= units;
-        let key: Vec<Val> =
-            if units >= CACHE_ABOVE { vals.iter().map(|a| a.val.clone()).collect() } else { Vec::new() };
+        let key: Vec<Val> = if units >= CACHE_ABOVE {
+            vals.iter().map(|a| a.val.clone()).collect()
+        } else {
+            Vec::new()
+        };
         let c = Call { doc, args: vals, col };
         let out = builtin(&c)?;
         if units >= CACHE_ABOVE {

@@ -49,8 +49,12 @@ pub type Env = BTreeMap<String, f64>;
 /// ```
 pub fn reserved(name: &str) -> Option<&'static str> {
     match name {
-        "s" => Some("`s` is the Laplace variable in every expression, so it cannot be a parameter; choose another name"),
-        "pi" => Some("`pi` is the constant 3.14159… in every expression, so it cannot be a parameter; choose another name"),
+        "s" => Some(
+            "`s` is the Laplace variable in every expression, so it cannot be a parameter; choose another name",
+        ),
+        "pi" => Some(
+            "`pi` is the constant 3.14159… in every expression, so it cannot be a parameter; choose another name",
+        ),
         _ => None,
     }
 }

@@ -40,8 +40,8 @@ impl TransferFunction {
 
     /// Zeros, poles and gain.
     pub fn to_zpk(&self) -> Result<Zpk> {
-        let zeros = if poly::is_zero(self.num()) { Vec::new() } else { poly::roots(self.num())? };
-        let poles = poly::roots(self.den())?;
+        let zeros = self.zero_roots()?.roots;
+        let poles = self.pole_roots()?.roots;
         Ok(Zpk {
             zeros,
             poles,
@@ -70,10 +70,14 @@ impl StateSpace {
 impl Zpk {
     /// The transfer function with real coefficients.
     pub fn to_tf(&self) -> Result<TransferFunction> {
-        TransferFunction::new(
+        TransferFunction::with_factors(
             poly::from_roots(&self.zeros, self.gain),
             poly::from_roots(&self.poles, 1.0),
             self.domain,
+            super::tf::Factors {
+                num: vec![super::tf::Factor::Roots(self.zeros.clone())],
+                den: vec![super::tf::Factor::Roots(self.poles.clone())],
+            },
         )
     }
 }

@@ -133,7 +133,7 @@ fn c2d_zoh(g: &TransferFunction, ts: f64, domain: Domain) -> Result<TransferFunc
     let n = den.len() - 1;
     let mut num = vec![0.0; (n + 1).saturating_sub(g.num().len())];
     num.extend_from_slice(g.num());
-    let poles = crate::poly::roots(den)?;
+    let poles = g.pole_roots()?.roots;
     let mapped: Vec<Complex64> = poles.iter().map(|p| (p * ts).exp()).collect();
     let den_d = crate::poly::from_roots(&mapped, 1.0);
     let mut candidates = vec![zoh_markov(&num, den, &den_d, ts)?];
@@ -150,7 +150,17 @@ fn c2d_zoh(g: &TransferFunction, ts: f64, domain: Domain) -> Result<TransferFunc
                 .map_or(0.0, |(v, _)| v)
         })
         .collect();
-    TransferFunction::new(num_d, den_d, domain)
+    // ZOH maps each pole through the exponential, so the poles are known exactly; the zeros
+    // (sampling zeros among them) only through the numerator.
+    TransferFunction::with_factors(
+        num_d.clone(),
+        den_d,
+        domain,
+        super::tf::Factors {
+            num: vec![super::tf::Factor::Poly(num_d)],
+            den: vec![super::tf::Factor::Roots(mapped)],
+        },
+    )
 }
 
 /// The numerator by Markov parameters in scaled time, with a rounding-error bound per
@@ -197,7 +207,8 @@ fn zoh_markov(num: &[f64], den: &[f64], den_d: &[f64], ts: f64) -> Result<(Vec<f
     for m in 0..=n {
         let (mut sum, mut size) = (0.0, 0.0);
         for (j, a) in den_d.iter().take(m + 1).enumerate() {
-            let (hv, hs) = (h.get(m - j).copied().unwrap_or(0.0), h_size.get(m - j).copied().unwrap_or(0.0));
+            let (hv, hs) =
+                (h.get(m - j).copied().unwrap_or(0.0), h_size.get(m - j).copied().unwrap_or(0.0));
             sum += a * hv;
             size += a.abs() * (hv.abs() + hs);
         }
@@ -260,8 +271,10 @@ fn zoh_delta(
     for k in 0..=n {
         let (mut sum, mut size) = (0.0, 0.0);
         for (j, a) in den_w.iter().take(k + 1).enumerate() {
-            let (h, hs) =
-                (eta.get(k - j).copied().unwrap_or(0.0), eta_size.get(k - j).copied().unwrap_or(0.0));
+            let (h, hs) = (
+                eta.get(k - j).copied().unwrap_or(0.0),
+                eta_size.get(k - j).copied().unwrap_or(0.0),
+            );
             sum += a * h;
             size += a.abs() * (h.abs() + hs);
         }
@@ -274,7 +287,8 @@ fn zoh_delta(
     let mut power = vec![1.0]; // (z − 1)^{n−k}, built from k = n down
     let mut power_abs = vec![1.0];
     for k in (0..=n).rev() {
-        let (b, bs) = (beta.get(k).copied().unwrap_or(0.0), beta_size.get(k).copied().unwrap_or(0.0));
+        let (b, bs) =
+            (beta.get(k).copied().unwrap_or(0.0), beta_size.get(k).copied().unwrap_or(0.0));
         let off = (n + 1).saturating_sub(power.len());
         for (i, (p, pa)) in power.iter().zip(&power_abs).enumerate() {
             if let (Some(o), Some(e)) = (out.get_mut(off + i), err.get_mut(off + i)) {
@@ -321,7 +335,8 @@ fn zoh_modal(
         weights.push(c * phi);
         // The residue is as accurate as the pole: relative error about ε·κ, with κ the
         // pole's condition number Σ|aₖ||p|ᵏ / |D′(p)|.
-        let size: f64 = den.iter().rev().enumerate().map(|(k, a)| a.abs() * p.norm().powi(k as i32)).sum();
+        let size: f64 =
+            den.iter().rev().enumerate().map(|(k, a)| a.abs() * p.norm().powi(k as i32)).sum();
         weight_err.push((c * phi).norm() * (1.0 + size / slope.norm() / p.norm().max(1e-300)));
     }
     let mut out = vec![0.0; n + 1];
@@ -425,7 +440,24 @@ fn c2d_tustin(g: &TransferFunction, ts: f64, domain: Domain) -> Result<TransferF
         }
         acc
     };
-    TransferFunction::new(map(&num), map(den), domain)
+    // The bilinear map sends each root to (1 + rT/2)/(1 − rT/2), and each zero at infinity to
+    // z = −1: the roots are known exactly from the continuous ones.
+    let bilinear = |r: &Complex64| (1.0 + r * (0.5 * ts)) / (1.0 - r * (0.5 * ts));
+    let poles: Vec<Complex64> = g.pole_roots()?.roots.iter().map(bilinear).collect();
+    let mut zeros: Vec<Complex64> = g.zero_roots()?.roots.iter().map(bilinear).collect();
+    let factors = if crate::poly::is_zero(g.num()) {
+        None
+    } else {
+        zeros.extend(std::iter::repeat_n(Complex64::new(-1.0, 0.0), n.saturating_sub(zeros.len())));
+        Some(super::tf::Factors {
+            num: vec![super::tf::Factor::Roots(zeros)],
+            den: vec![super::tf::Factor::Roots(poles)],
+        })
+    };
+    match factors {
+        Some(f) => TransferFunction::with_factors(map(&num), map(den), domain, f),
+        None => TransferFunction::new(map(&num), map(den), domain),
+    }
 }
 
 fn singular_tustin(ts: f64) -> SimError {

@@ -16,7 +16,7 @@ mod zpk;
 pub use connect::{feedback, parallel, series};
 pub use discrete::{Discretization, c2d};
 pub use ss::{StateSpace, ss};
-pub use tf::{TransferFunction, tf};
+pub use tf::{RootSet, TransferFunction, tf};
 pub use zpk::{Zpk, zpk};
 
 use serde::Serialize;

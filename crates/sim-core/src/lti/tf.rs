@@ -10,17 +10,62 @@ use crate::poly;
 /// A SISO transfer function. Coefficients are stored in descending powers, leading zeros removed,
 /// and scaled so that the denominator is monic (its leading coefficient is 1).
 ///
+/// Next to the coefficients, a model keeps its numerator and denominator as the factors it was
+/// built from, where it was built from factors: `zpk` gives the roots themselves, a product
+/// keeps the factors of both sides, `c2d` keeps the mapped poles. Roots are then computed per
+/// factor (see [`TransferFunction::pole_roots`]), which is far better conditioned than from the
+/// expanded coefficients: the poles of `(s+1)^59`, of a slow pole sampled fast (crowded at
+/// z = 1), or of a model typed as zeros and poles stay where they are, where the roots of the
+/// expanded polynomial scatter (Wilkinson). Sums and feedback loops have no such factors and are
+/// one polynomial again.
+///
 /// ```
 /// use sim_core::lti::tf;
 /// let g = tf(&[2.0], &[0.5, 1.0]).unwrap(); // 2/(0.5 s + 1)
 /// assert_eq!(g.num(), &[4.0]);
 /// assert_eq!(g.den(), &[1.0, 2.0]);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct TransferFunction {
     num: Vec<f64>,
     den: Vec<f64>,
     domain: Domain,
+    #[serde(skip)]
+    factors: Option<std::sync::Arc<Factors>>,
+}
+
+/// Two models are equal when their coefficients and domains are; how they were factored does
+/// not matter.
+impl PartialEq for TransferFunction {
+    fn eq(&self, other: &Self) -> bool {
+        self.num == other.num && self.den == other.den && self.domain == other.domain
+    }
+}
+
+/// One factor of a numerator or denominator.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Factor {
+    /// Roots known directly (typed as zeros and poles, or mapped by a discretisation).
+    Roots(Vec<Complex64>),
+    /// A polynomial (descending powers) whose roots are computed when they are asked for.
+    Poly(Vec<f64>),
+}
+
+/// The factors of a numerator and a denominator.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Factors {
+    pub(crate) num: Vec<Factor>,
+    pub(crate) den: Vec<Factor>,
+}
+
+/// Roots with the distance within which each is known (see
+/// [`analysis::root_tolerances`](crate::analysis::root_tolerances)).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RootSet {
+    /// The roots.
+    pub roots: Vec<Complex64>,
+    /// How far from where it was computed each root may truly lie.
+    pub tolerances: Vec<f64>,
 }
 
 /// A continuous-time transfer function from numerator and denominator coefficients (descending).
@@ -56,7 +101,49 @@ impl TransferFunction {
                 value: format!("{bad}"),
             });
         }
-        Ok(TransferFunction { num, den, domain })
+        Ok(TransferFunction { num, den, domain, factors: None })
+    }
+
+    /// As [`new`](Self::new), with the factors the polynomials were built from.
+    pub(crate) fn with_factors(
+        num: Vec<f64>,
+        den: Vec<f64>,
+        domain: Domain,
+        factors: Factors,
+    ) -> Result<Self> {
+        let mut g = Self::new(num, den, domain)?;
+        g.factors = Some(std::sync::Arc::new(factors));
+        Ok(g)
+    }
+
+    /// The numerator's factors (the whole numerator when it was not built from factors).
+    fn num_factors(&self) -> Vec<Factor> {
+        match &self.factors {
+            Some(f) => f.num.clone(),
+            None => vec![Factor::Poly(self.num.clone())],
+        }
+    }
+
+    /// The denominator's factors (the whole denominator when it was not built from factors).
+    fn den_factors(&self) -> Vec<Factor> {
+        match &self.factors {
+            Some(f) => f.den.clone(),
+            None => vec![Factor::Poly(self.den.clone())],
+        }
+    }
+
+    /// The poles, computed factor by factor, each with its tolerance.
+    pub fn pole_roots(&self) -> Result<RootSet> {
+        root_set(&self.den_factors(), &self.den, self.domain)
+    }
+
+    /// The zeros, computed factor by factor, each with its tolerance (none for a zero
+    /// numerator).
+    pub fn zero_roots(&self) -> Result<RootSet> {
+        if poly::is_zero(&self.num) {
+            return Ok(RootSet::default());
+        }
+        root_set(&self.num_factors(), &self.num, self.domain)
     }
 
     /// A static gain `k`.
@@ -66,12 +153,28 @@ impl TransferFunction {
 
     /// The Laplace variable `s` as a transfer function.
     pub fn s() -> Self {
-        TransferFunction { num: vec![1.0, 0.0], den: vec![1.0], domain: Domain::Continuous }
+        TransferFunction {
+            num: vec![1.0, 0.0],
+            den: vec![1.0],
+            domain: Domain::Continuous,
+            factors: Some(std::sync::Arc::new(Factors {
+                num: vec![Factor::Roots(vec![Complex64::new(0.0, 0.0)])],
+                den: Vec::new(),
+            })),
+        }
     }
 
     /// The shift variable `z` for sample time `ts`.
     pub fn z(ts: f64) -> Result<Self> {
-        Ok(TransferFunction { num: vec![1.0, 0.0], den: vec![1.0], domain: Domain::discrete(ts)? })
+        Ok(TransferFunction {
+            num: vec![1.0, 0.0],
+            den: vec![1.0],
+            domain: Domain::discrete(ts)?,
+            factors: Some(std::sync::Arc::new(Factors {
+                num: vec![Factor::Roots(vec![Complex64::new(0.0, 0.0)])],
+                den: Vec::new(),
+            })),
+        })
     }
 
     /// Numerator coefficients, descending powers.
@@ -132,7 +235,7 @@ impl TransferFunction {
     /// `G(x)` as a scaled number (see [`poly::Scaled`]): its magnitude in dB and its phase exist
     /// even where `|G|` itself is below the smallest f64.
     pub fn eval_scaled(&self, x: Complex64) -> poly::Scaled {
-        poly::eval_scaled(&self.num, x).div(poly::eval_scaled(&self.den, x))
+        poly::eval_scaled(&self.num, x) / poly::eval_scaled(&self.den, x)
     }
 
     /// `G(jω)` for continuous time, or `G(e^{jωTs})` for discrete time.
@@ -169,10 +272,23 @@ impl TransferFunction {
         self.add(&other.neg())
     }
 
-    /// `self · other`.
+    /// `self · other`. The product keeps the factors of both.
     pub fn mul(&self, other: &Self) -> Result<Self> {
         let domain = self.domain.join(other.domain)?;
-        self.with(poly::mul(&self.num, &other.num), poly::mul(&self.den, &other.den), domain)
+        let mut num = self.num_factors();
+        num.extend(other.num_factors());
+        let mut den = self.den_factors();
+        den.extend(other.den_factors());
+        // Constants carry no roots.
+        let keep = |f: &Factor| !matches!(f, Factor::Poly(p) if p.len() <= 1);
+        num.retain(keep);
+        den.retain(keep);
+        Self::with_factors(
+            poly::mul(&self.num, &other.num),
+            poly::mul(&self.den, &other.den),
+            domain,
+            Factors { num, den },
+        )
     }
 
     /// `self / other`.
@@ -190,7 +306,12 @@ impl TransferFunction {
         if poly::is_zero(&self.num) {
             return Err(SimError::InvalidArgument("cannot invert a zero transfer function".into()));
         }
-        self.with(self.den.clone(), self.num.clone(), self.domain)
+        let mut g = self.with(self.den.clone(), self.num.clone(), self.domain)?;
+        g.factors = self
+            .factors
+            .as_ref()
+            .map(|f| std::sync::Arc::new(Factors { num: f.den.clone(), den: f.num.clone() }));
+        Ok(g)
     }
 
     /// `-self`.
@@ -199,13 +320,18 @@ impl TransferFunction {
             num: poly::scale(&self.num, -1.0),
             den: self.den.clone(),
             domain: self.domain,
+            factors: self.factors.clone(),
         }
     }
 
     /// `k · self`.
     pub fn scale(&self, k: f64) -> Result<Self> {
         finite("the gain", k)?;
-        self.with(poly::scale(&self.num, k), self.den.clone(), self.domain)
+        let mut g = self.with(poly::scale(&self.num, k), self.den.clone(), self.domain)?;
+        if k != 0.0 {
+            g.factors = self.factors.clone();
+        }
+        Ok(g)
     }
 
     /// `self^n` for an integer power (negative powers invert).
@@ -216,7 +342,8 @@ impl TransferFunction {
             )));
         }
         let base = if n < 0 { self.inv()? } else { self.clone() };
-        let mut out = TransferFunction { num: vec![1.0], den: vec![1.0], domain: self.domain };
+        let mut out =
+            TransferFunction { num: vec![1.0], den: vec![1.0], domain: self.domain, factors: None };
         for _ in 0..n.unsigned_abs() {
             out = out.mul(&base)?;
         }
@@ -225,14 +352,19 @@ impl TransferFunction {
 
     /// The same coefficients in another domain (used by c2d and the expression language).
     pub fn with_domain(&self, domain: Domain) -> Self {
-        TransferFunction { num: self.num.clone(), den: self.den.clone(), domain }
+        TransferFunction {
+            num: self.num.clone(),
+            den: self.den.clone(),
+            domain,
+            factors: self.factors.clone(),
+        }
     }
 
     /// Cancels pole–zero pairs closer than `tol` (relative to the pole's magnitude, absolute
     /// near the origin), like MATLAB's and python-control's `minreal`.
     pub fn minreal(&self, tol: f64) -> Result<Self> {
-        let zeros = poly::roots(&self.num)?;
-        let poles = poly::roots(&self.den)?;
+        let zeros = self.zero_roots()?.roots;
+        let poles = self.pole_roots()?.roots;
         let mut poles_left: Vec<Option<Complex64>> = poles.into_iter().map(Some).collect();
         let mut zeros_left = Vec::new();
         for z in zeros {
@@ -256,8 +388,49 @@ impl TransferFunction {
             // roots would only add rounding).
             return Ok(self.clone());
         }
-        self.with(poly::from_roots(&zeros_left, k), poly::from_roots(&poles_left, 1.0), self.domain)
+        Self::with_factors(
+            poly::from_roots(&zeros_left, k),
+            poly::from_roots(&poles_left, 1.0),
+            self.domain,
+            Factors { num: vec![Factor::Roots(zeros_left)], den: vec![Factor::Roots(poles_left)] },
+        )
     }
+}
+
+/// The roots of a product of factors (descending coefficients `whole`), each with its
+/// tolerance: for roots given directly, the rounding of their own computation; for a
+/// polynomial factor, its roots' conditioning in that factor
+/// ([`root_tolerances`](crate::analysis::root_tolerances)). Falls back to the whole
+/// polynomial if the factors do not account for its degree.
+fn root_set(factors: &[Factor], whole: &[f64], domain: Domain) -> Result<RootSet> {
+    let mut out = RootSet::default();
+    for f in factors {
+        match f {
+            Factor::Roots(r) => out.roots.extend(r.iter().copied()),
+            Factor::Poly(p) => {
+                let r = poly::roots(p)?;
+                out.tolerances.extend(crate::analysis::root_tolerances(p, &r, domain));
+                out.roots.extend(r);
+                continue;
+            }
+        }
+        // Tolerances of given roots are filled in below, once the scale is known.
+        out.tolerances.resize(out.roots.len(), f64::NAN);
+    }
+    if out.roots.len() != poly::degree(whole) {
+        let r = poly::roots(whole)?;
+        let t = crate::analysis::root_tolerances(whole, &r, domain);
+        return Ok(RootSet { roots: r, tolerances: t });
+    }
+    let largest = out.roots.iter().map(|r| r.norm()).fold(0.0_f64, f64::max);
+    let scale = if domain.is_continuous() { largest } else { largest.max(1.0) };
+    let given = 64.0 * out.roots.len().max(1) as f64 * f64::EPSILON * scale;
+    for t in out.tolerances.iter_mut() {
+        if t.is_nan() {
+            *t = given;
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -206,7 +206,7 @@ pub fn margin(l: &TransferFunction) -> Result<Margins> {
     let (dr, di) = split_jw(&den);
     let eval_w = |v: f64| {
         let x = Complex64::new(0.0, v);
-        poly::eval_scaled(&num, x).div(poly::eval_scaled(&den, x)).to_complex()
+        (poly::eval_scaled(&num, x) / poly::eval_scaled(&den, x)).to_complex()
     };
     // Phase crossings: Im(N·conj(D)) = Ni·Dr − Nr·Di = 0, with Re G ≤ 0.
     let im_poly = poly::sub(&poly::mul(&ni, &dr), &poly::mul(&nr, &di));

@@ -303,10 +303,11 @@ pub fn auto_window(g: &TransferFunction, band: f64) -> Result<(f64, f64, Vec<Str
     let mut warnings = Vec::new();
     let domain = g.domain();
     let ts = domain.ts();
-    let poles = analysis::poles(g)?;
-    let regions = analysis::regions(g.den(), &poles, domain);
-    let stability = analysis::stability_of(g.den(), &poles, domain);
-    let at_origin = analysis::at_origin(g.den(), &poles, domain);
+    let pole_set = g.pole_roots()?;
+    let regions = analysis::regions(&pole_set, domain);
+    let stability = analysis::stability_of(&pole_set, domain);
+    let at_origin = analysis::at_origin(&pole_set, domain);
+    let poles = pole_set.roots;
     // Poles as continuous-time rates (discrete poles mapped through ln(z)/Ts; a pole at z = 0
     // is a one-sample delay with no dynamics of its own).
     let rate = |p: &num_complex::Complex64| match ts {
