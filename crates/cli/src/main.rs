@@ -403,7 +403,10 @@ fn lsim<W: Write>(a: &LsimArgs, env: &Env, out: &mut W) -> Result<(), Emit> {
         let dt = t1 - t0;
         if (dt - ts).abs() > 1e-6 * ts {
             return Err(Failure(format!(
-                "this discrete system has sample time {ts} s, but the time column of {shown} steps by {dt} s; sample the input every {ts} s"
+                "this discrete system has sample time {} s, but the time column of {shown} steps by {} s; sample the input every {} s",
+                sim_core::fmt::num(ts),
+                sim_core::fmt::num(dt),
+                sim_core::fmt::num(ts)
             ))
             .into());
         }
@@ -429,7 +432,8 @@ fn bode<W: Write>(a: &BodeArgs, env: &Env, out: &mut W) -> Result<(), Emit> {
     };
     if let Some(bad) = w.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
         return Err(Failure(format!(
-            "frequencies must be non-negative numbers in rad/s, not {bad}"
+            "frequencies must be non-negative numbers in rad/s, not {}",
+            sim_core::fmt::num(*bad)
         ))
         .into());
     }
@@ -440,13 +444,15 @@ fn bode<W: Write>(a: &BodeArgs, env: &Env, out: &mut W) -> Result<(), Emit> {
         let p = b.phase_deg.get(k).copied().unwrap_or(f64::NAN);
         if m == f64::INFINITY || m.is_nan() {
             return Err(Failure(format!(
-                "the gain is infinite at w = {wk} rad/s: the system has a pole on the stability boundary there; leave that frequency out"
+                "the gain is infinite at w = {} rad/s: the system has a pole on the stability boundary there; leave that frequency out",
+                sim_core::fmt::num(*wk)
             ))
             .into());
         }
         if m == f64::NEG_INFINITY || !p.is_finite() {
             return Err(Failure(format!(
-                "the gain is 0 at w = {wk} rad/s (a zero on the stability boundary), so its dB value and phase do not exist; leave that frequency out"
+                "the gain is 0 at w = {} rad/s (a zero on the stability boundary), so its dB value and phase do not exist; leave that frequency out",
+                sim_core::fmt::num(*wk)
             ))
             .into());
         }

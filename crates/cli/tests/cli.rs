@@ -810,3 +810,40 @@ fn repeated_queries_are_cached_and_the_work_is_bounded() {
     let e = bad(&["eval", &src]);
     assert!(e.contains("more computation than a page can do"), "{e}");
 }
+
+#[test]
+fn no_message_prints_a_number_of_hundreds_of_digits() {
+    // Every message formats its numbers short: 1e300 stays "1e300", never 301 digits.
+    let huge = "1e300";
+    let cases: Vec<Vec<String>> = vec![
+        vec!["step".into(), MOTOR.into(), "--dt".into(), format!("-{huge}")],
+        vec!["step".into(), MOTOR.into(), "--t-final".into(), format!("-{huge}")],
+        vec![
+            "bode".into(),
+            MOTOR.into(),
+            "--w-min".into(),
+            huge.into(),
+            "--w-max".into(),
+            "1".into(),
+            "--points".into(),
+            "3".into(),
+        ],
+        vec!["tf".into(), format!("tf([1], [1 1], -{huge})")],
+        vec!["stepinfo".into(), MOTOR.into(), "--settling".into(), huge.into()],
+        vec!["stepinfo".into(), MOTOR.into(), "--rise-limits".into(), format!("0.1,{huge}")],
+        vec!["eval".into(), format!("sqrt(-{huge})")],
+        vec!["eval".into(), format!("ln(-{huge})")],
+        vec!["eval".into(), format!("(-{huge})^0.5")],
+        vec!["eval".into(), format!("mag_at(1/(s+1), -{huge})")],
+        vec!["eval".into(), format!("zeta_from_os({huge})")],
+        vec!["tf".into(), format!("feedback(1/(s+1), 1, {huge})")],
+        vec!["tf".into(), format!("c2d(1/(s+1), {huge})")],
+        vec!["tf".into(), format!("1/(s+1) + tf([1], [1 1], {huge})")],
+    ];
+    for args in cases {
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let e = bad(&refs);
+        let longest = e.split(|c: char| !c.is_ascii_digit()).map(str::len).max().unwrap_or(0);
+        assert!(longest <= 17, "{args:?}: {e}");
+    }
+}

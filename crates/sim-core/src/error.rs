@@ -37,7 +37,9 @@ pub enum SimError {
 
     /// Continuous and discrete systems were mixed.
     #[error(
-        "cannot combine a continuous-time system with a discrete-time one (Ts = {ts} s): discretise the continuous one first, e.g. c2d(G, {ts})"
+        "cannot combine a continuous-time system with a discrete-time one (Ts = {} s): discretise the continuous one first, e.g. c2d(G, {})",
+        crate::fmt::num(ts),
+        crate::fmt::num(ts)
     )]
     DomainMismatch {
         /// The sample time of the discrete operand.
@@ -46,7 +48,9 @@ pub enum SimError {
 
     /// Two discrete systems with different sample times were mixed.
     #[error(
-        "cannot combine discrete-time systems with different sample times ({a} s and {b} s): use one sample time for both"
+        "cannot combine discrete-time systems with different sample times ({} s and {} s): use one sample time for both",
+        crate::fmt::num(a),
+        crate::fmt::num(b)
     )]
     SampleTimeMismatch {
         /// One sample time.
@@ -61,7 +65,9 @@ pub enum SimError {
 
     /// A time vector that is not evenly spaced.
     #[error(
-        "the time column must be evenly spaced: row {row} is {actual} s after the previous one, but the first step was {expected} s"
+        "the time column must be evenly spaced: row {row} is {} s after the previous one, but the first step was {} s",
+        crate::fmt::num(actual),
+        crate::fmt::num(expected)
     )]
     UnevenTime {
         /// The 1-based row (data row) where the spacing breaks.
@@ -143,6 +149,6 @@ pub(crate) fn finite(what: &str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(SimError::NonFinite { what: what.to_owned(), value: format!("{value}") })
+        Err(SimError::NonFinite { what: what.to_owned(), value: crate::fmt::num(value) })
     }
 }

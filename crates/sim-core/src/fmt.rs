@@ -13,7 +13,8 @@
 /// assert_eq!(num(123456789.0), "1.23457e8");
 /// assert_eq!(num(f64::INFINITY), "inf");
 /// ```
-pub fn num(x: f64) -> String {
+pub fn num(x: impl std::borrow::Borrow<f64>) -> String {
+    let x = *x.borrow();
     if !x.is_finite() || x == 0.0 {
         return format!("{x}");
     }
@@ -49,5 +50,14 @@ fn trim_fraction(s: &str) -> String {
         s.trim_end_matches('0').trim_end_matches('.').to_owned()
     } else {
         s.to_owned()
+    }
+}
+
+/// A complex number for a message, as the expression language writes it: `-1+2i`, `3-0.5i`.
+pub fn complex(z: num_complex::Complex64) -> String {
+    if z.im >= 0.0 {
+        format!("{}+{}i", num(z.re), num(z.im))
+    } else {
+        format!("{}-{}i", num(z.re), num(-z.im))
     }
 }

@@ -11,7 +11,8 @@ fn check_zeta(zeta: f64) -> Result<()> {
         Ok(())
     } else {
         Err(SimError::InvalidArgument(format!(
-            "the damping ratio ζ must be between 0 and 1 (exclusive) here, not {zeta}"
+            "the damping ratio ζ must be between 0 and 1 (exclusive) here, not {}",
+            crate::fmt::num(zeta)
         )))
     }
 }
@@ -28,7 +29,8 @@ fn positive(what: &str, v: f64) -> Result<f64> {
 pub fn zeta_from_os(os_pct: f64) -> Result<f64> {
     if !(os_pct.is_finite() && os_pct > 0.0 && os_pct < 100.0) {
         return Err(SimError::InvalidArgument(format!(
-            "the overshoot is a percentage between 0 and 100 (exclusive), not {os_pct}"
+            "the overshoot is a percentage between 0 and 100 (exclusive), not {}",
+            crate::fmt::num(os_pct)
         )));
     }
     let l = (os_pct / 100.0).ln();
@@ -59,13 +61,17 @@ pub fn wn_from_ts(ts: f64, zeta: f64) -> Result<f64> {
 pub fn pi_first_order(k: f64, tau: f64, zeta: f64, wn: f64) -> Result<(f64, f64)> {
     if !(k.is_finite() && k != 0.0) {
         return Err(SimError::InvalidArgument(format!(
-            "the plant gain K must be a non-zero number, not {k}"
+            "the plant gain K must be a non-zero number, not {}",
+            crate::fmt::num(k)
         )));
     }
     let tau = positive("the time constant τ", tau)?;
     let wn = positive("ωn", wn)?;
     if !(zeta.is_finite() && zeta > 0.0) {
-        return Err(SimError::InvalidArgument(format!("ζ must be positive, not {zeta}")));
+        return Err(SimError::InvalidArgument(format!(
+            "ζ must be positive, not {}",
+            crate::fmt::num(zeta)
+        )));
     }
     Ok(((2.0 * zeta * wn * tau - 1.0) / k, wn * wn * tau / k))
 }
@@ -81,7 +87,10 @@ pub fn pd_double_integrator(b: f64, zeta: f64, wn: f64) -> Result<(f64, f64)> {
     }
     let wn = positive("ωn", wn)?;
     if !(zeta.is_finite() && zeta > 0.0) {
-        return Err(SimError::InvalidArgument(format!("ζ must be positive, not {zeta}")));
+        return Err(SimError::InvalidArgument(format!(
+            "ζ must be positive, not {}",
+            crate::fmt::num(zeta)
+        )));
     }
     Ok((wn * wn / b, 2.0 * zeta * wn / b))
 }

@@ -70,19 +70,20 @@ impl Pid {
         if cfg.ts <= 0.0 {
             return Err(SimError::InvalidArgument(format!(
                 "the PID sample time must be positive, not {} s",
-                cfg.ts
+                crate::fmt::num(cfg.ts)
             )));
         }
         if cfg.tf < 0.0 {
             return Err(SimError::InvalidArgument(format!(
                 "the derivative filter time constant cannot be negative ({} s); use 0 for no filter",
-                cfg.tf
+                crate::fmt::num(cfg.tf)
             )));
         }
         if cfg.u_min.is_nan() || cfg.u_max.is_nan() || cfg.u_min >= cfg.u_max {
             return Err(SimError::InvalidArgument(format!(
                 "the output limits need u_min < u_max, not {} and {}",
-                cfg.u_min, cfg.u_max
+                crate::fmt::num(cfg.u_min),
+                crate::fmt::num(cfg.u_max)
             )));
         }
         Ok(Pid { cfg, i: 0.0, d: 0.0, e_prev: None })
@@ -139,7 +140,8 @@ pub fn pid(kp: f64, ki: f64, kd: f64, tf: f64) -> Result<TransferFunction> {
     }
     if tf < 0.0 {
         return Err(SimError::InvalidArgument(format!(
-            "the derivative filter time constant Tf cannot be negative ({tf}); use 0 for none"
+            "the derivative filter time constant Tf cannot be negative ({}); use 0 for none",
+            crate::fmt::num(tf)
         )));
     }
     let dom = Domain::Continuous;

@@ -111,7 +111,7 @@ fn complex(z: Complex64) -> Val {
 }
 
 fn fmt_c(z: Complex64) -> String {
-    if z.im < 0.0 { format!("{}-{}i", z.re, -z.im) } else { format!("{}+{}i", z.re, z.im) }
+    crate::fmt::complex(z)
 }
 
 type R<T> = Result<T, ExprError>;
@@ -436,7 +436,10 @@ impl Evaluator<'_> {
         if let Some(&v) = self.env.get(name) {
             if !v.is_finite() {
                 return Err(ExprError::at(
-                    format!("the parameter `{name}` is {v}, not a finite number"),
+                    format!(
+                        "the parameter `{name}` is {}, not a finite number",
+                        crate::fmt::num(v)
+                    ),
                     col,
                 ));
             }
@@ -656,7 +659,11 @@ fn num_op(op: BinOp, a: f64, b: f64, col: usize) -> R<Val> {
         BinOp::Pow => {
             if a < 0.0 && b.fract() != 0.0 {
                 return Err(ExprError::at(
-                    format!("a negative number to a fractional power is not real: ({a})^{b}"),
+                    format!(
+                        "a negative number to a fractional power is not real: ({})^{}",
+                        crate::fmt::num(a),
+                        crate::fmt::num(b)
+                    ),
                     col,
                 ));
             }
@@ -800,7 +807,10 @@ fn freq_arg(c: &Call, i: usize) -> R<f64> {
     let w = c.num(i)?;
     if w < 0.0 {
         return Err(ExprError::at(
-            format!("the frequency must be a non-negative number of rad/s, not {w}"),
+            format!(
+                "the frequency must be a non-negative number of rad/s, not {}",
+                crate::fmt::num(w)
+            ),
             c.arg(i).map_or(c.col, |a| a.col),
         ));
     }
@@ -811,11 +821,16 @@ fn real_fn(c: &Call, f: fn(f64) -> f64, ok: fn(f64) -> bool, domain: &str) -> R<
     let x = c.num(0)?;
     if !ok(x) {
         return Err(ExprError::at(
-            format!("{}({x}) is not defined: {} needs {domain}", c.doc.name, c.doc.name),
+            format!(
+                "{}({}) is not defined: {} needs {domain}",
+                c.doc.name,
+                crate::fmt::num(x),
+                c.doc.name
+            ),
             c.arg(0).map_or(c.col, |a| a.col),
         ));
     }
-    finite(f(x), c.col, &format!("{}({x})", c.doc.name))
+    finite(f(x), c.col, &format!("{}({})", c.doc.name, crate::fmt::num(x)))
 }
 
 fn builtin(c: &Call) -> R<Val> {
@@ -1006,7 +1021,8 @@ fn builtin(c: &Call) -> R<Val> {
             if !h.mantissa.is_finite() {
                 return Err(ExprError::at(
                     format!(
-                        "the gain is infinite at w = {w} rad/s: the system has a pole exactly on the stability boundary there"
+                        "the gain is infinite at w = {} rad/s: the system has a pole exactly on the stability boundary there",
+                        crate::fmt::num(w)
                     ),
                     col,
                 ));
@@ -1017,7 +1033,8 @@ fn builtin(c: &Call) -> R<Val> {
                     if zero {
                         Err(ExprError::at(
                             format!(
-                                "the gain is 0 at w = {w} rad/s, so its value in dB is minus infinity"
+                                "the gain is 0 at w = {} rad/s, so its value in dB is minus infinity",
+                                crate::fmt::num(w)
                             ),
                             col,
                         ))
@@ -1029,7 +1046,8 @@ fn builtin(c: &Call) -> R<Val> {
                     if zero {
                         return Err(ExprError::at(
                             format!(
-                                "the phase is not defined at w = {w} rad/s: the gain is 0 there (a zero on the stability boundary)"
+                                "the phase is not defined at w = {} rad/s: the gain is 0 there (a zero on the stability boundary)",
+                                crate::fmt::num(w)
                             ),
                             col,
                         ));

@@ -32,8 +32,8 @@ impl Tok {
     /// How the token reads in a message: "`)`", "the number 2", "the end of the input".
     pub(crate) fn describe(&self) -> String {
         match self {
-            Tok::Num(v) => format!("the number {v}"),
-            Tok::Imag(v) => format!("the imaginary number {v}i"),
+            Tok::Num(v) => format!("the number {}", crate::fmt::num(*v)),
+            Tok::Imag(v) => format!("the imaginary number {}i", crate::fmt::num(*v)),
             Tok::Ident(n) => format!("the name `{n}`"),
             Tok::Str(s) => format!("the text '{s}'"),
             Tok::Plus => "`+`".into(),

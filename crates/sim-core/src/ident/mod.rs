@@ -98,7 +98,8 @@ pub enum IdentError {
 
     /// The input did not change.
     #[error(
-        "the input step has zero size (initial and final input are both {u}): the model gain cannot be found without a step"
+        "the input step has zero size (initial and final input are both {}): the model gain cannot be found without a step",
+        crate::fmt::num(u)
     )]
     ZeroStep {
         /// The input level.
@@ -111,7 +112,10 @@ pub enum IdentError {
 
     /// The step time lies outside the record.
     #[error(
-        "the step at t = {t_step_s} s is outside the record, which runs from {t_first_s} s to {t_last_s} s"
+        "the step at t = {} s is outside the record, which runs from {} s to {} s",
+        crate::fmt::num(t_step_s),
+        crate::fmt::num(t_first_s),
+        crate::fmt::num(t_last_s)
     )]
     StepOutsideRecord {
         /// The step time.
@@ -135,7 +139,9 @@ pub enum IdentError {
 
     /// The output does not respond to the step (its change is lost in the noise).
     #[error(
-        "the output does not respond to the step (it changes by {change}, within its noise of ±{noise}): check that the motor is armed and turning"
+        "the output does not respond to the step (it changes by {}, within its noise of ±{}): check that the motor is armed and turning",
+        crate::fmt::num(change),
+        crate::fmt::num(noise)
     )]
     NoResponse {
         /// Estimated change of the output.

@@ -20,7 +20,8 @@ pub fn parallel(g1: &TransferFunction, g2: &TransferFunction) -> Result<Transfer
 pub fn feedback(g: &TransferFunction, h: &TransferFunction, sign: f64) -> Result<TransferFunction> {
     if sign != 1.0 && sign != -1.0 {
         return Err(SimError::InvalidArgument(format!(
-            "the feedback sign must be -1 (negative feedback) or +1 (positive), not {sign}"
+            "the feedback sign must be -1 (negative feedback) or +1 (positive), not {}",
+            crate::fmt::num(sign)
         )));
     }
     let domain = g.domain().join(h.domain())?;

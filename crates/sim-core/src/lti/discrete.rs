@@ -463,6 +463,6 @@ fn c2d_tustin(g: &TransferFunction, ts: f64, domain: Domain) -> Result<TransferF
 fn singular_tustin(ts: f64) -> SimError {
     SimError::InvalidArgument(format!(
         "the Tustin map is singular: the model has a pole at s = 2/T = {}; choose another sample time",
-        2.0 / ts
+        crate::fmt::num(2.0 / ts)
     ))
 }

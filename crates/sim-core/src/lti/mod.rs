@@ -42,7 +42,8 @@ impl Domain {
             Ok(Domain::Discrete { ts })
         } else {
             Err(SimError::InvalidArgument(format!(
-                "the sample time must be a positive number of seconds, not {ts}"
+                "the sample time must be a positive number of seconds, not {}",
+                crate::fmt::num(ts)
             )))
         }
     }

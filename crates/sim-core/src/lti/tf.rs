@@ -98,7 +98,7 @@ impl TransferFunction {
         if let Some(bad) = num.iter().chain(den.iter()).find(|c| !c.is_finite()) {
             return Err(SimError::NonFinite {
                 what: "a coefficient after normalising the denominator".into(),
-                value: format!("{bad}"),
+                value: crate::fmt::num(*bad),
             });
         }
         Ok(TransferFunction { num, den, domain, factors: None })

@@ -65,5 +65,5 @@ impl Zpk {
 }
 
 fn fmt_c(z: Complex64) -> String {
-    if z.im >= 0.0 { format!("{}+{}i", z.re, z.im) } else { format!("{}{}i", z.re, z.im) }
+    crate::fmt::complex(z)
 }

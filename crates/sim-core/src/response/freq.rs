@@ -21,7 +21,9 @@ use crate::poly;
 pub fn logspace(w_min: f64, w_max: f64, n: usize) -> Result<Vec<f64>> {
     if !(w_min.is_finite() && w_max.is_finite() && w_min > 0.0 && w_max > w_min) {
         return Err(SimError::InvalidArgument(format!(
-            "the frequency range needs 0 < w_min < w_max (rad/s), not {w_min} to {w_max}"
+            "the frequency range needs 0 < w_min < w_max (rad/s), not {} to {}",
+            crate::fmt::num(w_min),
+            crate::fmt::num(w_max)
         )));
     }
     if !(2..=1_000_000).contains(&n) {
@@ -44,7 +46,8 @@ pub fn logspace(w_min: f64, w_max: f64, n: usize) -> Result<Vec<f64>> {
 fn check_w(w: &[f64]) -> Result<()> {
     match w.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
         Some(v) => Err(SimError::InvalidArgument(format!(
-            "frequencies must be non-negative numbers in rad/s, not {v}"
+            "frequencies must be non-negative numbers in rad/s, not {}",
+            crate::fmt::num(v)
         ))),
         None => Ok(()),
     }

@@ -78,12 +78,14 @@ impl StepInfoOptions {
         if !(self.settling_threshold > 0.0 && self.settling_threshold < 1.0) {
             return Err(SimError::InvalidArgument(format!(
                 "the settling threshold is a fraction between 0 and 1 (0.02 means 2 %), not {}",
-                self.settling_threshold
+                crate::fmt::num(self.settling_threshold)
             )));
         }
         if !(lo >= 0.0 && lo < hi && hi <= 1.0) {
             return Err(SimError::InvalidArgument(format!(
-                "the rise-time limits must satisfy 0 ≤ low < high ≤ 1 (e.g. 0.1 and 0.9), not {lo} and {hi}"
+                "the rise-time limits must satisfy 0 ≤ low < high ≤ 1 (e.g. 0.1 and 0.9), not {} and {}",
+                crate::fmt::num(lo),
+                crate::fmt::num(hi)
             )));
         }
         Ok(())
@@ -152,7 +154,7 @@ pub fn stepinfo_data(t: &[f64], y: &[f64], opts: &StepInfoOptions) -> Result<Ste
         let (col, row) = if i < t.len() { ("t", i) } else { ("y", i - t.len()) };
         return Err(SimError::NonFinite {
             what: format!("{col} in data row {}", row + 1),
-            value: format!("{v}"),
+            value: crate::fmt::num(*v),
         });
     }
     if t.windows(2).any(|w| matches!(*w, [a, b] if b <= a)) {

@@ -75,7 +75,10 @@ impl Simulator {
             Domain::Discrete { ts } => {
                 if (ts - dt).abs() > 1e-9 * ts {
                     return Err(SimError::InvalidArgument(format!(
-                        "this discrete system has sample time {ts} s, so its input must be sampled every {ts} s, not every {dt} s"
+                        "this discrete system has sample time {} s, so its input must be sampled every {} s, not every {} s",
+                        crate::fmt::num(ts),
+                        crate::fmt::num(ts),
+                        crate::fmt::num(dt)
                     )));
                 }
                 Sampled { ad: sys.a.clone(), bd0: sys.b.clone(), bd1: DVector::zeros(n) }
@@ -205,7 +208,8 @@ fn check_dt(dt: f64) -> Result<()> {
         Ok(())
     } else {
         Err(SimError::InvalidArgument(format!(
-            "the time step must be a positive number of seconds, not {dt}"
+            "the time step must be a positive number of seconds, not {}",
+            crate::fmt::num(dt)
         )))
     }
 }
@@ -219,7 +223,9 @@ fn grid(g: &TransferFunction, spec: &TimeSpec) -> Result<(Vec<f64>, Vec<String>)
                 && (ts - dt).abs() > 1e-9 * ts
             {
                 return Err(SimError::InvalidArgument(format!(
-                    "this discrete system has sample time {ts} s; use dt = {ts}"
+                    "this discrete system has sample time {} s; use dt = {}",
+                    crate::fmt::num(ts),
+                    crate::fmt::num(ts)
                 )));
             }
             (t_final, dt, Vec::new())
@@ -548,7 +554,7 @@ pub fn lsim_owned(
         {
             return Err(SimError::NonFinite {
                 what: format!("{col} in data row {}", row + 1),
-                value: format!("{v}"),
+                value: crate::fmt::num(*v),
             });
         }
     }
