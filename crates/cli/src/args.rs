@@ -42,7 +42,8 @@ Examples:
 
     /// Unit step response: {"t":[…],"y":[…]}.
     #[command(after_help = "\
-With both --t-final T and --dt DT the times are 0, DT, …, T (round(T/DT)+1 points).
+With both --t-final T and --dt DT the times are 0, DT, 2·DT, … up to T: floor(T/DT)+1 points,
+never past T; when T is not a whole number of steps a warning says where the response ends.
 With only --t-final the step is chosen from the poles; with neither, the whole window is.
 
 Examples:

@@ -183,8 +183,8 @@ pub fn dcgain(g: &TransferFunction) -> Result<f64> {
     let zeros = g.zero_roots()?;
     let pole_set = g.pole_roots()?;
     let nz = at_origin(&zeros, domain).iter().filter(|b| **b).count();
-    let np = at_origin(&pole_set, domain).iter().filter(|b| **b).count();
-    let pole_list = pole_set.roots;
+    let pole_at_origin = at_origin(&pole_set, domain);
+    let np = pole_at_origin.iter().filter(|b| **b).count();
     let x = origin(domain).re;
     let cancel = nz.min(np);
     let mut num = g.num().to_vec();
@@ -204,10 +204,14 @@ pub fn dcgain(g: &TransferFunction) -> Result<f64> {
             poly::eval_real(&den, x)
         }
         Domain::Discrete { .. } => {
-            // Leave out the poles at z = 1 (the ones nearest to it) and multiply the rest.
-            let mut sorted = pole_list.clone();
-            sorted.sort_unstable_by(|a, b| (a - 1.0).norm().total_cmp(&(b - 1.0).norm()));
-            sorted.iter().skip(np).fold(Complex64::new(1.0, 0.0), |acc, p| acc * (1.0 - p)).re
+            // Leave out the poles at z = 1 and multiply the rest.
+            let mut acc = Complex64::new(1.0, 0.0);
+            for (p, at_one) in pole_set.roots.iter().zip(&pole_at_origin) {
+                if !at_one {
+                    acc *= 1.0 - p;
+                }
+            }
+            acc.re
         }
     };
     if np > cancel {

@@ -12,6 +12,9 @@
 /// assert_eq!(num(1.0 / 3.0), "0.333333");
 /// assert_eq!(num(123456789.0), "1.23457e8");
 /// assert_eq!(num(f64::INFINITY), "inf");
+/// assert_eq!(num(5e-324), "4.94066e-324");
+/// assert_eq!(num(-1.7976931348623157e308), "-1.79769e308");
+/// assert_eq!(num(9.9999996e9), "1e10");
 /// ```
 pub fn num(x: impl std::borrow::Borrow<f64>) -> String {
     let x = *x.borrow();
@@ -27,16 +30,25 @@ pub fn num(x: impl std::borrow::Borrow<f64>) -> String {
         let decimals = (5 - a.log10().floor() as i32).max(0) as usize;
         trim_fraction(&format!("{x:.decimals$}"))
     } else {
-        let short = format!("{x:e}");
-        let mantissa = short.split('e').next().unwrap_or("");
-        if significant_digits(mantissa) <= 6 {
-            return short;
+        // Exponent form, written out here: `{:e}` would link a second float formatter into the
+        // page's module for this one use.
+        let mut e = a.log10().floor() as i32;
+        // In two factors, so that neither over- nor underflows (5e-324 needs 10^-324).
+        let mut m = x / 10f64.powi(e / 2) / 10f64.powi(e - e / 2);
+        if m.abs() >= 10.0 {
+            m /= 10.0;
+            e += 1;
+        } else if m.abs() < 1.0 {
+            m *= 10.0;
+            e -= 1;
         }
-        let s = format!("{x:.5e}");
-        match s.split_once('e') {
-            Some((m, e)) => format!("{}e{e}", trim_fraction(m)),
-            None => s,
+        let mut digits = trim_fraction(&format!("{m:.5}"));
+        if digits.trim_start_matches('-').starts_with("10") {
+            // 9.999996 rounds up to 10.00000.
+            digits = if m < 0.0 { "-1".into() } else { "1".into() };
+            e += 1;
         }
+        format!("{digits}e{e}")
     }
 }
 

@@ -121,13 +121,15 @@ pub fn c2d(g: &TransferFunction, ts: f64, method: Discretization) -> Result<Tran
 /// models. Here the denominator is `Π(z − e^{pᵢT})` over the continuous poles (ZOH maps each
 /// pole through the exponential), and each numerator coefficient is taken from whichever of two
 /// computations has the smaller rounding-error bound for it:
-/// - **Markov parameters in scaled time** (accurate when sampling fast): time is rescaled so
-///   that the sample time is 1 (`s = σ/T`), so every entry of the sampled matrices is of order 1
-///   and exact to rounding; the numerator is the Markov parameters `hₖ = C·Ad^{k−1}·Bd` (`h₀ = D`)
-///   convolved with the denominator, `bₘ = Σⱼ aⱼ·h_{m−j}`;
-/// - **modal form** (accurate when sampling slowly, where tiny coefficients are products of
+/// - **the δ form in scaled time** (accurate when sampling fast): time is rescaled so that the
+///   sample time is 1 (`s = σ/T`), so every entry of the sampled matrices is of order 1, and
+///   the model is written in `w = z − 1`, where nothing near 1 is subtracted from 1 (see
+///   [`zoh_delta`]);
+/// - **the modal form** (accurate when sampling slowly, where tiny coefficients are products of
 ///   tiny `e^{pT}`): `G(z) = D + Σᵢ cᵢ·(e^{pᵢT} − 1)/pᵢ / (z − e^{pᵢT})` with the residues
 ///   `cᵢ = N(pᵢ)/D′(pᵢ)`, for distinct poles only.
+///
+/// `tests/tests/c2d_exact.rs` checks both against 50-digit references.
 fn c2d_zoh(g: &TransferFunction, ts: f64, domain: Domain) -> Result<TransferFunction> {
     let den = g.den();
     let n = den.len() - 1;
@@ -136,8 +138,7 @@ fn c2d_zoh(g: &TransferFunction, ts: f64, domain: Domain) -> Result<TransferFunc
     let poles = g.pole_roots()?.roots;
     let mapped: Vec<Complex64> = poles.iter().map(|p| (p * ts).exp()).collect();
     let den_d = crate::poly::from_roots(&mapped, 1.0);
-    let mut candidates = vec![zoh_markov(&num, den, &den_d, ts)?];
-    candidates.push(zoh_delta(&num, den, &poles, ts)?);
+    let mut candidates = vec![zoh_delta(&num, den, &poles, ts)?];
     if let Some(modal) = zoh_modal(&num, den, &poles, &mapped, ts) {
         candidates.push(modal);
     }
@@ -161,61 +162,6 @@ fn c2d_zoh(g: &TransferFunction, ts: f64, domain: Domain) -> Result<TransferFunc
             den: vec![super::tf::Factor::Roots(mapped)],
         },
     )
-}
-
-/// The numerator by Markov parameters in scaled time, with a rounding-error bound per
-/// coefficient (see [`c2d_zoh`]).
-fn zoh_markov(num: &[f64], den: &[f64], den_d: &[f64], ts: f64) -> Result<(Vec<f64>, Vec<f64>)> {
-    let n = den.len() - 1;
-    // G(σ/T): coefficient k (of σ^(n−k)) times T^k, for numerator and (monic) denominator.
-    let scale = |p: &[f64]| -> Vec<f64> {
-        let mut f = 1.0;
-        p.iter()
-            .map(|&c| {
-                let v = c * f;
-                f *= ts;
-                v
-            })
-            .collect()
-    };
-    let scaled = TransferFunction::new(scale(num), scale(den), Domain::Continuous)?;
-    let sys = scaled.to_ss()?;
-    let sampled = sample(&sys, 1.0, false).map_err(|e| match e {
-        // The scaled model is sampled with step 1; the student chose `ts`.
-        SimError::StepTooLong { context, .. } => SimError::StepTooLong { dt: ts, context },
-        other => other,
-    })?;
-    // Markov parameters h_0 … h_n, each with the size of what was summed to get it (the
-    // rounding of a matrix–vector product is bounded by ε times the sum of |terms|).
-    let mut h = Vec::with_capacity(n + 1);
-    let mut h_size = Vec::with_capacity(n + 1);
-    h.push(sys.d);
-    h_size.push(sys.d.abs());
-    let mut v = sampled.bd0.clone();
-    let mut v_size = sampled.bd0.abs();
-    let ad_abs = sampled.ad.abs();
-    let c_abs = sys.c.abs();
-    for _ in 0..n {
-        h.push((&sys.c * &v).get(0).copied().unwrap_or(0.0));
-        h_size.push((&c_abs * &v_size).get(0).copied().unwrap_or(0.0));
-        v = &sampled.ad * v;
-        v_size = &ad_abs * v_size;
-    }
-    let eps = f64::EPSILON * (n + 2) as f64;
-    let mut out = Vec::with_capacity(n + 1);
-    let mut err = Vec::with_capacity(n + 1);
-    for m in 0..=n {
-        let (mut sum, mut size) = (0.0, 0.0);
-        for (j, a) in den_d.iter().take(m + 1).enumerate() {
-            let (hv, hs) =
-                (h.get(m - j).copied().unwrap_or(0.0), h_size.get(m - j).copied().unwrap_or(0.0));
-            sum += a * hv;
-            size += a.abs() * (hv.abs() + hs);
-        }
-        out.push(sum);
-        err.push(eps * size);
-    }
-    Ok((out, err))
 }
 
 /// The numerator through the δ form `w = z − 1` in scaled time, with a rounding-error bound
