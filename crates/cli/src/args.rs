@@ -122,6 +122,20 @@ Examples:
   loopbook bandwidth 'feedback(10*2.42/(0.0705*s+1), 1)'")]
     Bandwidth(ExprArg),
 
+    /// Root locus of a loop L: the closed-loop poles of 1 + K·L for each gain K.
+    #[command(after_help = "\
+Prints {\"k\":[…],\"poles\":[[{\"re\",\"im\"}…]…]}: poles[i] are the closed-loop poles at k[i], and
+poles[i][j] continues branch j of poles[i-1], so each branch can be drawn as one curve. Without
+--k the gains are the ones the book's figure chooses: from 0 until every branch has passed the
+open-loop poles and zeros, with the breakaway points exactly and more gains where a branch
+turns.
+
+Examples:
+  loopbook rlocus '1/(s*(s+2)*(s+4))'
+  loopbook rlocus '7/s^2' --k 0,1,2,5
+  loopbook rlocus 'c2d(2.42/(0.0705*s+1), 0.005)' --k 0.5,1,2")]
+    Rlocus(RlocusArgs),
+
     /// Evaluate any expression: {"value": x} for a number, or the transfer function as `tf` prints it.
     #[command(after_help = "\
 Examples:
@@ -172,6 +186,15 @@ pub struct LsimArgs {
     /// How the input behaves between samples.
     #[arg(long, value_enum, default_value = "foh")]
     pub hold: HoldArg,
+}
+
+#[derive(Debug, Args)]
+pub struct RlocusArgs {
+    #[arg(value_name = "EXPR", help = EXPR_HELP, allow_hyphen_values = true)]
+    pub expr: String,
+    /// Gains, comma-separated (default: chosen for a plot).
+    #[arg(long, value_name = "K1,K2,…", value_delimiter = ',', num_args = 1.., allow_negative_numbers = true, value_parser = finite)]
+    pub k: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Args)]

@@ -16,7 +16,9 @@ use sim_core::expr::{self, Env, Value};
 use sim_core::response::{self, Hold, StepInfo, StepInfoOptions, TimeResponse, TimeSpec};
 use sim_core::{SimError, TransferFunction};
 
-use args::{BodeArgs, Cli, Command, HoldArg, LsimArgs, StepinfoArgs, TimeArgs, TimeOpts};
+use args::{
+    BodeArgs, Cli, Command, HoldArg, LsimArgs, RlocusArgs, StepinfoArgs, TimeArgs, TimeOpts,
+};
 
 /// A student-facing failure: one line, exit code 2.
 #[derive(Debug)]
@@ -105,7 +107,7 @@ fn clap_error(e: &clap::Error) -> ExitCode {
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
             let _ = writeln!(
                 io::stderr(),
-                "error: give a command: tf, step, impulse, lsim, bode, stepinfo, poles, margin, bandwidth or eval; see `loopbook --help`"
+                "error: give a command: tf, step, impulse, lsim, bode, stepinfo, poles, margin, bandwidth, rlocus or eval; see `loopbook --help`"
             );
             ExitCode::from(2)
         }
@@ -339,6 +341,7 @@ fn command<W: Write>(cmd: &Command, env: &Env, out: &mut W) -> Result<(), Emit> 
                 },
             )
         }
+        Command::Rlocus(a) => rlocus(a, env, out),
         Command::Bandwidth(a) => {
             let b = response::bandwidth(&system(&a.expr, env)?)?;
             json(out, &BandwidthOut { bandwidth: finite(b) })
@@ -506,6 +509,29 @@ fn stepinfo<W: Write>(a: &StepinfoArgs, env: &Env, out: &mut W) -> Result<(), Em
     };
     warn(&info.warnings);
     json(out, &stepinfo_out(&info))
+}
+
+#[derive(Serialize)]
+struct RlocusOut {
+    k: Vec<f64>,
+    poles: Vec<Vec<Complex>>,
+}
+
+fn rlocus<W: Write>(a: &RlocusArgs, env: &Env, out: &mut W) -> Result<(), Emit> {
+    let l = system(&a.expr, env)?;
+    let r = sim_core::control::rlocus(&l, a.k.as_deref())?;
+    let poles: Vec<Vec<Complex>> = r
+        .poles
+        .iter()
+        .map(|ps| ps.iter().map(|z| Complex { re: z.re, im: z.im }).collect())
+        .collect();
+    if poles.iter().flatten().any(|c| !(c.re.is_finite() && c.im.is_finite())) {
+        return Err(Failure(
+            "the closed-loop poles could not be computed as finite numbers".into(),
+        )
+        .into());
+    }
+    json(out, &RlocusOut { k: r.k, poles })
 }
 
 fn poles<W: Write>(g: &TransferFunction, out: &mut W) -> Result<(), Emit> {

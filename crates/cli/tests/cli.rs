@@ -610,6 +610,7 @@ fn every_subcommand_has_help_with_examples() {
         "poles",
         "margin",
         "bandwidth",
+        "rlocus",
         "eval",
     ] {
         let o = loopbook(&[sub, "--help"]);
@@ -846,4 +847,118 @@ fn no_message_prints_a_number_of_hundreds_of_digits() {
         let longest = e.split(|c: char| !c.is_ascii_digit()).map(str::len).max().unwrap_or(0);
         assert!(longest <= 17, "{args:?}: {e}");
     }
+}
+
+/// Splits a shell command line as the help texts write them: words, and '…'-quoted words.
+fn shell_words(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut word = String::new();
+    let mut quoted = false;
+    let mut any = false;
+    for c in line.chars() {
+        match c {
+            '\'' => {
+                quoted = !quoted;
+                any = true;
+            }
+            ' ' if !quoted => {
+                if any {
+                    out.push(std::mem::take(&mut word));
+                    any = false;
+                }
+            }
+            _ => {
+                word.push(c);
+                any = true;
+            }
+        }
+    }
+    if any {
+        out.push(word);
+    }
+    out
+}
+
+#[test]
+fn every_example_in_the_help_texts_runs() {
+    // Every `loopbook …` line under "Examples:" in the top-level and every subcommand's help
+    // runs and succeeds, with the files it names made up here (run.csv: t,y; volts.csv and
+    // input.csv: t,u at the bench's 5 ms).
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-examples");
+    std::fs::create_dir_all(&dir).unwrap();
+    let rows = |f: &dyn Fn(f64) -> f64| -> String {
+        (0..=400).map(|k| format!("{},{}\n", k as f64 * 0.005, f(k as f64 * 0.005))).collect()
+    };
+    std::fs::write(
+        dir.join("run.csv"),
+        format!("t,y\n{}", rows(&|t| 24.2 * (1.0 - (-t / 0.0705).exp()))),
+    )
+    .unwrap();
+    std::fs::write(dir.join("volts.csv"), format!("t,u\n{}", rows(&|_| 7.0))).unwrap();
+    std::fs::write(dir.join("input.csv"), format!("t,u\n{}", rows(&|t| (3.0 * t).sin()))).unwrap();
+    let subs = [
+        "tf",
+        "step",
+        "impulse",
+        "lsim",
+        "bode",
+        "stepinfo",
+        "poles",
+        "margin",
+        "bandwidth",
+        "rlocus",
+        "eval",
+    ];
+    let mut ran = 0;
+    for help in std::iter::once(vec!["--help"]).chain(subs.iter().map(|s| vec![*s, "--help"])) {
+        let o = loopbook(&help);
+        let text = String::from_utf8(o.stdout).unwrap();
+        let examples = text.split("Examples:").nth(1).unwrap_or("");
+        for line in examples.lines().map(str::trim).filter(|l| l.starts_with("loopbook ")) {
+            // Drop a trailing "(columns t,y)" comment.
+            let line = line.split("  (").next().unwrap();
+            let words = shell_words(line);
+            let o = Command::new(env!("CARGO_BIN_EXE_loopbook"))
+                .args(&words[1..])
+                .current_dir(&dir)
+                .output()
+                .unwrap();
+            assert_eq!(outcome(&o), Outcome::Success, "{line}: {}", stderr(&o));
+            let _: Value =
+                serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{line}: {e}"));
+            ran += 1;
+        }
+    }
+    assert!(ran >= 25, "only {ran} examples found");
+}
+
+#[test]
+fn rlocus_prints_the_closed_loop_poles_for_each_gain() {
+    // 1 + k/(s(s+2)) = 0: s = −1 ± √(1 − k) (analytic).
+    let v = ok(&["rlocus", "1/(s*(s+2))", "--k", "0,1,5"]);
+    assert_eq!(keys(&v), ["k", "poles"]);
+    assert_eq!(floats(&v["k"]), [0.0, 1.0, 5.0]);
+    let poles = v["poles"].as_array().unwrap();
+    assert_eq!(poles.len(), 3);
+    for (k, row) in [0.0f64, 1.0, 5.0].iter().zip(poles) {
+        let row = row.as_array().unwrap();
+        assert_eq!(row.len(), 2);
+        for p in row {
+            assert_eq!(keys(p), ["im", "re"]);
+            let (re, im) = (p["re"].as_f64().unwrap(), p["im"].as_f64().unwrap());
+            let want_im = (k - 1.0).max(0.0).sqrt();
+            let want_re_spread = (1.0 - k).max(0.0).sqrt();
+            assert!((im.abs() - want_im).abs() < 1e-6, "k = {k}: {re} {im}");
+            assert!(((re + 1.0).abs() - want_re_spread).abs() < 1e-6, "k = {k}: {re} {im}");
+        }
+    }
+    // Without --k: the figure's gains, increasing from 0, the breakaway gain 1 among them.
+    let v = ok(&["rlocus", "1/(s*(s+2))"]);
+    let k = floats(&v["k"]);
+    assert_eq!(k[0], 0.0);
+    assert!(k.windows(2).all(|w| w[1] > w[0]));
+    assert!(k.iter().any(|x| (x - 1.0).abs() < 1e-9), "{k:?}");
+    assert_eq!(v["poles"].as_array().unwrap().len(), k.len());
+    assert!(bad(&["rlocus", "1/(s+1)", "--k", "1,nan"]).contains("finite"));
+    assert!(bad(&["rlocus", "0*s"]).contains("zero"));
 }
