@@ -267,7 +267,7 @@ fn match_branches(prev: &[Complex64], next: Vec<Complex64>) -> Vec<Complex64> {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 mod tests {
     use super::*;
     use crate::lti::tf;
