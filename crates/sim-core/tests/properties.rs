@@ -587,6 +587,26 @@ fn exercise(g: &TransferFunction, spec: &TimeSpec, w: &[f64], t: &[f64], u: &[f6
         let _ = c2d(g, 0.01, m);
         let _ = c2d(g, w.first().copied().unwrap_or(0.0), m);
     }
+    let _ = sim_core::analysis::stability(g);
+    let _ = g.pole_roots();
+    let _ = g.zero_roots();
+    let _ = sim_core::control::rlocus(g, None);
+    let _ = sim_core::control::rlocus(g, Some(w));
+    let _ = sim_core::control::rlocus_poles(g, w.first().copied().unwrap_or(1.0));
+    let _ = sim_core::response::auto_window(g, w.first().copied().unwrap_or(0.02));
+    for &x in w {
+        let _ = g.freq_point_scaled(x).log10_abs();
+        let _ = sim_core::ident::fit_sine(t, u, x, None);
+        let _ = sim_core::ident::fit_sine(t, u, x, Some((x, 2.0 * x)));
+        let _ = sim_core::ident::measure_sine(t, u, u, x, &sim_core::ident::SineOptions::default());
+        let _ = sim_core::ident::measure_sine(
+            t,
+            u,
+            u,
+            x,
+            &sim_core::ident::SineOptions { periods: Some(3) },
+        );
+    }
 }
 
 proptest! {

@@ -47,9 +47,11 @@
 //! can be fitted without typing its step time.
 
 mod first_order;
+mod sine;
 mod step;
 
 pub use first_order::{FirstOrderFit, FirstOrderGuess, StepData, StepFitOptions, fit_first_order};
+pub use sine::{FreqPoint, SineFit, SineOptions, fit_sine, measure_sine, unwrap_phase_deg};
 pub use step::{StepEdge, find_step, find_steps};
 
 use thiserror::Error;
@@ -148,6 +150,35 @@ pub enum IdentError {
         change: f64,
         /// Estimated noise level (standard deviation before the step; 0 when unknown).
         noise: f64,
+    },
+
+    /// A sine record with too few samples per period to fit.
+    #[error(
+        "the record has only {} samples per period of the {} rad/s sine; record at least 8 per period (a shorter sample time or a lower frequency)",
+        crate::fmt::num(samples_per_period),
+        crate::fmt::num(w_rad_s)
+    )]
+    SineUnderSampled {
+        /// The frequency, rad/s.
+        w_rad_s: f64,
+        /// Samples per period in the record.
+        samples_per_period: f64,
+    },
+
+    /// A sine record shorter than the periods it should hold.
+    #[error(
+        "the record lasts {} s, but measuring the {} rad/s sine needs {} s (whole periods after the transient); record for longer",
+        crate::fmt::num(record_s),
+        crate::fmt::num(w_rad_s),
+        crate::fmt::num(needed_s)
+    )]
+    SineTooShort {
+        /// The frequency, rad/s.
+        w_rad_s: f64,
+        /// The record's length, s.
+        record_s: f64,
+        /// What it needs, s.
+        needed_s: f64,
     },
 
     /// The least-squares iteration did not converge.
