@@ -113,17 +113,11 @@ fn check(t: &[f64], y: &[f64], w: f64) -> Result<(), IdentError> {
 }
 
 /// Which part of a record the measurement uses.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SineOptions {
     /// Whole periods to fit, ending at the last sample. `None`: as many whole periods as fit in
     /// the second half of the record (the first half is left to the transient), at least one.
     pub periods: Option<usize>,
-}
-
-impl Default for SineOptions {
-    fn default() -> Self {
-        SineOptions { periods: None }
-    }
 }
 
 /// One row of a frequency-response table, measured from input and output records at `w`.
