@@ -4,12 +4,9 @@
 use num_complex::Complex64;
 
 use super::ast::{BinOp, Expr, ExprKind, Program, Stmt};
-use super::names::{self, CONSTANTS, FUNCTIONS, FunctionDoc};
+use super::names::{self, CONSTANTS, Cost, FUNCTIONS, FunctionDoc};
 use super::{Env, ExprError, MAX_ORDER, parse};
-use crate::analysis;
-use crate::control::{self, design};
-use crate::lti::{self, Discretization, Domain, TransferFunction, Zpk};
-use crate::response::{self, StepInfo, StepInfoOptions};
+use crate::lti::{Domain, TransferFunction};
 
 /// What an expression evaluates to.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,7 +83,7 @@ pub fn eval_program(program: &Program, env: &Env) -> crate::Result<Value> {
 
 /// Values inside an evaluation (lists, complex numbers and text exist only as arguments).
 #[derive(Debug, Clone, PartialEq)]
-enum Val {
+pub(crate) enum Val {
     Num(f64),
     Cplx(Complex64),
     Sys(TransferFunction),
@@ -106,25 +103,25 @@ impl Val {
     }
 }
 
-fn complex(z: Complex64) -> Val {
+pub(crate) fn complex(z: Complex64) -> Val {
     if z.im == 0.0 { Val::Num(z.re) } else { Val::Cplx(z) }
 }
 
-fn fmt_c(z: Complex64) -> String {
+pub(crate) fn fmt_c(z: Complex64) -> String {
     crate::fmt::complex(z)
 }
 
-type R<T> = Result<T, ExprError>;
+pub(crate) type R<T> = Result<T, ExprError>;
 
-fn sim<T>(r: crate::Result<T>, col: usize) -> R<T> {
+pub(crate) fn sim<T>(r: crate::Result<T>, col: usize) -> R<T> {
     r.map_err(|e| ExprError::from_sim(e, col))
 }
 
-fn order(g: &TransferFunction) -> usize {
+pub(crate) fn order(g: &TransferFunction) -> usize {
     g.num_order().max(g.den_order())
 }
 
-fn check_order(total: usize, col: usize) -> R<()> {
+pub(crate) fn check_order(total: usize, col: usize) -> R<()> {
     if total > MAX_ORDER {
         Err(ExprError::at(
             format!("this would build a model of order {total}; the limit is {MAX_ORDER}"),
@@ -135,7 +132,7 @@ fn check_order(total: usize, col: usize) -> R<()> {
     }
 }
 
-fn finite(v: f64, col: usize, what: &str) -> R<Val> {
+pub(crate) fn finite(v: f64, col: usize, what: &str) -> R<Val> {
     if v.is_finite() {
         Ok(Val::Num(v))
     } else {
@@ -146,7 +143,7 @@ fn finite(v: f64, col: usize, what: &str) -> R<Val> {
     }
 }
 
-fn finite_c(z: Complex64, col: usize) -> R<Val> {
+pub(crate) fn finite_c(z: Complex64, col: usize) -> R<Val> {
     if z.re.is_finite() && z.im.is_finite() {
         Ok(complex(z))
     } else {
@@ -186,7 +183,7 @@ impl Default for Work {
 const CACHE_ABOVE: u64 = 20_000;
 
 /// A rough operation count for a built-in call, from the orders of its system arguments.
-fn cost(name: &str, args: &[Arg]) -> u64 {
+fn cost(kind: Cost, args: &[Arg]) -> u64 {
     let n = args
         .iter()
         .map(|a| match &a.val {
@@ -197,22 +194,16 @@ fn cost(name: &str, args: &[Arg]) -> u64 {
         .max()
         .unwrap_or(0)
         .max(1);
-    match name {
+    match kind {
         // A step response to the settling band: an automatic window checked on the response
         // and 20 000 samples for the metrics, each sample an n×n product (0.62 ms and 21.7 µs
         // per n², measured at orders 5 and 20).
-        "rise_time" | "settling_time" | "overshoot" | "peak_time" | "peak" => {
-            620_000 + 21_700 * n * n + 200 * n * n * n
-        }
+        Cost::StepMetric => 620_000 + 21_700 * n * n + 200 * n * n * n,
         // Root finding on polynomials of degree up to 2n.
-        "gain_margin_db" | "phase_margin_deg" | "wgc" | "wpc" | "bandwidth" => {
-            20_000 + 160 * n * n * n
-        }
-        "dcgain" | "pole_real_max" | "minreal" | "zpk" | "mag_at" | "mag_db_at" | "phase_at" => {
-            5_000 + 40 * n * n * n
-        }
-        "c2d" => 20_000 + 100 * n * n * n,
-        _ => 200 + 4 * n * n,
+        Cost::Margins => 20_000 + 160 * n * n * n,
+        Cost::Roots => 5_000 + 40 * n * n * n,
+        Cost::Discretise => 20_000 + 100 * n * n * n,
+        Cost::Cheap => 200 + 4 * n * n,
     }
 }
 
@@ -245,35 +236,35 @@ impl Locals {
 }
 
 /// An evaluated argument and where it was typed.
-struct Arg {
-    val: Val,
-    col: usize,
+pub(crate) struct Arg {
+    pub(crate) val: Val,
+    pub(crate) col: usize,
 }
 
 /// A system argument: a number stays a gain until it meets a system, so that it takes that
 /// system's domain.
 #[derive(Debug, Clone)]
-enum SysArg {
+pub(crate) enum SysArg {
     Gain(f64),
     Sys(TransferFunction),
 }
 
 impl SysArg {
-    fn domain(&self) -> Option<Domain> {
+    pub(crate) fn domain(&self) -> Option<Domain> {
         match self {
             SysArg::Gain(_) => None,
             SysArg::Sys(g) => Some(g.domain()),
         }
     }
 
-    fn order(&self) -> usize {
+    pub(crate) fn order(&self) -> usize {
         match self {
             SysArg::Gain(_) => 0,
             SysArg::Sys(g) => order(g),
         }
     }
 
-    fn into_tf(self, domain: Option<Domain>, col: usize) -> R<TransferFunction> {
+    pub(crate) fn into_tf(self, domain: Option<Domain>, col: usize) -> R<TransferFunction> {
         match self {
             SysArg::Sys(g) => Ok(g),
             SysArg::Gain(k) => {
@@ -284,27 +275,27 @@ impl SysArg {
 }
 
 /// Two operands in one domain.
-fn pair(a: SysArg, b: SysArg, col: usize) -> R<(TransferFunction, TransferFunction)> {
+pub(crate) fn pair(a: SysArg, b: SysArg, col: usize) -> R<(TransferFunction, TransferFunction)> {
     let d = a.domain().or(b.domain());
     Ok((a.into_tf(d, col)?, b.into_tf(d, col)?))
 }
 
-struct Call {
-    doc: &'static FunctionDoc,
-    args: Vec<Arg>,
-    col: usize,
+pub(crate) struct Call {
+    pub(crate) doc: &'static FunctionDoc,
+    pub(crate) args: Vec<Arg>,
+    pub(crate) col: usize,
 }
 
 impl Call {
-    fn arg(&self, i: usize) -> Option<&Arg> {
+    pub(crate) fn arg(&self, i: usize) -> Option<&Arg> {
         self.args.get(i)
     }
 
-    fn param(&self, i: usize) -> &'static str {
+    pub(crate) fn param(&self, i: usize) -> &'static str {
         self.doc.params.get(i).or(self.doc.params.last()).copied().unwrap_or("x")
     }
 
-    fn type_error(&self, i: usize, expected: &str) -> ExprError {
+    pub(crate) fn type_error(&self, i: usize, expected: &str) -> ExprError {
         let (kind, col) = self.arg(i).map_or(("missing", self.col), |a| (a.val.kind(), a.col));
         ExprError::at(
             format!(
@@ -320,18 +311,18 @@ impl Call {
         )
     }
 
-    fn num(&self, i: usize) -> R<f64> {
+    pub(crate) fn num(&self, i: usize) -> R<f64> {
         match self.arg(i).map(|a| &a.val) {
             Some(Val::Num(v)) => Ok(*v),
             _ => Err(self.type_error(i, "a number")),
         }
     }
 
-    fn opt_num(&self, i: usize, default: f64) -> R<f64> {
+    pub(crate) fn opt_num(&self, i: usize, default: f64) -> R<f64> {
         if self.args.len() > i { self.num(i) } else { Ok(default) }
     }
 
-    fn sys(&self, i: usize) -> R<SysArg> {
+    pub(crate) fn sys(&self, i: usize) -> R<SysArg> {
         match self.arg(i).map(|a| &a.val) {
             Some(Val::Num(v)) => Ok(SysArg::Gain(*v)),
             Some(Val::Sys(g)) => Ok(SysArg::Sys(g.clone())),
@@ -340,11 +331,11 @@ impl Call {
     }
 
     /// A system on its own (a number is a continuous-time gain).
-    fn system(&self, i: usize) -> R<TransferFunction> {
+    pub(crate) fn system(&self, i: usize) -> R<TransferFunction> {
         self.sys(i)?.into_tf(None, self.col)
     }
 
-    fn roots(&self, i: usize) -> R<Vec<Complex64>> {
+    pub(crate) fn roots(&self, i: usize) -> R<Vec<Complex64>> {
         match self.arg(i).map(|a| &a.val) {
             Some(Val::List(v)) => {
                 if v.len() > MAX_ORDER {
@@ -361,7 +352,7 @@ impl Call {
         }
     }
 
-    fn coefficients(&self, i: usize) -> R<Vec<f64>> {
+    pub(crate) fn coefficients(&self, i: usize) -> R<Vec<f64>> {
         let col = self.arg(i).map_or(self.col, |a| a.col);
         let v = self.roots(i)?;
         if v.len() > MAX_ORDER + 1 {
@@ -382,7 +373,7 @@ impl Call {
         Ok(v.iter().map(|z| z.re).collect())
     }
 
-    fn text(&self, i: usize) -> R<String> {
+    pub(crate) fn text(&self, i: usize) -> R<String> {
         match self.arg(i).map(|a| &a.val) {
             Some(Val::Str(s)) => Ok(s.clone()),
             _ => Err(self.type_error(i, "text in quotes such as 'zoh'")),
@@ -565,7 +556,7 @@ impl Evaluator<'_> {
         for a in args {
             vals.push(Arg { val: self.expr(a)?, col: a.start });
         }
-        let units = cost(doc.name, &vals);
+        let units = cost(doc.cost, &vals);
         if units >= CACHE_ABOVE
             && let Some((_, _, v)) = self.work.cache.iter().find(|(n, a, _)| {
                 *n == doc.name
@@ -597,7 +588,7 @@ impl Evaluator<'_> {
             Vec::new()
         };
         let c = Call { doc, args: vals, col };
-        let out = builtin(&c)?;
+        let out = (c.doc.imp.0)(&c)?;
         if units >= CACHE_ABOVE {
             self.work.cache.push((doc.name, key, out.clone()));
         }
@@ -752,339 +743,4 @@ fn sys_op(op: BinOp, a: SysArg, b: SysArg, col: usize, exp_col: usize) -> R<Val>
         BinOp::Pow => return Err(ExprError::at("unreachable power", col)),
     };
     sim(r, col).map(Val::Sys)
-}
-
-/// Why a step-response metric does not exist, in words.
-fn step_reason(g: &TransferFunction, what: &str, col: usize) -> ExprError {
-    let reduced = g.minreal(1e-9).unwrap_or_else(|_| g.clone());
-    let stability = analysis::stability(&reduced).unwrap_or(analysis::Stability::Unstable);
-    let dc = analysis::dcgain(&reduced).unwrap_or(f64::NAN);
-    let msg = if stability == analysis::Stability::Marginal {
-        format!(
-            "the {what} does not exist: the system is marginally stable (a pole on the stability boundary), so its step response never settles to a final value"
-        )
-    } else if stability == analysis::Stability::Unstable {
-        format!(
-            "the {what} does not exist: the system is unstable, so its step response never settles to a final value"
-        )
-    } else if dc == 0.0 {
-        format!(
-            "the {what} is not defined: the DC gain is 0, so the step response returns to where it started"
-        )
-    } else {
-        match what {
-            "rise time" => "the rise time does not exist: the step response never reaches 90 % of its final value".to_owned(),
-            "settling time" => "the settling time does not exist: the step response does not stay within 2 % of its final value".to_owned(),
-            _ => format!("the {what} could not be determined from the step response"),
-        }
-    };
-    ExprError::at(msg, col)
-}
-
-fn step_metric(c: &Call, what: &str, pick: fn(&StepInfo) -> Option<f64>) -> R<Val> {
-    let g = c.system(0)?;
-    let info = sim(response::stepinfo(&g, &StepInfoOptions::default()), c.col)?;
-    match pick(&info) {
-        Some(v) => finite(v, c.col, &format!("the {what}")),
-        None => Err(step_reason(&g, what, c.col)),
-    }
-}
-
-fn margin_metric(c: &Call, pick: fn(&response::Margins) -> Option<f64>, none: &str) -> R<Val> {
-    let g = c.system(0)?;
-    let m = sim(response::margin(&g), c.col)?;
-    match pick(&m) {
-        Some(v) => finite(v, c.col, "the margin"),
-        None => Err(ExprError::at(none, c.col)),
-    }
-}
-
-fn boundary(g: &TransferFunction) -> &'static str {
-    if g.domain().is_continuous() { "s = 0" } else { "z = 1" }
-}
-
-fn freq_arg(c: &Call, i: usize) -> R<f64> {
-    let w = c.num(i)?;
-    if w < 0.0 {
-        return Err(ExprError::at(
-            format!(
-                "the frequency must be a non-negative number of rad/s, not {}",
-                crate::fmt::num(w)
-            ),
-            c.arg(i).map_or(c.col, |a| a.col),
-        ));
-    }
-    Ok(w)
-}
-
-fn real_fn(c: &Call, f: fn(f64) -> f64, ok: fn(f64) -> bool, domain: &str) -> R<Val> {
-    let x = c.num(0)?;
-    if !ok(x) {
-        return Err(ExprError::at(
-            format!(
-                "{}({}) is not defined: {} needs {domain}",
-                c.doc.name,
-                crate::fmt::num(x),
-                c.doc.name
-            ),
-            c.arg(0).map_or(c.col, |a| a.col),
-        ));
-    }
-    finite(f(x), c.col, &format!("{}({})", c.doc.name, crate::fmt::num(x)))
-}
-
-fn builtin(c: &Call) -> R<Val> {
-    let col = c.col;
-    let sys = |r: crate::Result<TransferFunction>| sim(r, col).map(Val::Sys);
-    match c.doc.name {
-        "tf" => {
-            if let Some(Arg { val: Val::Str(v), .. }) = c.arg(0) {
-                return match (v.as_str(), c.args.len()) {
-                    ("s", 1) => Ok(Val::Sys(TransferFunction::s())),
-                    ("z", 2) => sys(TransferFunction::z(c.num(1)?)),
-                    ("z", _) => Err(ExprError::at(
-                        "tf('z') needs a sample time, e.g. z = tf('z', 0.01)",
-                        col,
-                    )),
-                    ("s", _) => Err(ExprError::at(
-                        "tf('s') takes no other argument: write s = tf('s') or just use s",
-                        col,
-                    )),
-                    (other, _) => Err(ExprError::at(
-                        format!(
-                            "tf('{other}') is not defined: tf takes 's', or 'z' with a sample time, or two coefficient lists, e.g. tf([1], [1 2])"
-                        ),
-                        col,
-                    )),
-                };
-            }
-            if c.args.len() == 1 {
-                return match c.arg(0).map(|a| &a.val) {
-                    Some(Val::Num(k)) => sys(TransferFunction::gain(*k, Domain::Continuous)),
-                    Some(Val::Sys(g)) => Ok(Val::Sys(g.clone())),
-                    _ => Err(ExprError::at(
-                        "tf takes a numerator and a denominator list, e.g. tf([2.42], [0.0705 1]), or tf('s')",
-                        col,
-                    )),
-                };
-            }
-            let num = c.coefficients(0)?;
-            let den = c.coefficients(1)?;
-            let domain = if c.args.len() > 2 {
-                sim(Domain::discrete(c.num(2)?), col)?
-            } else {
-                Domain::Continuous
-            };
-            sys(TransferFunction::new(num, den, domain))
-        }
-        "zpk" => {
-            let z = c.roots(0)?;
-            let p = c.roots(1)?;
-            let k = c.num(2)?;
-            let domain = if c.args.len() > 3 {
-                sim(Domain::discrete(c.num(3)?), col)?
-            } else {
-                Domain::Continuous
-            };
-            sys(Zpk::new(z, p, k, domain).and_then(|m| m.to_tf()))
-        }
-        "feedback" => {
-            let g = c.sys(0)?;
-            let h = if c.args.len() > 1 { c.sys(1)? } else { SysArg::Gain(1.0) };
-            let sign = c.opt_num(2, -1.0)?;
-            check_order(g.order() + h.order(), col)?;
-            let (g, h) = pair(g, h, col)?;
-            sys(lti::feedback(&g, &h, sign))
-        }
-        "series" | "parallel" => {
-            let (g, h) = (c.sys(0)?, c.sys(1)?);
-            check_order(g.order() + h.order(), col)?;
-            let (g, h) = pair(g, h, col)?;
-            sys(if c.doc.name == "series" { lti::series(&g, &h) } else { lti::parallel(&g, &h) })
-        }
-        "pid" => sys(control::pid(c.num(0)?, c.num(1)?, c.opt_num(2, 0.0)?, c.opt_num(3, 0.0)?)),
-        "c2d" => {
-            let g = c.system(0)?;
-            let ts = c.num(1)?;
-            let method = if c.args.len() > 2 {
-                let m = c.text(2)?;
-                match m.to_ascii_lowercase().as_str() {
-                    "zoh" => Discretization::Zoh,
-                    "tustin" | "bilinear" => Discretization::Tustin,
-                    _ => {
-                        return Err(ExprError::at(
-                            format!("the c2d method must be 'zoh' or 'tustin', not '{m}'"),
-                            c.arg(2).map_or(col, |a| a.col),
-                        ));
-                    }
-                }
-            } else {
-                Discretization::Zoh
-            };
-            sys(lti::c2d(&g, ts, method))
-        }
-        "minreal" => {
-            let g = c.system(0)?;
-            let tol = c.opt_num(1, f64::EPSILON.sqrt())?;
-            sys(g.minreal(tol))
-        }
-        "sqrt" => real_fn(c, f64::sqrt, |x| x >= 0.0, "a number ≥ 0"),
-        "exp" => real_fn(c, f64::exp, |_| true, "a number"),
-        "ln" | "log" => real_fn(c, f64::ln, |x| x > 0.0, "a number > 0"),
-        "log10" => real_fn(c, f64::log10, |x| x > 0.0, "a number > 0"),
-        "abs" => match c.arg(0).map(|a| &a.val) {
-            Some(Val::Cplx(z)) => finite(z.norm(), col, "abs"),
-            _ => real_fn(c, f64::abs, |_| true, "a number"),
-        },
-        "sin" => real_fn(c, f64::sin, |_| true, "a number"),
-        "cos" => real_fn(c, f64::cos, |_| true, "a number"),
-        "tan" => real_fn(c, f64::tan, |_| true, "a number"),
-        "asin" => real_fn(c, f64::asin, |x| (-1.0..=1.0).contains(&x), "a number between -1 and 1"),
-        "acos" => real_fn(c, f64::acos, |x| (-1.0..=1.0).contains(&x), "a number between -1 and 1"),
-        "atan" => real_fn(c, f64::atan, |_| true, "a number"),
-        "atan2" => finite(c.num(0)?.atan2(c.num(1)?), col, "atan2"),
-        "min" | "max" => {
-            let mut best = c.num(0)?;
-            for i in 1..c.args.len() {
-                let v = c.num(i)?;
-                best = if c.doc.name == "min" { best.min(v) } else { best.max(v) };
-            }
-            Ok(Val::Num(best))
-        }
-        "dcgain" => {
-            let g = c.system(0)?;
-            let v = sim(analysis::dcgain(&g), col)?;
-            if v.is_finite() {
-                Ok(Val::Num(v))
-            } else {
-                Err(ExprError::at(
-                    format!(
-                        "the DC gain is infinite: the system has an integrator (a pole at {}), so its step response grows without bound",
-                        boundary(&g)
-                    ),
-                    col,
-                ))
-            }
-        }
-        "bandwidth" => {
-            let g = c.system(0)?;
-            match sim(response::bandwidth(&g), col)? {
-                Some(w) => finite(w, col, "the bandwidth"),
-                None => {
-                    let dc = sim(analysis::dcgain(&g), col)?;
-                    let why = if !dc.is_finite() {
-                        format!(
-                            "the DC gain is infinite (a pole at {}), so there is no gain to fall 3 dB below",
-                            boundary(&g)
-                        )
-                    } else if dc == 0.0 {
-                        "the DC gain is 0, so there is no gain to fall 3 dB below".to_owned()
-                    } else {
-                        "the gain never falls 3 dB below its DC gain".to_owned()
-                    };
-                    Err(ExprError::at(format!("the bandwidth does not exist: {why}"), col))
-                }
-            }
-        }
-        "rise_time" => step_metric(c, "rise time", |i| i.rise_time),
-        "settling_time" => step_metric(c, "settling time", |i| i.settling_time),
-        "overshoot" => step_metric(c, "overshoot", |i| i.overshoot),
-        "peak_time" => step_metric(c, "peak time", |i| i.peak_time),
-        "peak" => step_metric(c, "peak", |i| i.peak),
-        "gain_margin_db" => margin_metric(
-            c,
-            |m| m.gain_margin_db,
-            "the gain margin is infinite: the phase of L never crosses -180°, so no increase of the gain makes this loop unstable",
-        ),
-        "wpc" => margin_metric(
-            c,
-            |m| m.w_phase_crossover,
-            "there is no phase-crossover frequency: the phase of L never crosses -180°",
-        ),
-        "phase_margin_deg" => margin_metric(
-            c,
-            |m| m.phase_margin_deg,
-            "the phase margin does not exist: the gain |L| never crosses 1 (0 dB)",
-        ),
-        "wgc" => margin_metric(
-            c,
-            |m| m.w_gain_crossover,
-            "there is no gain-crossover frequency: the gain |L| never crosses 1 (0 dB)",
-        ),
-        "mag_at" | "mag_db_at" | "phase_at" => {
-            let g = c.system(0)?;
-            let w = freq_arg(c, 1)?;
-            // Scaled, so a tiny but non-zero gain is not taken for a zero on the boundary.
-            let h = g.freq_point_scaled(w);
-            let zero = h.is_zero();
-            let m = h.to_complex().norm();
-            if !h.mantissa.is_finite() {
-                return Err(ExprError::at(
-                    format!(
-                        "the gain is infinite at w = {} rad/s: the system has a pole exactly on the stability boundary there",
-                        crate::fmt::num(w)
-                    ),
-                    col,
-                ));
-            }
-            match c.doc.name {
-                "mag_at" => Ok(Val::Num(m)),
-                "mag_db_at" => {
-                    if zero {
-                        Err(ExprError::at(
-                            format!(
-                                "the gain is 0 at w = {} rad/s, so its value in dB is minus infinity",
-                                crate::fmt::num(w)
-                            ),
-                            col,
-                        ))
-                    } else {
-                        Ok(Val::Num(20.0 * h.log10_abs()))
-                    }
-                }
-                _ => {
-                    if zero {
-                        return Err(ExprError::at(
-                            format!(
-                                "the phase is not defined at w = {} rad/s: the gain is 0 there (a zero on the stability boundary)",
-                                crate::fmt::num(w)
-                            ),
-                            col,
-                        ));
-                    }
-                    let p = sim(response::phase_deg(&g, &[w]), col)?;
-                    match p.first() {
-                        Some(v) => finite(*v, col, "the phase"),
-                        None => Err(ExprError::at("the phase could not be computed", col)),
-                    }
-                }
-            }
-        }
-        "pole_real_max" => {
-            let g = c.system(0)?;
-            let p = sim(analysis::poles(&g), col)?;
-            match p.iter().map(|z| z.re).reduce(f64::max) {
-                Some(v) => Ok(Val::Num(v)),
-                None => Err(ExprError::at(
-                    "the system has no poles (it is a static gain), so pole_real_max is not defined",
-                    col,
-                )),
-            }
-        }
-        "zeta_from_os" => sim(design::zeta_from_os(c.num(0)?), col).map(Val::Num),
-        "wn_from_tp" => sim(design::wn_from_tp(c.num(0)?, c.num(1)?), col).map(Val::Num),
-        "wn_from_ts" => sim(design::wn_from_ts(c.num(0)?, c.num(1)?), col).map(Val::Num),
-        "pi_kp" | "pi_ki" => {
-            let (kp, ki) =
-                sim(design::pi_first_order(c.num(0)?, c.num(1)?, c.num(2)?, c.num(3)?), col)?;
-            Ok(Val::Num(if c.doc.name == "pi_kp" { kp } else { ki }))
-        }
-        "pd_kp" | "pd_kd" => {
-            let (kp, kd) = sim(design::pd_double_integrator(c.num(0)?, c.num(1)?, c.num(2)?), col)?;
-            Ok(Val::Num(if c.doc.name == "pd_kp" { kp } else { kd }))
-        }
-        other => {
-            Err(ExprError::at(format!("the function `{other}` is listed but not implemented"), col))
-        }
-    }
 }

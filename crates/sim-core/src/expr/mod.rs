@@ -21,6 +21,7 @@
 //! orders are all bounded, and every number is checked to be finite.
 
 mod ast;
+mod builtins;
 mod eval;
 mod lexer;
 mod names;
@@ -31,7 +32,7 @@ use std::fmt;
 
 pub use ast::{BinOp, Expr, ExprKind, Program, Stmt};
 pub use eval::{Value, eval, eval_program};
-pub use names::{FUNCTIONS, FunctionDoc};
+pub use names::{Builtin, Cost, FUNCTIONS, FunctionDoc};
 pub use parser::parse;
 
 use crate::error::SimError;
