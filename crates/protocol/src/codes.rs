@@ -39,5 +39,59 @@ pub const NACK: u8 = 0x85;
 /// `RATES_HZ[i]`.
 pub const RATES_HZ: [u16; 6] = [50, 100, 200, 250, 500, 1000];
 
+/// `Nack.field` of a refused `Arm` or `Heartbeat`: the nonce, their only field.
+pub const NONCE_FIELD: u8 = 0;
+
 /// Value of `Nack.field` when no single field is to blame.
 pub const NO_FIELD: u8 = 0xFF;
+
+/// Indices of `SetMode`'s fields as quoted in `Nack.field` (section 5.4: the index in the body
+/// layout, 0 for the first field). The firmware's copy is `SetModeField` in `protocol.h`.
+pub mod set_mode_field {
+    /// The loop kind.
+    pub const LOOP: u8 = 0;
+    /// The signal kind.
+    pub const SIGNAL: u8 = 1;
+    /// The signal's first parameter (`p0`); `p1` … `p3` follow.
+    pub const P0: u8 = 2;
+    /// `p1`.
+    pub const P1: u8 = 3;
+    /// `p2`.
+    pub const P2: u8 = 4;
+    /// `p3`.
+    pub const P3: u8 = 5;
+}
+
+/// Indices of `SetParams`' fields as quoted in `Nack.field`. The firmware's copy is
+/// `SetParamsField` in `protocol.h`.
+pub mod set_params_field {
+    /// `kp`.
+    pub const KP: u8 = 0;
+    /// `ki`.
+    pub const KI: u8 = 1;
+    /// `kd`.
+    pub const KD: u8 = 2;
+    /// `tf_s`, the derivative filter.
+    pub const TF: u8 = 3;
+    /// `ff_pos_v`, the friction feed-forward for positive speed.
+    pub const FF_POS: u8 = 4;
+    /// `ff_neg_v`, the friction feed-forward for negative speed.
+    pub const FF_NEG: u8 = 5;
+    /// `vel_filter_s`, the velocity estimator's filter.
+    pub const VEL_FILTER: u8 = 6;
+    /// `v_limit`.
+    pub const V_LIMIT: u8 = 7;
+    /// `heartbeat_timeout_ms`.
+    pub const HEARTBEAT: u8 = 8;
+}
+
+/// Indices of `SetRate`'s fields as quoted in `Nack.field`. The firmware's copy is
+/// `SetRateField` in `protocol.h`.
+pub mod set_rate_field {
+    /// `rate_hz`.
+    pub const RATE: u8 = 0;
+    /// `samples_per_batch`.
+    pub const BATCH: u8 = 1;
+    /// `stream_divider`.
+    pub const DIVIDER: u8 = 2;
+}

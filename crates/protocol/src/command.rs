@@ -317,11 +317,14 @@ impl Command {
         match self {
             Self::SetMode(mode) => {
                 let p = mode.signal.params();
-                first_bad(p.get(..mode.signal.param_count()).unwrap_or(&p), 2)
+                first_bad(
+                    p.get(..mode.signal.param_count()).unwrap_or(&p),
+                    codes::set_mode_field::P0,
+                )
             }
             Self::SetParams(p) => first_bad(
                 &[p.kp, p.ki, p.kd, p.tf_s, p.ff_pos_v, p.ff_neg_v, p.vel_filter_s, p.v_limit],
-                0,
+                codes::set_params_field::KP,
             ),
             _ => None,
         }
@@ -411,10 +414,10 @@ impl Message for Command {
                 for slot in &mut p {
                     *slot = r.f32().ok_or(short)?;
                 }
-                let loop_kind =
-                    LoopKind::from_code(loop_code).ok_or(BodyError::BadValue { field: 0 })?;
-                let kind =
-                    SignalKind::from_code(signal_code).ok_or(BodyError::BadValue { field: 1 })?;
+                let loop_kind = LoopKind::from_code(loop_code)
+                    .ok_or(BodyError::BadValue { field: codes::set_mode_field::LOOP })?;
+                let kind = SignalKind::from_code(signal_code)
+                    .ok_or(BodyError::BadValue { field: codes::set_mode_field::SIGNAL })?;
                 Self::SetMode(Mode { loop_kind, signal: Signal::from_params(kind, p) })
             }
             codes::SET_PARAMS => Self::SetParams(Params {

@@ -49,16 +49,17 @@ impl DeviceConfig {
     /// The HexaMotor rig's limits, as in `firmware/loopbook/config.h`, on a link without a baud
     /// limit.
     pub fn hexamotor() -> Self {
+        use crate::hexamotor as h;
         Self {
-            counts_per_rev: 979.62,
-            supply_v: 12.0,
-            v_max: 12.0,
-            kp_max: 50.0,
-            ki_max: 500.0,
-            kd_max: 5.0,
-            vel_ref_max_rad_s: 40.0,
-            pos_ref_max_rad: 100.0,
-            stall_threshold_v: 3.0,
+            counts_per_rev: h::COUNTS_PER_REV as f32,
+            supply_v: h::SUPPLY_V as f32,
+            v_max: h::V_MAX as f32,
+            kp_max: h::KP_MAX as f32,
+            ki_max: h::KI_MAX as f32,
+            kd_max: h::KD_MAX as f32,
+            vel_ref_max_rad_s: h::VEL_REF_MAX_RAD_S as f32,
+            pos_ref_max_rad: h::POS_REF_MAX_RAD as f32,
+            stall_threshold_v: h::STALL_V as f32,
             baud: 0,
             rates: RateSet(0x3F),
             max_batch: 12,
@@ -70,7 +71,7 @@ impl DeviceConfig {
 /// Stall protection window, µs (section 3).
 pub const STALL_WINDOW_US: u64 = 1_000_000;
 const STATUS_PERIOD_US: u64 = 250_000;
-const DEFAULT_RATE_HZ: u16 = 200;
+const DEFAULT_RATE_HZ: u16 = crate::hexamotor::RATE_HZ;
 const DEFAULT_BATCH: u8 = 2;
 /// Output beyond this many unread bytes is dropped as a TX overrun (a host that stopped
 /// reading).
@@ -282,12 +283,12 @@ impl VirtualDevice {
             Command::GetStatus => self.send_status(now_us),
             Command::Arm { nonce } => {
                 if nonce == 0 {
-                    self.send_nack(ty, seq, NackReason::OutOfRange, 0);
+                    self.send_nack(ty, seq, NackReason::OutOfRange, codes::NONCE_FIELD);
                 } else if self.armed {
                     if nonce == self.nonce {
                         self.send_ack(ty, seq);
                     } else {
-                        self.send_nack(ty, seq, NackReason::AlreadyArmed, 0);
+                        self.send_nack(ty, seq, NackReason::AlreadyArmed, codes::NONCE_FIELD);
                     }
                 } else {
                     self.armed = true;
@@ -302,7 +303,7 @@ impl VirtualDevice {
             Command::Heartbeat { nonce } => {
                 if self.armed {
                     if nonce != self.nonce {
-                        self.send_nack(ty, seq, NackReason::WrongSession, 0);
+                        self.send_nack(ty, seq, NackReason::WrongSession, codes::NONCE_FIELD);
                         return;
                     }
                     self.last_feed_us = now_us;
@@ -374,11 +375,21 @@ impl VirtualDevice {
             }
         }
         if !(p.v_limit > 0.0) {
-            self.send_nack(codes::SET_PARAMS, seq, NackReason::OutOfRange, 7);
+            self.send_nack(
+                codes::SET_PARAMS,
+                seq,
+                NackReason::OutOfRange,
+                codes::set_params_field::V_LIMIT,
+            );
             return;
         }
         if !(100..=2000).contains(&p.heartbeat_timeout_ms) {
-            self.send_nack(codes::SET_PARAMS, seq, NackReason::OutOfRange, 8);
+            self.send_nack(
+                codes::SET_PARAMS,
+                seq,
+                NackReason::OutOfRange,
+                codes::set_params_field::HEARTBEAT,
+            );
             return;
         }
         self.params = p;
@@ -389,11 +400,21 @@ impl VirtualDevice {
 
     fn on_set_rate(&mut self, seq: u16, r: RateConfig) {
         if !self.cfg.rates.contains(r.rate_hz) {
-            self.send_nack(codes::SET_RATE, seq, NackReason::UnsupportedRate, 0);
+            self.send_nack(
+                codes::SET_RATE,
+                seq,
+                NackReason::UnsupportedRate,
+                codes::set_rate_field::RATE,
+            );
             return;
         }
         if r.samples_per_batch < 1 || r.samples_per_batch > self.cfg.max_batch {
-            self.send_nack(codes::SET_RATE, seq, NackReason::OutOfRange, 1);
+            self.send_nack(
+                codes::SET_RATE,
+                seq,
+                NackReason::OutOfRange,
+                codes::set_rate_field::BATCH,
+            );
             return;
         }
         if !r.fits_link(self.cfg.baud) {
@@ -401,7 +422,12 @@ impl VirtualDevice {
             return;
         }
         if r.rate_hz != self.rate_hz && self.armed {
-            self.send_nack(codes::SET_RATE, seq, NackReason::NotDisarmed, 0);
+            self.send_nack(
+                codes::SET_RATE,
+                seq,
+                NackReason::NotDisarmed,
+                codes::set_rate_field::RATE,
+            );
             return;
         }
         self.flush_batch();

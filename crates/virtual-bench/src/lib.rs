@@ -50,6 +50,7 @@
 //! `sim_core::control::Pid` cannot change its gains in place.
 
 mod device;
+pub mod hexamotor;
 mod motor;
 pub mod signal;
 

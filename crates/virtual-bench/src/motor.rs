@@ -41,14 +41,15 @@ impl MotorParams {
     /// revolution) on the MKR Motor Carrier, K ≈ 2.42 rad/s/V, τ ≈ 0.0705 s, Coulomb friction
     /// ≈ 0.28 V, stiction ≈ 0.32 V, 8-bit PWM on 12 V.
     pub const fn hexamotor() -> Self {
+        use crate::hexamotor as h;
         Self {
-            k_rad_s_per_v: 2.42,
-            tau_s: 0.0705,
-            coulomb_v: 0.28,
-            stiction_v: 0.32,
-            supply_v: 12.0,
-            pwm_levels: 255,
-            counts_per_rev: 979.62,
+            k_rad_s_per_v: h::K_RAD_S_PER_V,
+            tau_s: h::TAU_S,
+            coulomb_v: h::COULOMB_V,
+            stiction_v: h::STICTION_V,
+            supply_v: h::SUPPLY_V,
+            pwm_levels: h::PWM_LEVELS,
+            counts_per_rev: h::COUNTS_PER_REV,
         }
     }
 }

@@ -3,7 +3,7 @@
 
 use core::f64::consts::{PI, TAU as TWO_PI};
 
-use loopbook_protocol::{NackReason, Signal};
+use loopbook_protocol::{NackReason, Signal, codes};
 
 /// The generator of the current mode: `r` at tick `k` after the mode was accepted is
 /// `r(k·Ts)`.
@@ -73,7 +73,7 @@ pub fn value(signal: &Signal, t: f64) -> f64 {
 /// at loop rate `rate_hz`. `Err((reason, field))` names the first failure; `p0` is field 2.
 pub fn check(signal: &Signal, bound: f32, rate_hz: u16) -> Result<(), (NackReason, u8)> {
     let p = signal.params();
-    let field = |i: usize| 2 + u8::try_from(i).unwrap_or(0);
+    let field = |i: usize| codes::set_mode_field::P0 + u8::try_from(i).unwrap_or(0);
     // Step 1: every parameter that is used is finite.
     for (i, v) in p.iter().enumerate().take(signal.param_count()) {
         if !v.is_finite() {

@@ -554,3 +554,33 @@ fn batches_follow_the_rate_configuration() {
     let s = h.samples();
     assert!(s.windows(2).all(|w| w[1].t_us - w[0].t_us == 2000));
 }
+
+#[test]
+fn the_rig_numbers_agree_with_the_firmware_config() {
+    // firmware/loopbook/config.h is the firmware's copy of the HexaMotor's numbers; the Rust
+    // side has one copy, loopbook_virtual_bench::hexamotor. They must say the same.
+    use loopbook_virtual_bench::hexamotor as h;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../firmware/loopbook/config.h");
+    let text = std::fs::read_to_string(path).unwrap();
+    let define = |name: &str| -> f64 {
+        let line = text
+            .lines()
+            .find(|l| l.split_whitespace().take(2).eq(["#define", name]))
+            .unwrap_or_else(|| panic!("{name} is not defined in config.h"));
+        let value = line.split_whitespace().nth(2).unwrap();
+        value.trim_end_matches("UL").trim_end_matches('f').parse().unwrap()
+    };
+    for (name, rust) in [
+        ("LOOPBOOK_COUNTS_PER_REV", h::COUNTS_PER_REV),
+        ("LOOPBOOK_SUPPLY_V", h::SUPPLY_V),
+        ("LOOPBOOK_V_MAX", h::V_MAX),
+        ("LOOPBOOK_KP_MAX", h::KP_MAX),
+        ("LOOPBOOK_KI_MAX", h::KI_MAX),
+        ("LOOPBOOK_KD_MAX", h::KD_MAX),
+        ("LOOPBOOK_VEL_REF_MAX_RAD_S", h::VEL_REF_MAX_RAD_S),
+        ("LOOPBOOK_POS_REF_MAX_RAD", h::POS_REF_MAX_RAD),
+        ("LOOPBOOK_STALL_V", h::STALL_V),
+    ] {
+        assert_eq!(define(name), rust, "{name}");
+    }
+}

@@ -221,20 +221,21 @@ mod tests {
     use loopbook_protocol::{Board, FirmwareVersion, RateSet};
 
     pub(crate) fn hello() -> DeviceHello {
+        use loopbook_virtual_bench::hexamotor as h;
         DeviceHello {
             protocol: 1,
             board: Board::Simulated,
             firmware: FirmwareVersion::default(),
             max_batch: 12,
             rates: RateSet(0x3F),
-            counts_per_rev: 979.62,
-            supply_v: 12.0,
-            v_max: 12.0,
-            kp_max: 50.0,
-            ki_max: 500.0,
-            kd_max: 5.0,
-            vel_ref_max_rad_s: 40.0,
-            pos_ref_max_rad: 100.0,
+            counts_per_rev: h::COUNTS_PER_REV as f32,
+            supply_v: h::SUPPLY_V as f32,
+            v_max: h::V_MAX as f32,
+            kp_max: h::KP_MAX as f32,
+            ki_max: h::KI_MAX as f32,
+            kd_max: h::KD_MAX as f32,
+            vel_ref_max_rad_s: h::VEL_REF_MAX_RAD_S as f32,
+            pos_ref_max_rad: h::POS_REF_MAX_RAD as f32,
             baud: 0,
             rate_hz: 200,
             heartbeat_timeout_ms: 500,

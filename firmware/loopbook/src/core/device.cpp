@@ -174,14 +174,14 @@ void Device::handle(uint8_t type, uint16_t seq, const uint8_t* body) {
 
 void Device::on_arm(uint16_t seq, uint32_t nonce) {
   if (nonce == 0) {
-    nack(kArm, seq, kOutOfRange, 0);
+    nack(kArm, seq, kOutOfRange, kFieldNonce);
     return;
   }
   if (armed_) {
     if (nonce == nonce_) {
       ack(kArm, seq);
     } else {
-      nack(kArm, seq, kAlreadyArmed, 0);
+      nack(kArm, seq, kAlreadyArmed, kFieldNonce);
     }
     return;
   }
@@ -198,7 +198,7 @@ void Device::on_arm(uint16_t seq, uint32_t nonce) {
 void Device::on_heartbeat(uint16_t seq, uint32_t nonce) {
   if (armed_) {
     if (nonce != nonce_) {
-      nack(kHeartbeat, seq, kWrongSession, 0);
+      nack(kHeartbeat, seq, kWrongSession, kFieldNonce);
       return;
     }
     wd_.feed(board_.micros());

@@ -128,6 +128,8 @@ enum SetParamsField : uint8_t {
   kFieldHeartbeat = 8,
 };
 enum SetRateField : uint8_t { kFieldRate = 0, kFieldBatch = 1, kFieldDivider = 2 };
+// The only field of Arm and Heartbeat.
+static const uint8_t kFieldNonce = 0;
 
 // Timing defaults (section 3 and 5.3).
 static const uint16_t kDefaultHeartbeatMs = 500;
