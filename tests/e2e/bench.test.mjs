@@ -8,7 +8,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { open, download, useSite } from './helpers.mjs';
 
-// The HexaMotor rig's model (issue 4; ../shared/NOTES.md): the fitted K and τ must be within
+// The HexaMotor rig's model (docs/platform-notes.md, "The HexaMotor bench"): the fitted K and τ must be within
 // 10 % of these.
 const K = 2.42;
 const TAU = 0.0705;

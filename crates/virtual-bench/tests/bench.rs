@@ -9,7 +9,7 @@ use loopbook_protocol::{
 use loopbook_virtual_bench::{DeviceConfig, MotorParams, VirtualBench};
 use sim_core::ident::{StepData, StepFitOptions, find_step, fit_first_order};
 
-// The model of the rig (NOTES "Reference behaviour of that rig"; issue 4).
+// The model of the rig (docs/platform-notes.md, "The HexaMotor bench").
 const K: f64 = 2.42;
 const TAU: f64 = 0.0705;
 const NONCE: u32 = 0xC0FF_EE01;

@@ -65,7 +65,7 @@ pub fn test(_args: &[String]) -> Result<(), String> {
 }
 
 /// Builds `firmware/loopbook/loopbook.ino` for one board with Debian's Arduino AVR core (offline).
-/// `-DDECIMAL_DIG=17` works around gcc-avr 5.4 with core 1.8.7 (see ../shared/NOTES.md).
+/// `-DDECIMAL_DIG=17` works around gcc-avr 5.4 with core 1.8.7 (see docs/platform-notes.md).
 fn build_sketch(root: &Path, out: &Path, fqbn: &str) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     sh::run_in(

@@ -4,7 +4,7 @@
 //! the line through one callback ([`LinkEvent`]), the same events the virtual bench produces,
 //! so the page handles a real and a simulated rig with the same code.
 //!
-//! What the platform needs (`../shared/NOTES.md`, "Web Serial quirks"):
+//! What the platform needs (`docs/platform-notes.md`, "Web Serial"):
 //! - `requestPort()` needs a user gesture: [`request_port`] is called synchronously inside the
 //!   click handler, and only its promise is awaited;
 //! - the port opens with a 64 KiB buffer (the default 255 B overruns at 1 kHz);
