@@ -62,8 +62,10 @@ Examples:
 
     /// Response to an input read from a CSV file with columns t,u: {"t":[…],"y":[…]}.
     #[command(after_help = "\
-FILE has the header `t,u` and one row per sample; t must be evenly spaced. Between samples the
-input is linear (--hold foh, the default, as scipy and MATLAB do) or constant (--hold zoh).
+FILE has the header `t,u` and one row per sample; t must be evenly spaced. Columns may be
+separated by `,`, `;` or tabs, and numbers may have a decimal comma when the separator is not
+`,` (see docs/data-files.md). Between samples the input is linear (--hold foh, the default, as
+scipy and MATLAB do) or constant (--hold zoh).
 
 Examples:
   loopbook lsim '2.42/(0.0705*s+1)' --input volts.csv

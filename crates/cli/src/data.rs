@@ -1,27 +1,24 @@
-//! Two-column CSV input (`t,u` for lsim, `t,y` for stepinfo), with messages that name the row,
-//! the line and the column of anything wrong.
+//! Two-column input files (`t,u` for lsim, `t,y` for stepinfo), read by loopbook-tabular: the
+//! header is required; the separator (`,`, `;`, tab, spaces) and a decimal comma are detected;
+//! messages name the row, the line and the column of anything wrong.
 
 use std::path::Path;
 
-use csv::{ByteRecord, ReaderBuilder};
+use loopbook_tabular::{Options, Table};
 
 /// Two numeric columns read from a file.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Columns {
     pub t: Vec<f64>,
     pub v: Vec<f64>,
-    /// `(row, line)` wherever the line of a row is not the line after the previous row's
-    /// (blank lines in between), so that later checks can name the right line.
-    jumps: Vec<(usize, u64)>,
+    /// The file's table without its columns: the lines of the rows, for later messages.
+    table: Table,
 }
 
 impl Columns {
     /// The file line of a 1-based data row.
     pub fn line_of(&self, row: usize) -> u64 {
-        match self.jumps.iter().rev().find(|(r, _)| *r <= row) {
-            Some(&(r, l)) => l + (row - r) as u64,
-            None => row as u64 + 1,
-        }
+        self.table.line_of(row)
     }
 }
 
@@ -30,115 +27,35 @@ fn place(path: &str, row: usize, line: u64) -> String {
     format!("{path}: row {row} (line {line})")
 }
 
-/// Reads a CSV file whose header is exactly `names` (case and surrounding spaces ignored).
+/// Reads a file whose header is exactly `names` (case and surrounding spaces ignored) and
+/// whose first column (time) increases.
 pub fn read(path: &Path, names: [&str; 2]) -> Result<Columns, String> {
     let shown = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
     parse(&bytes, &shown, names)
 }
 
-/// Parses the bytes of a CSV file (see [`read`]).
+/// Parses the bytes of a file (see [`read`]).
 pub fn parse(bytes: &[u8], path: &str, names: [&str; 2]) -> Result<Columns, String> {
-    let header_text = names.join(",");
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-    if bytes.iter().all(|b| b.is_ascii_whitespace()) {
-        return Err(format!(
-            "{path} is empty: it needs the header `{header_text}` on line 1 and then one row of numbers per sample"
-        ));
-    }
-    // Fields are trimmed here rather than by the reader: `Trim::All` rebuilds every record,
-    // an allocation per row that cost a tenth of the run on a million-row file.
-    let mut reader = ReaderBuilder::new().has_headers(false).flexible(true).from_reader(bytes);
-    let mut rec = ByteRecord::new();
-    let read_rec = |reader: &mut csv::Reader<&[u8]>, rec: &mut ByteRecord| {
-        reader.read_byte_record(rec).map_err(|e| csv_error(path, &e))
+    let layout: &[&str] = &names;
+    let options = Options {
+        layouts: &[layout],
+        header_required: true,
+        min_rows: 1,
+        max_rows: usize::MAX,
+        increasing: true,
     };
-    if !read_rec(&mut reader, &mut rec)? {
-        return Err(format!("{path} is empty: it needs the header `{header_text}` on line 1"));
-    }
-    let header: Vec<String> =
-        rec.iter().map(|f| String::from_utf8_lossy(f).trim().to_ascii_lowercase()).collect();
-    if header.len() != 2
-        || header.first().map(String::as_str) != Some(names[0])
-        || header.get(1).map(String::as_str) != Some(names[1])
-    {
-        let found = header.join(",");
-        let numeric = !header.is_empty() && header.iter().all(|h| h.parse::<f64>().is_ok());
-        return Err(if numeric {
-            format!(
-                "{path}: the header is missing: line 1 must be `{header_text}`, but it holds numbers (`{found}`); add the line `{header_text}` at the top"
-            )
-        } else {
-            format!("{path}: the header must be `{header_text}`, but line 1 is `{found}`")
-        });
-    }
-    let mut out = Columns::default();
-    let mut row = 0usize;
-    let mut expected_line = 2u64;
-    while read_rec(&mut reader, &mut rec)? {
-        row += 1;
-        let line = rec.position().map_or(expected_line, |p| p.line());
-        if line != expected_line {
-            out.jumps.push((row, line));
-        }
-        expected_line = line + 1;
-        if rec.len() != 2 {
-            return Err(format!(
-                "{}: it has {} value{}, but the header `{header_text}` has 2 columns",
-                place(path, row, line),
-                rec.len(),
-                if rec.len() == 1 { "" } else { "s" }
-            ));
-        }
-        for (k, field) in rec.iter().enumerate() {
-            let name = names.get(k).copied().unwrap_or("?");
-            let at = || format!("{}, column {} (`{name}`)", place(path, row, line), k + 1);
-            let text = std::str::from_utf8(field.trim_ascii())
-                .map_err(|_| format!("{} is not text", at()))?;
-            if text.is_empty() {
-                return Err(format!("{} is empty", at()));
-            }
-            let v: f64 = text.parse().map_err(|_| format!("{}: `{text}` is not a number", at()))?;
-            if !v.is_finite() {
-                return Err(format!("{}: `{text}` is not a finite number", at()));
-            }
-            if k == 0 { out.t.push(v) } else { out.v.push(v) }
-        }
-    }
-    if out.t.is_empty() {
-        return Err(format!("{path} has the header `{header_text}` but no rows of numbers"));
-    }
-    Ok(out)
+    let mut table = loopbook_tabular::read(bytes, &options).map_err(|e| e.in_file(path))?;
+    let mut columns = std::mem::take(&mut table.columns).into_iter();
+    let t = columns.next().unwrap_or_default();
+    let v = columns.next().unwrap_or_default();
+    Ok(Columns { t, v, table })
 }
 
-fn csv_error(path: &str, e: &csv::Error) -> String {
-    match e.position() {
-        Some(p) => format!("{path}: line {}: the CSV cannot be read: {e}", p.line()),
-        None => format!("{path}: the CSV cannot be read: {e}"),
-    }
-}
-
-/// Checks that `t` increases from row to row.
-pub fn check_increasing(c: &Columns, path: &str) -> Result<(), String> {
-    let t = &c.t;
-    for (k, pair) in t.windows(2).enumerate() {
-        if let [a, b] = *pair
-            && b <= a
-        {
-            let row = k + 2;
-            return Err(format!(
-                "{}, column 1 (`t`): t = {b} does not come after the previous time {a}; the time column must increase",
-                place(path, row, c.line_of(row))
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// Checks that `t` is evenly spaced, with the tolerance sim-core uses (printed decimals are
-/// accepted: 1e-6 of the step, plus rounding of the time values themselves).
+/// Checks that `t` (which [`read`] has checked increases) is evenly spaced, with the tolerance
+/// sim-core uses (printed decimals are accepted: 1e-6 of the step, plus rounding of the time
+/// values themselves).
 pub fn check_even(c: &Columns, path: &str) -> Result<(), String> {
-    check_increasing(c, path)?;
     let t = &c.t;
     let (Some(&t0), Some(&t1)) = (t.first(), t.get(1)) else {
         return Ok(());
@@ -179,8 +96,25 @@ mod tests {
     }
 
     #[test]
+    fn reads_semicolons_tabs_and_decimal_commas() {
+        let c = p("# bench run\nt;u\n0;1,5\n0,5;2\n1;2,25\n").unwrap();
+        assert_eq!(c.t, vec![0.0, 0.5, 1.0]);
+        assert_eq!(c.v, vec![1.5, 2.0, 2.25]);
+        assert_eq!(c.line_of(1), 3);
+        let c = p("\"t\"\t\"u\"\r\n0\t1.5\r\n0.5\t2\r\n").unwrap();
+        assert_eq!(c.v, vec![1.5, 2.0]);
+        assert_eq!(
+            p("t;u\n0;1,5\n0,5;2.5\n").unwrap_err(),
+            "in.csv: row 2 (line 3), column 2 (`u`): `2.5` has a decimal point, but the numbers here use a decimal comma: write 2,5"
+        );
+    }
+
+    #[test]
     fn broken_files_name_row_line_and_column() {
-        assert!(p("").unwrap_err().contains("in.csv is empty"));
+        assert_eq!(
+            p("").unwrap_err(),
+            "in.csv is empty: it needs the header `t,u` on line 1 and then one row of numbers per sample"
+        );
         assert!(p("  \n").unwrap_err().contains("is empty"));
         assert_eq!(
             p("0,1\n1,2\n").unwrap_err(),
@@ -222,11 +156,11 @@ mod tests {
         let e = check_even(&c, "f").unwrap_err();
         assert!(e.starts_with("f: row 4 (line 5), column 1 (`t`): the time step there is"), "{e}");
         // A blank line shifts the line numbers of the rows after it.
-        let c = p("t,u\n0,0\n\n0.2,0\n0.1,0\n").unwrap();
+        let c = p("t,u\n0,0\n\n0.2,0\n0.3,0\n").unwrap();
         assert_eq!(c.line_of(3), 5);
-        let e = check_increasing(&c, "f").unwrap_err();
+        let e = p("t,u\n0,0\n\n0.2,0\n0.1,0\n").unwrap_err();
         assert!(
-            e.starts_with("f: row 3 (line 5), column 1 (`t`): t = 0.1 does not come after"),
+            e.starts_with("in.csv: row 3 (line 5), column 1 (`t`): t = 0.1 does not come after"),
             "{e}"
         );
     }

@@ -489,9 +489,7 @@ fn stepinfo<W: Write>(a: &StepinfoArgs, env: &Env, out: &mut W) -> Result<(), Em
     };
     let info = match (&a.data, &a.expr) {
         (Some(path), _) => {
-            let shown = path.display().to_string();
             let cols = data::read(path, ["t", "y"])?;
-            data::check_increasing(&cols, &shown)?;
             response::stepinfo_data(&cols.t, &cols.v, &opts)?
         }
         (None, Some(src)) => {

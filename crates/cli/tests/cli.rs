@@ -462,6 +462,12 @@ fn stepinfo_of_models_and_of_data() {
     let v = ok(&["stepinfo", "--data", p.to_str().unwrap(), "--y-final", "1"]);
     close(v["rise_time"].as_f64().unwrap(), 9f64.ln(), 1e-3);
     close(v["settling_time"].as_f64().unwrap(), 50f64.ln(), 1e-3);
+    // The same data as a spreadsheet in a decimal-comma locale saves it: `;`, decimal commas,
+    // quoted names, CRLF, a comment line.
+    let semi = csv.replace(',', ";").replace('.', ",").replace("t;y\n", "\"t\";\"y\"\n");
+    let semi = format!("# bench run 3\n{}", semi.replace('\n', "\r\n"));
+    let p2 = temp_file("first_order_semicolon.csv", &semi);
+    assert_eq!(ok(&["stepinfo", "--data", p2.to_str().unwrap(), "--y-final", "1"]), v);
     assert!(bad(&["stepinfo"]).contains("required"));
     assert!(
         bad(&["stepinfo", MOTOR, "--data", p.to_str().unwrap()]).contains("cannot be used with")

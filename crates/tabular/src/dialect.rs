@@ -121,8 +121,8 @@ pub(crate) struct Sniffed {
 /// The separator's score on the sample (see the module documentation): the records with the
 /// most common field count whose cells all read as numbers, then whether the first record (a
 /// header, perhaps) has that count too.
-fn score(data: &[u8], separator: Separator) -> (usize, bool) {
-    let mut records = Records::new(data, separator);
+fn score(data: &[u8], crs: bool, separator: Separator) -> (usize, bool) {
+    let mut records = Records::new(data, separator, crs);
     let mut counts = Vec::with_capacity(SAMPLE);
     let mut numeric = Vec::with_capacity(SAMPLE);
     while counts.len() < SAMPLE && records.advance() {
@@ -181,18 +181,19 @@ pub(crate) fn evidence(text: &str) -> Option<(Decimal, bool)> {
     }
 }
 
-/// Detects the separator, whether the first record is a header, and the decimal mark.
-pub(crate) fn sniff(data: &[u8]) -> Sniffed {
+/// Detects the separator, whether the first record is a header, and the decimal mark; `crs`
+/// as for [`Records::new`].
+pub(crate) fn sniff(data: &[u8], crs: bool) -> Sniffed {
     let mut separator = Separator::Comma;
     let mut best = (0, false);
     for candidate in Separator::ALL {
-        let s = score(data, candidate);
+        let s = score(data, crs, candidate);
         if s > best {
             best = s;
             separator = candidate;
         }
     }
-    let mut records = Records::new(data, separator);
+    let mut records = Records::new(data, separator, crs);
     let header = records.advance() && !records.fields().all(crate::table::numeric);
     if separator == Separator::Comma {
         return Sniffed { separator, decimal: Some(Decimal::Point), header };
@@ -229,7 +230,7 @@ mod tests {
     use super::*;
 
     fn sniffed(text: &str) -> (Separator, Option<Decimal>, bool) {
-        let s = sniff(text.as_bytes());
+        let s = sniff(text.as_bytes(), text.contains('\r'));
         (s.separator, s.decimal, s.header)
     }
 

@@ -23,6 +23,9 @@ pub(crate) struct Records<'a> {
     /// The line of `data[pos]`.
     next_line: u64,
     separator: Separator,
+    /// Whether the data holds a `\r` at all (lone ones are line breaks `csv-core` does not
+    /// count).
+    crs: bool,
     csv: Reader,
     /// The current record's fields, unquoted, one after the other.
     buf: Vec<u8>,
@@ -39,13 +42,13 @@ impl std::fmt::Debug for Records<'_> {
     }
 }
 
-/// The number of line breaks in `data[from..to]`: `\n`, and `\r` not followed by `\n` (which
-/// may lie beyond `to`).
-fn breaks(data: &[u8], from: usize, to: usize) -> u64 {
+/// The number of lone `\r` line breaks (not followed by `\n`, which may lie beyond `to`) in
+/// `data[from..to]`; `\n` is counted by `csv-core`.
+fn lone_crs(data: &[u8], from: usize, to: usize) -> u64 {
     let part = data.get(from..to).unwrap_or(&[]);
     let mut n = 0;
     for (i, &b) in part.iter().enumerate() {
-        if b == b'\n' || (b == b'\r' && data.get(from + i + 1) != Some(&b'\n')) {
+        if b == b'\r' && data.get(from + i + 1) != Some(&b'\n') {
             n += 1;
         }
     }
@@ -53,13 +56,16 @@ fn breaks(data: &[u8], from: usize, to: usize) -> u64 {
 }
 
 impl<'a> Records<'a> {
-    pub(crate) fn new(data: &'a [u8], separator: Separator) -> Records<'a> {
+    /// Records of `data`; `crs` tells whether `data` holds a `\r` (`data.contains(&b'\r')`,
+    /// asked once by the caller for every reader of the same data).
+    pub(crate) fn new(data: &'a [u8], separator: Separator, crs: bool) -> Records<'a> {
         let csv = ReaderBuilder::new().delimiter(separator.byte()).build();
         Records {
             data,
             pos: 0,
             next_line: 1,
             separator,
+            crs,
             csv,
             buf: vec![0; 256],
             ends: vec![0; 16],
@@ -148,9 +154,13 @@ impl<'a> Records<'a> {
             let input = self.data.get(self.pos..).unwrap_or(&[]);
             let out = self.buf.get_mut(nout..).unwrap_or(&mut []);
             let ends = self.ends.get_mut(nend..).unwrap_or(&mut []);
+            let before = self.csv.line();
             let (res, nin, o, e) = self.csv.read_record(input, out, ends);
             // Field ends count from the start of the record, across calls.
-            self.next_line += breaks(self.data, self.pos, self.pos + nin);
+            self.next_line += self.csv.line() - before;
+            if self.crs {
+                self.next_line += lone_crs(self.data, self.pos, self.pos + nin);
+            }
             self.pos += nin;
             nout += o;
             nend += e;
@@ -178,7 +188,7 @@ mod tests {
     use super::*;
 
     fn all(text: &str, sep: Separator) -> Vec<(u64, Vec<String>)> {
-        let mut r = Records::new(text.as_bytes(), sep);
+        let mut r = Records::new(text.as_bytes(), sep, text.contains('\r'));
         let mut out = Vec::new();
         while r.advance() {
             let f = r.fields().map(|f| String::from_utf8_lossy(f).into_owned()).collect();

@@ -100,23 +100,32 @@ impl Table {
     }
 }
 
-/// The longest cell the fast path reads (a shortest round-trip `f64` has at most 24 bytes).
+/// The longest decimal-comma cell the fast path copies (a shortest round-trip `f64` has at
+/// most 24 bytes).
 const FAST_CELL: usize = 40;
 
 /// A plain ASCII number (digits, signs, exponent, the file's decimal mark) through
 /// `str::parse`, without allocating: nearly every cell of a real file. `None` sends the cell
 /// to [`parse_number_with`], which reads the rest and says what is wrong.
 fn fast(cell: &[u8], mark: Option<u8>) -> Option<f64> {
+    let plain = |b: &u8| matches!(b, b'0'..=b'9' | b'+' | b'-' | b'e' | b'E');
+    if mark == Some(b'.') || mark.is_none() {
+        if !cell.iter().all(|b| plain(b) || (*b == b'.' && mark.is_some())) {
+            return None;
+        }
+        let v: f64 = std::str::from_utf8(cell).ok()?.parse().ok()?;
+        return v.is_finite().then_some(v);
+    }
     let mut buf = [0u8; FAST_CELL];
-    let plain = buf.get_mut(..cell.len())?;
-    for (d, &b) in plain.iter_mut().zip(cell) {
+    let copy = buf.get_mut(..cell.len())?;
+    for (d, &b) in copy.iter_mut().zip(cell) {
         *d = match b {
-            b'0'..=b'9' | b'+' | b'-' | b'e' | b'E' => b,
+            _ if plain(&b) => b,
             _ if Some(b) == mark => b'.',
             _ => return None,
         };
     }
-    let v: f64 = std::str::from_utf8(plain).ok()?.parse().ok()?;
+    let v: f64 = std::str::from_utf8(copy).ok()?.parse().ok()?;
     v.is_finite().then_some(v)
 }
 
@@ -211,9 +220,10 @@ fn width(records: &Records<'_>) -> usize {
 pub fn read(bytes: &[u8], options: &Options<'_>) -> Result<Table, Error> {
     let data = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     check_text(data)?;
-    let Sniffed { separator, decimal, header } = sniff(data);
+    let crs = data.contains(&b'\r');
+    let Sniffed { separator, decimal, header } = sniff(data, crs);
     let mut decimal = decimal;
-    let mut records = Records::new(data, separator);
+    let mut records = Records::new(data, separator, crs);
     if !records.advance() {
         return Err(Error::new(ErrorKind::Empty { needs: options.needs(separator) }));
     }

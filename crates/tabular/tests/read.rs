@@ -262,3 +262,10 @@ fn the_decimal_mark_is_decided_late_when_the_sample_has_none() {
     assert_eq!(t.columns[1].last(), Some(&100.5));
     assert_eq!(t.dialect.decimal, Decimal::Comma);
 }
+
+#[test]
+fn a_single_row_separated_by_spaces_is_data() {
+    let t = read("0   -0,5\n".as_bytes(), &Options::default()).unwrap();
+    assert_eq!(t.columns, vec![vec![0.0], vec![-0.5]]);
+    assert_eq!(t.dialect.separator, Separator::Spaces);
+}

@@ -26,6 +26,8 @@ pub fn run(_args: &[String]) -> Result<(), String> {
             "loopbook-protocol",
             "-p",
             "loopbook-virtual-bench",
+            "-p",
+            "loopbook-tabular",
             "--target",
             "wasm32-unknown-unknown",
         ],
