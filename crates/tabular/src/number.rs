@@ -52,13 +52,6 @@ impl Decimal {
         }
     }
 
-    fn sep(self) -> Sep {
-        match self {
-            Decimal::Point => Sep::Point,
-            Decimal::Comma => Sep::Comma,
-        }
-    }
-
     /// "decimal point" or "decimal comma".
     pub fn name(self) -> &'static str {
         match self {
@@ -164,8 +157,7 @@ pub(crate) fn readable(text: &str) -> bool {
 
 fn read(text: &str, known: Option<Decimal>) -> Result<f64, NumberError> {
     let n = normalise(text, known)?;
-    let plain = n.ascii('.');
-    let v: f64 = plain.parse().map_err(|_| NumberError::NotANumber)?;
+    let v: f64 = n.ascii('.').parse().map_err(|_| NumberError::NotANumber)?;
     if v.is_finite() {
         Ok(v)
     } else {
@@ -194,32 +186,44 @@ fn sep_of(c: char) -> Option<Sep> {
 
 /// A number reduced to its digits.
 #[derive(Debug)]
-struct Normal {
+struct Normal<'a> {
     negative: bool,
-    whole: String,
-    /// The fraction's digits, when there is a decimal mark.
-    fraction: Option<String>,
-    /// The exponent with its sign (`-3`), when there is one.
-    exponent: Option<String>,
+    /// Every digit of the mantissa, in order.
+    digits: String,
+    /// Where the fraction starts in `digits`, when there is a decimal mark.
+    point: Option<usize>,
+    /// The exponent's sign and digits, when there is one.
+    exponent: Option<(bool, &'a str)>,
 }
 
-impl Normal {
-    /// The number with `mark` as the decimal mark and no thousands separators.
-    fn ascii(&self, mark: char) -> String {
-        let mut s = String::with_capacity(self.whole.len() + 8);
+impl Normal<'_> {
+    /// `digits[..point]`, `digits[point..]`.
+    fn parts(&self) -> (&str, &str) {
+        self.digits.split_at(self.point.unwrap_or(self.digits.len()).min(self.digits.len()))
+    }
+
+    /// The number written with `mark` as the decimal mark and no thousands separators;
+    /// `fraction` replaces the fraction's digits when given.
+    fn written(&self, mark: char, whole: &str, fraction: Option<&str>) -> String {
+        let mut s = String::with_capacity(self.digits.len() + 8);
         if self.negative {
             s.push('-');
         }
-        s.push_str(&self.whole);
-        if let Some(f) = &self.fraction {
+        s.push_str(whole);
+        if let Some(f) = fraction {
             s.push(mark);
             s.push_str(f);
         }
-        if let Some(e) = &self.exponent {
-            s.push('e');
+        if let Some((negative, e)) = self.exponent {
+            s.push_str(if negative { "e-" } else { "e" });
             s.push_str(e);
         }
         s
+    }
+
+    fn ascii(&self, mark: char) -> String {
+        let (whole, fraction) = self.parts();
+        self.written(mark, whole, self.point.map(|_| fraction))
     }
 }
 
@@ -233,136 +237,115 @@ fn split_sign(s: &str) -> (bool, &str) {
     }
 }
 
-/// The mantissa and the exponent (digits with their sign, `-` for a minus).
-fn split_exponent(body: &str) -> Result<(&str, Option<String>), NumberError> {
-    let Some((mantissa, exp)) = body.split_once(['e', 'E']) else {
-        return Ok((body, None));
-    };
-    let (negative, digits) = split_sign(exp);
-    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
-        return Err(NumberError::NotANumber);
-    }
-    Ok((mantissa, Some(format!("{}{digits}", if negative { "-" } else { "" }))))
-}
-
-fn normalise(text: &str, known: Option<Decimal>) -> Result<Normal, NumberError> {
+fn normalise(text: &str, known: Option<Decimal>) -> Result<Normal<'_>, NumberError> {
     let s = text.trim();
     let (negative, body) = split_sign(s);
-    if body.is_empty() {
-        return Err(NumberError::NotANumber);
-    }
     if ["inf", "infinity", "nan"].iter().any(|w| body.eq_ignore_ascii_case(w)) {
         return Err(NumberError::NotFinite { text: s.to_string(), overflow: false });
     }
-    let (mantissa, exponent) = split_exponent(body)?;
-    if !mantissa.chars().all(|c| c.is_ascii_digit() || sep_of(c).is_some()) {
+    let (mantissa, exponent) = match body.split_once(['e', 'E']) {
+        Some((m, e)) => {
+            let (negative, digits) = split_sign(e);
+            if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+                return Err(NumberError::NotANumber);
+            }
+            (m, Some((negative, digits)))
+        }
+        None => (body, None),
+    };
+    // One pass: the digits, and each separator with the number of digits before it.
+    let mut digits = String::with_capacity(mantissa.len());
+    let mut seps: Vec<(Sep, usize)> = Vec::new();
+    for c in mantissa.chars() {
+        match sep_of(c) {
+            _ if c.is_ascii_digit() => digits.push(c),
+            Some(p) => seps.push((p, digits.len())),
+            None => return Err(NumberError::NotANumber),
+        }
+    }
+    if digits.is_empty() {
         return Err(NumberError::NotANumber);
     }
-    let runs: Vec<&str> = mantissa.split(|c| sep_of(c).is_some()).collect();
-    let seps: Vec<Sep> = mantissa.chars().filter_map(sep_of).collect();
-    if runs.iter().all(|r| r.is_empty()) {
-        return Err(NumberError::NotANumber);
-    }
-    let grouping = || NumberError::Grouping { text: s.to_string() };
-    let count = |x: Sep| seps.iter().filter(|&&p| p == x).count();
+    let refuse = || match known.and_then(|d| wrong_decimal(s, d)) {
+        Some(e) => e,
+        None => NumberError::Grouping { text: s.to_string() },
+    };
+    let count = |x: Sep| seps.iter().filter(|p| p.0 == x).count();
     let (points, commas) = (count(Sep::Point), count(Sep::Comma));
-    // The index in `seps` of the decimal mark, if there is one.
-    let decimal: Option<usize> = match known {
-        Some(d) => match count(d.sep()) {
-            0 => None,
-            1 => seps.iter().position(|&p| p == d.sep()),
-            _ => return Err(wrong_decimal(s, d).unwrap_or_else(grouping)),
+    // Which separator is the decimal mark (rules 6 and 7).
+    let mark = match known {
+        Some(Decimal::Point) => Sep::Point,
+        Some(Decimal::Comma) => Sep::Comma,
+        None => match seps.iter().rev().find(|p| matches!(p.0, Sep::Point | Sep::Comma)) {
+            Some(&(last, _)) if points > 0 && commas > 0 => last,
+            _ if points == 1 => Sep::Point,
+            _ => Sep::Comma,
         },
-        None => {
-            if points > 0 && commas > 0 {
-                let last = seps.iter().rposition(|&p| matches!(p, Sep::Point | Sep::Comma));
-                let mark = last.and_then(|i| seps.get(i)).copied();
-                if mark.is_some_and(|m| count(m) > 1) {
-                    return Err(grouping());
-                }
-                last
-            } else if points == 1 {
-                seps.iter().position(|&p| p == Sep::Point)
-            } else if commas == 1 {
-                seps.iter().position(|&p| p == Sep::Comma)
-            } else {
-                None
-            }
-        }
     };
-    let (whole_runs, whole_seps, fraction) = match decimal {
-        Some(i) => {
-            // The fraction is one run of digits: nothing may follow it but the exponent.
-            if i + 1 != seps.len() {
-                return Err(known.and_then(|d| wrong_decimal(s, d)).unwrap_or_else(grouping));
-            }
-            let fraction = runs.last().copied().unwrap_or("");
-            let whole_runs = runs.get(..=i).unwrap_or(&[]);
-            (whole_runs, seps.get(..i).unwrap_or(&[]), Some(fraction))
-        }
-        None => (runs.as_slice(), seps.as_slice(), None),
+    let decimal = match count(mark) {
+        0 => None,
+        // Several points or commas alone separate thousands.
+        _ if known.is_none() && (points == 0 || commas == 0) && count(mark) > 1 => None,
+        1 => seps.iter().position(|p| p.0 == mark),
+        _ => return Err(refuse()),
     };
-    let mark = decimal.and_then(|i| seps.get(i)).copied();
-    if !grouped_in_threes(whole_runs, whole_seps, mark) {
-        return Err(known.and_then(|d| wrong_decimal(s, d)).unwrap_or_else(grouping));
+    // The decimal mark is the last separator; those before it separate thousands.
+    let groups = match decimal {
+        Some(i) if i + 1 != seps.len() => return Err(refuse()),
+        Some(i) => seps.get(..i).unwrap_or(&[]),
+        None => &seps[..],
+    };
+    let point = decimal.and_then(|i| seps.get(i)).map(|p| p.1);
+    let whole_len = point.unwrap_or(digits.len());
+    if let Some(&(kind, first)) = groups.first() {
+        let mut at = first;
+        let mut ok = kind != mark || decimal.is_none();
+        ok &= (1..=3).contains(&first);
+        for &(k, p) in groups.get(1..).unwrap_or(&[]) {
+            ok &= k == kind && p == at + 3;
+            at = p;
+        }
+        if !(ok && whole_len == at + 3) {
+            return Err(refuse());
+        }
     }
-    let whole: String = whole_runs.concat();
-    if let Some(f) = fraction {
-        if whole.is_empty() && f.is_empty() {
-            return Err(NumberError::NotANumber);
-        }
-        // `5.` is a number as programmers write it; `5,` in an answer box is more likely a
-        // slip (or a list), so it is left to the expression language.
-        if f.is_empty() && known.is_none() && mark == Some(Sep::Comma) {
-            return Err(NumberError::NotANumber);
-        }
+    let normal = Normal { negative, digits, point, exponent };
+    let (whole, fraction) = normal.parts();
+    // `5.` is a number as programmers write it; `5,` in an answer box is more likely a slip.
+    if known.is_none() && mark == Sep::Comma && point.is_some() && fraction.is_empty() {
+        return Err(NumberError::NotANumber);
     }
     if known.is_none()
-        && mark == Some(Sep::Comma)
-        && whole_runs.len() == 1
+        && mark == Sep::Comma
+        && point.is_some()
+        && groups.is_empty()
         && (1..=3).contains(&whole.len())
         && whole.bytes().any(|b| b != b'0')
-        && let Some(f) = fraction.filter(|f| f.len() == 3)
+        && fraction.len() == 3
     {
-        let sign = if negative { "-" } else { "" };
-        let exp = exponent.as_deref().map(|e| format!("e{e}")).unwrap_or_default();
-        let short = match f.trim_end_matches('0') {
+        let short = match fraction.trim_end_matches('0') {
             "" => "0",
-            short => short,
+            f => f,
         };
         return Err(NumberError::Ambiguous {
             text: s.to_string(),
-            whole: format!("{sign}{whole}{f}{exp}"),
-            decimal: format!("{sign}{whole}.{short}{exp}"),
+            whole: normal.written('.', &normal.digits, None),
+            decimal: normal.written('.', whole, Some(short)),
         });
     }
-    Ok(Normal { negative, whole, fraction: fraction.map(str::to_string), exponent })
+    Ok(normal)
 }
 
 /// `text` read with the other decimal mark than `expected`, as an error that shows it written
 /// with `expected`; `None` when that reading fails too or has no fraction.
 fn wrong_decimal(text: &str, expected: Decimal) -> Option<NumberError> {
     let n = normalise(text, None).ok()?;
-    n.fraction.as_ref()?;
+    n.point?;
     Some(NumberError::WrongDecimal {
         text: text.to_string(),
         expected,
         fixed: n.ascii(expected.mark()),
     })
-}
-
-/// Whether the digit runs of a whole part, split by `seps`, are thousands groups: one kind of
-/// separator, not the decimal mark, a first group of one to three digits and then groups of
-/// three. A single run (no separator) always is.
-fn grouped_in_threes(runs: &[&str], seps: &[Sep], mark: Option<Sep>) -> bool {
-    let Some(&kind) = seps.first() else {
-        return true;
-    };
-    if mark == Some(kind) || seps.iter().any(|&p| p != kind) {
-        return false;
-    }
-    let mut groups = runs.iter();
-    groups.next().is_some_and(|g| (1..=3).contains(&g.len())) && groups.all(|g| g.len() == 3)
 }
 
 #[cfg(test)]
