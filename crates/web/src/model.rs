@@ -1,6 +1,7 @@
 //! Expressions of a lab, parsed once and evaluated for every slider position.
 
 use loopbook_labs::Scalar;
+use loopbook_tabular::{NumberError, parse_number};
 use sim_core::expr::{Env, Program, Value, eval_program, parse};
 use sim_core::{SimError, TransferFunction};
 
@@ -118,23 +119,47 @@ impl Step {
     }
 }
 
-/// Reads a number a student typed: a plain number (`0.0705`, `7.05e-2`, a decimal comma
-/// `0,0705`) or arithmetic in the expression language (`1/14.5`, `2*pi*3`).
+/// Reads a number a student typed: a plain number as `loopbook_tabular::parse_number` reads
+/// it (`0.0705`, `7.05e-2`, `1e3`, `1 000`, a decimal comma `0,0705`, `1.000,5`; `1,000` is
+/// refused as ambiguous, with both readings), or else arithmetic in the expression language
+/// (`1/14.5`, `2*pi*3`, and `1/14,5` with one decimal comma).
 pub fn parse_answer(text: &str) -> Result<f64, String> {
     let t = text.trim();
     if t.is_empty() {
         return Err("type a number first".into());
     }
-    let t = if !t.contains('.') && t.matches(',').count() == 1 {
-        t.replace(',', ".")
-    } else {
-        t.to_string()
+    let refused = match parse_number(t) {
+        Ok(x) => return Ok(x),
+        Err(NumberError::NotANumber) => match decimal_comma(t) {
+            Ok(src) => return Expr::parse(&src)?.number(&Env::new()),
+            Err(e) => e,
+        },
+        Err(e) => e,
     };
-    if let Ok(x) = t.parse::<f64>() {
-        return if x.is_finite() { Ok(x) } else { Err("that is not a finite number".into()) };
+    Err(refused.to_string())
+}
+
+/// Arithmetic with one decimal comma (`1/14,5`) as the expression language spells it
+/// (`1/14.5`). Left alone where a comma can separate arguments or entries (`max(1,5)`,
+/// `[1,5]`), or where there is a point already; refused where it may separate thousands
+/// (`2*1,000`), as in a plain answer.
+fn decimal_comma(t: &str) -> Result<String, NumberError> {
+    let b = t.as_bytes();
+    let mut commas = b.iter().enumerate().filter(|p| *p.1 == b',').map(|p| p.0);
+    let (Some(i), None) = (commas.next(), commas.next()) else {
+        return Ok(t.to_string());
+    };
+    if b.iter().any(|c| matches!(c, b'(' | b'[' | b'.')) {
+        return Ok(t.to_string());
     }
-    let e = Expr::parse(&t)?;
-    e.number(&Env::new())
+    // The number around the comma: the digits on either side of it.
+    let digit = |k: &usize| b.get(*k).is_some_and(u8::is_ascii_digit);
+    let start = (0..i).rev().take_while(digit).last().unwrap_or(i);
+    let end = (i + 1..b.len()).take_while(digit).last().map_or(i + 1, |k| k + 1);
+    if let Some(Err(e @ NumberError::Ambiguous { .. })) = t.get(start..end).map(parse_number) {
+        return Err(e);
+    }
+    Ok(t.replacen(',', ".", 1))
 }
 
 #[cfg(test)]
@@ -147,7 +172,20 @@ mod tests {
         assert_eq!(parse_answer(" 0.0705 ").unwrap(), 0.0705);
         assert_eq!(parse_answer("7.05e-2").unwrap(), 0.0705);
         assert_eq!(parse_answer("0,0705").unwrap(), 0.0705);
+        assert_eq!(parse_answer("1 000").unwrap(), 1000.0);
+        assert_eq!(parse_answer("1e3").unwrap(), 1000.0);
+        assert_eq!(parse_answer("1000.0").unwrap(), 1000.0);
+        assert_eq!(parse_answer("\u{2212}2,5").unwrap(), -2.5);
+        assert_eq!(parse_answer("1.000,5").unwrap(), 1000.5);
+        let e = parse_answer("1,000").unwrap_err();
+        assert!(e.contains("ambiguous") && e.contains("write 1000"), "{e}");
+        assert!(parse_answer("1,00,0").unwrap_err().contains("group the digits in threes"));
         assert!((parse_answer("1/14.5").unwrap() - 1.0 / 14.5).abs() < 1e-15);
+        assert!((parse_answer("1/14,5").unwrap() - 1.0 / 14.5).abs() < 1e-15);
+        assert!((parse_answer("2*pi*3").unwrap() - 6.0 * std::f64::consts::PI).abs() < 1e-12);
+        assert!((parse_answer("2*pi*0,5").unwrap() - std::f64::consts::PI).abs() < 1e-12);
+        assert!(parse_answer("2*1,000").unwrap_err().contains("ambiguous"));
+        assert_eq!(parse_answer("max(1,5)").unwrap(), 5.0);
         assert!(parse_answer("").is_err());
         assert!(parse_answer("abc").is_err());
         assert!(parse_answer("1/s").is_err());
