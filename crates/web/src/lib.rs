@@ -3,6 +3,8 @@
 //! This file holds the only `#[wasm_bindgen]` items of the crate; each returns
 //! `Result<_, JsError>`. Everything below it is plain Rust:
 //! - `plot/` draws charts with plotters and never computes;
+//! - `import` hands an imported file to the import module (`crates/import`, its own wasm
+//!   module, loaded by `main.js` when first needed) and takes the columns back;
 //! - `figures/` builds charts from lab specs with sim-core (and `figures::widget` puts them on
 //!   the page), `view` is the chart widget, `exercise`, `workbench` and `report` the other
 //!   widgets, `page` ties a lab page together;
@@ -13,6 +15,7 @@ use wasm_bindgen::prelude::*;
 mod dom;
 mod exercise;
 pub mod figures;
+mod import;
 mod json;
 pub mod model;
 mod page;
@@ -27,11 +30,15 @@ thread_local! {
     static PAGE: std::cell::RefCell<Option<std::rc::Rc<page::Page>>> = const { std::cell::RefCell::new(None) };
 }
 
-/// Hydrates the page: called once by `main.js` after the module is loaded. Marks the body with
-/// `data-ready="true"` when done.
+/// Hydrates the page: called once by `main.js` after the module is loaded, with the function
+/// that reads an imported file (`readMeasured(file)`, which loads the import module on first
+/// use). Marks the body with `data-ready="true"` when done.
 #[wasm_bindgen]
-pub fn start() -> Result<(), JsError> {
+pub fn start(read_measured: Option<js_sys::Function>) -> Result<(), JsError> {
     panic::install();
+    if let Some(f) = read_measured {
+        import::set_reader(f);
+    }
     let document = dom::document().map_err(|e| JsError::new(&e.0))?;
     let page = page::hydrate().map_err(|e| JsError::new(&e.0))?;
     PAGE.with(|p| *p.borrow_mut() = page);

@@ -1,7 +1,7 @@
 //! The static site: build, serve, browser tests and the web benchmark.
 //!
 //! `cargo xtask build` writes a self-contained site to `dist/`:
-//! - `pkg/` holds the wasm module (built with the `wasm-release` profile, passed through
+//! - `pkg/` holds the wasm modules (built with the `wasm-release` profile, passed through
 //!   `wasm-bindgen --target web` and, when binaryen is present, `wasm-opt -Oz --converge`);
 //! - the files of `www/` (style sheet, bootstrap module, icon) are copied as they are;
 //! - every page is an HTML file at the top level of `dist/`, so every URL in the site is relative
@@ -59,16 +59,21 @@ pub fn build(args: &[String]) -> Result<PathBuf, String> {
     build_with(&opts)
 }
 
-/// The wasm modules of the site: the lab pages' and the in-lab bench page's (feature `bench`),
-/// so that a lab page does not download the bench.
-const MODULES: &[(&str, &[&str])] = &[("loopbook_web", &[]), ("loopbook_bench", &["bench"])];
+/// The wasm modules of the site, as (name, package, features): the lab pages', the in-lab
+/// bench page's (feature `bench`), so that a lab page does not download the bench, and the
+/// import module that a lab page loads only when a student imports a file.
+const MODULES: &[(&str, &str, &[&str])] = &[
+    ("loopbook_web", "loopbook-web", &[]),
+    ("loopbook_bench", "loopbook-web", &["bench"]),
+    ("loopbook_import", "loopbook-import", &[]),
+];
 
 fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
     let root = sh::root();
     let bindgen = ensure_wasm_bindgen()?;
     let mut built = Vec::new();
-    for (name, features) in MODULES {
-        built.push((*name, build_wasm(name, features)?));
+    for (name, package, features) in MODULES {
+        built.push((*name, build_wasm(name, package, features)?));
     }
     prepare_out_dir(&opts.out)?;
     let pkg = opts.out.join("pkg");
@@ -101,16 +106,16 @@ fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
     Ok(opts.out.clone())
 }
 
-/// Compiles `crates/web` for wasm32 with `features` and returns a copy of the `.wasm` file
-/// named `<name>.wasm` (both modules come out of cargo under the same name).
-fn build_wasm(name: &str, features: &[&str]) -> Result<PathBuf, String> {
+/// Compiles `package` for wasm32 with `features` and returns a copy of the `.wasm` file named
+/// `<name>.module.wasm` (the lab and bench modules come out of cargo under the same name).
+fn build_wasm(name: &str, package: &str, features: &[&str]) -> Result<PathBuf, String> {
     crate::test::ensure_wasm_target()?;
     let features = features.join(",");
     let mut args = vec![
         "build",
         "--locked",
         "-p",
-        "loopbook-web",
+        package,
         "--lib",
         "--target",
         WASM_TARGET,
@@ -134,7 +139,7 @@ fn build_wasm(name: &str, features: &[&str]) -> Result<PathBuf, String> {
         ],
     )?;
     let dir = target_dir().join(WASM_TARGET).join(WASM_PROFILE);
-    let wasm = dir.join("loopbook_web.wasm");
+    let wasm = dir.join(format!("{}.wasm", package.replace('-', "_")));
     if !wasm.is_file() {
         return Err(format!("cargo did not produce {}", wasm.display()));
     }

@@ -60,6 +60,8 @@ pub struct Measured {
     pub u: Option<Vec<f64>>,
     pub y: Vec<f64>,
     pub name: String,
+    /// What the reader detected, for the note beside the data: `run.csv: separator ';', …`.
+    pub source: String,
 }
 
 /// What the page adds to a spec at run time.

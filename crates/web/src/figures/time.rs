@@ -147,6 +147,7 @@ pub fn step_figure(m: &Model, env: &Env, opts: &Opts, points: usize) -> Result<O
 
 /// Draws measured samples over the model and adds their own step characteristics.
 fn overlay_measured(chart: &mut Chart, out: &mut Output, meas: &Measured, y: &super::Signal) {
+    out.notes.push(format!("imported {}", meas.source));
     let pts = zip(&meas.t, &meas.y);
     let shape = if pts.len() > 400 { Shape::Dot } else { Shape::Circle };
     chart.series.push(Series::points(
@@ -170,72 +171,6 @@ fn overlay_measured(chart: &mut Chart, out: &mut Output, meas: &Measured, y: &su
         }
         Err(e) => out.notes.push(format!("measured data: {e}")),
     }
-}
-
-/// Reads a CSV of measured `(t, y)` or `(t, u, y)` columns. A header row is optional;
-/// separators may be `,`, `;` or tabs; blank lines and `#` comments are skipped.
-pub fn parse_csv(text: &str, name: &str) -> Result<Measured, String> {
-    let mut m = Measured { name: name.to_string(), ..Measured::default() };
-    let mut u: Vec<f64> = Vec::new();
-    let mut columns = 0usize;
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let sep = if line.contains('\t') {
-            '\t'
-        } else if line.contains(';') {
-            ';'
-        } else {
-            ','
-        };
-        let cells: Vec<&str> = line.split(sep).map(str::trim).collect();
-        let nums: Result<Vec<f64>, _> = cells.iter().map(|c| c.parse::<f64>()).collect();
-        let Ok(nums) = nums else {
-            if m.t.is_empty() && columns == 0 {
-                continue; // a header
-            }
-            return Err(format!("line {}: `{line}` is not a row of numbers", i + 1));
-        };
-        if columns == 0 {
-            columns = nums.len();
-            if !(columns == 2 || columns == 3) {
-                return Err(format!(
-                    "line {}: expected 2 columns (t, y) or 3 columns (t, u, y), found {columns}",
-                    i + 1
-                ));
-            }
-        } else if nums.len() != columns {
-            return Err(format!(
-                "line {}: {} columns, but the first row had {columns}",
-                i + 1,
-                nums.len()
-            ));
-        }
-        if nums.iter().any(|v| !v.is_finite()) {
-            return Err(format!("line {}: every value must be a finite number", i + 1));
-        }
-        let (t, y) = (nums.first().copied().unwrap_or(0.0), nums.last().copied().unwrap_or(0.0));
-        if m.t.last().is_some_and(|&p| t <= p) {
-            return Err(format!("line {}: the time {t} does not increase", i + 1));
-        }
-        m.t.push(t);
-        m.y.push(y);
-        if columns == 3 {
-            u.push(nums.get(1).copied().unwrap_or(0.0));
-        }
-        if m.t.len() > 200_000 {
-            return Err("the file has more than 200 000 rows".into());
-        }
-    }
-    if m.t.len() < 3 {
-        return Err("the file needs at least 3 rows of numbers".into());
-    }
-    if columns == 3 {
-        m.u = Some(u);
-    }
-    Ok(m)
 }
 
 #[cfg(test)]
@@ -287,19 +222,6 @@ mod tests {
     }
 
     #[test]
-    fn csv_import_accepts_headers_and_three_columns() {
-        let m = parse_csv("t,u,y\n0,7,0\n0.01,7,2.1\n0.02,7,3.9\n", "bench").unwrap();
-        assert_eq!(m.t, vec![0.0, 0.01, 0.02]);
-        assert_eq!(m.y, vec![0.0, 2.1, 3.9]);
-        assert_eq!(m.u, Some(vec![7.0, 7.0, 7.0]));
-        assert!(parse_csv("0;1\n1;2\n2;3\n", "x").is_ok());
-        assert!(parse_csv("0,1\n1,2\nx,3\n", "x").unwrap_err().contains("line 3"));
-        assert!(parse_csv("0,1\n0,2\n1,3\n", "x").unwrap_err().contains("does not increase"));
-        assert!(parse_csv("0,1,2,3\n", "x").unwrap_err().contains("expected 2 columns"));
-        assert!(parse_csv("", "x").is_err());
-    }
-
-    #[test]
     fn measured_data_is_overlaid_with_its_characteristics() {
         let m = model(
             r#"{"id":"s","kind":"step","title":"t","plant":"2.42/(0.0705*s+1)","csv_overlay":true}"#,
@@ -307,7 +229,14 @@ mod tests {
         let t: Vec<f64> = (0..200).map(|k| k as f64 * 0.005).collect();
         let y: Vec<f64> = t.iter().map(|t| 2.3 * (1.0 - (-t / 0.08f64).exp())).collect();
         let opts = Opts {
-            measured: Some(Measured { t, u: None, y, name: "run 1".into() }),
+            measured: Some(Measured {
+                t,
+                u: None,
+                y,
+                name: "run 1".into(),
+                source: "run 1: separator ',', decimal point, no header (2 columns), 200 rows"
+                    .into(),
+            }),
             ..Opts::default()
         };
         let out = m.compute(&Env::new(), &opts).unwrap();
@@ -317,5 +246,6 @@ mod tests {
             "{:?}",
             out.notes
         );
+        assert!(out.notes.iter().any(|n| n.starts_with("imported run 1: separator")));
     }
 }

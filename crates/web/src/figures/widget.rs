@@ -12,7 +12,6 @@ use std::rc::Rc;
 use loopbook_labs::{FigureKind, FigureSpec, Slider};
 use sim_core::expr::Env;
 use wasm_bindgen::JsCast;
-use wasm_bindgen::prelude::*;
 use web_sys::{Element, HtmlCanvasElement, HtmlInputElement};
 
 use super::{Animation, Model, Opts, Output};
@@ -286,22 +285,16 @@ impl FigureWidget {
             let f2 = f.clone();
             dom::on(&f, "change", move |_| {
                 let Some(file) = f2.files().and_then(|l| l.get(0)) else { return };
-                let name = file.name();
                 let t2 = t.clone();
-                let ok = Closure::<dyn FnMut(JsValue)>::once(move |text: JsValue| {
-                    let text = text.as_string().unwrap_or_default();
-                    match super::time::parse_csv(&text, &name) {
-                        Ok(m) => {
-                            t2.borrow_mut().opts.measured = Some(m);
-                            FigureWidget::refresh(&t2);
-                        }
-                        Err(e) => {
-                            let _ = t2.borrow().show_error(&format!("{name}: {e}"));
-                        }
+                crate::import::read_file(&file, move |r| match r {
+                    Ok(m) => {
+                        t2.borrow_mut().opts.measured = Some(m);
+                        FigureWidget::refresh(&t2);
+                    }
+                    Err(e) => {
+                        let _ = t2.borrow().show_error(&e);
                     }
                 });
-                let _ = file.text().then(&ok);
-                ok.forget();
             })?;
         }
         Self::refresh(&this);
