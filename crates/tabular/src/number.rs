@@ -199,7 +199,9 @@ struct Normal<'a> {
 impl Normal<'_> {
     /// `digits[..point]`, `digits[point..]`.
     fn parts(&self) -> (&str, &str) {
-        self.digits.split_at(self.point.unwrap_or(self.digits.len()).min(self.digits.len()))
+        let at = self.point.unwrap_or(self.digits.len());
+        // `digits` is ASCII, so `at` is a char boundary; `get` keeps panics out regardless.
+        (self.digits.get(..at).unwrap_or(""), self.digits.get(at..).unwrap_or(""))
     }
 
     /// The number written with `mark` as the decimal mark and no thousands separators;

@@ -15,11 +15,25 @@ pub fn num(x: f64, sig: usize) -> String {
     let sig = sig.clamp(1, 15);
     let mag = x.abs();
     if !(1e-3..1e5).contains(&mag) {
-        let s = format!("{:.*e}", sig.saturating_sub(1), x);
-        return match s.split_once('e') {
-            Some((m, e)) => format!("{}e{}", trim_zeros(m), e),
-            None => s,
-        };
+        // The mantissa and exponent by hand: `{:.*e}` would link the exponent-form float
+        // formatter into the module for this one use.
+        let mut e = mag.log10().floor() as i32;
+        // In two factors, so that neither over- nor underflows (5e-324 needs 10^-324).
+        let mut m = x / 10f64.powi(e / 2) / 10f64.powi(e - e / 2);
+        if m.abs() >= 10.0 {
+            m /= 10.0;
+            e += 1;
+        } else if m.abs() < 1.0 {
+            m *= 10.0;
+            e -= 1;
+        }
+        let mut digits = trim_zeros(&format!("{:.*}", sig - 1, m));
+        if digits.trim_start_matches('-').starts_with("10") {
+            // 9.996 rounds up to 10.0.
+            digits = if m < 0.0 { "-1".into() } else { "1".into() };
+            e += 1;
+        }
+        return format!("{digits}e{e}");
     }
     let exponent = mag.log10().floor() as i64;
     let decimals = (sig as i64 - 1 - exponent).max(0) as usize;
@@ -68,6 +82,10 @@ mod tests {
         assert_eq!(num(2.0e6, 3), "2e6");
         assert_eq!(num(f64::NAN, 3), "undefined");
         assert_eq!(num(-0.000_1, 2), "-1e-4");
+        assert_eq!(num(9.9996e7, 4), "1e8");
+        assert_eq!(num(-1.2345e-7, 3), "-1.23e-7");
+        assert_eq!(num(5e-324, 3), "4.94e-324");
+        assert_eq!(num(1.7976931348623157e308, 4), "1.798e308");
     }
 
     #[test]

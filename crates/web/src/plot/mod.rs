@@ -306,8 +306,10 @@ impl std::fmt::Display for PlotError {
     }
 }
 
-fn err<E: std::fmt::Debug>(e: E) -> PlotError {
-    PlotError(format!("{e:?}"))
+/// With `Display`, not `Debug`: a `{:?}` here was the module's only `Debug` formatting of text,
+/// and linked the escaping of `str` and `char` with their Unicode tables.
+fn err<E: std::fmt::Display>(e: E) -> PlotError {
+    PlotError(e.to_string())
 }
 
 /// The charts' typeface. Given as the enum rather than the string "sans-serif": plotters turns a
