@@ -108,3 +108,28 @@ test('unreadable saved progress is set aside and the page still works', async ()
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('answers are read as students type numbers, and an ambiguous comma is refused', async () => {
+  const file = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
+  const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
+  const ex = await page.$('section.lb-exercise');
+  const feedback = async () => ex.$eval('.lb-feedback', (f) => f.textContent);
+  // One thousand or one? Refused, with both ways of writing it.
+  await answer(ex, 'answer', '1,000');
+  assert.equal(await check(ex), 'unreadable');
+  const said = await feedback();
+  assert.match(said, /`1,000` is ambiguous/);
+  assert.match(said, /write 1000 if the comma separates thousands, or 1\.0 \(or 1,0\) if it is a decimal comma/);
+  // Thousands separated by a space, and the exponent form, are numbers (and wrong here).
+  for (const text of ['1 000', '1e3', '1\u00a0000', '1000.0']) {
+    await answer(ex, 'answer', text);
+    assert.equal(await check(ex), 'wrong', `${text} is read as a number`);
+  }
+  // The right answer with a decimal comma is right.
+  const spec = JSON.parse(await ex.getAttribute('data-spec'));
+  const expected = await evaluate(page, spec.answer, await values(page));
+  await answer(ex, 'answer', String(expected).replace('.', ','));
+  assert.equal(await check(ex), 'right', `${expected} with a decimal comma`);
+  assert.deepEqual(problems, []);
+  await page.close();
+});

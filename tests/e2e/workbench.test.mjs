@@ -1,5 +1,5 @@
 // The workbench: a valid system drives the figures and the numbers; an invalid expression shows
-// the message with a caret and breaks nothing; a measured CSV is overlaid.
+// the message with a caret and breaks nothing; a measured CSV (in any dialect) is overlaid.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { open, draws, waitForDraw, snapshot, pixelsChanged, useSite } from './helpers.mjs';
@@ -68,7 +68,36 @@ test('a measured CSV is drawn over the model with its own step characteristics',
   // A broken file is explained, not thrown.
   await (await fig.$('input.lb-csv-file')).setInputFiles({ name: 'broken.csv', mimeType: 'text/csv', buffer: Buffer.from('t,y\n0,1\nabc,2\n') });
   await page.waitForFunction((f) => f.getAttribute('data-error') === 'true', fig);
-  assert.match(await fig.textContent('.lb-figure-error'), /broken\.csv: line 3/);
+  assert.match(await fig.textContent('.lb-figure-error'), /broken\.csv: row 2 \(line 3\), column 1 \(`t`\): `abc` is not a number/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a spreadsheet export with semicolons and decimal commas is read, and what was detected is shown', async () => {
+  const { page, problems } = await open(site.browser.context, site.server.url + 'workbench.html', site.server.url);
+  const fig = await page.$('figure.lb-figure:has(input.lb-csv-file)');
+  const chart = await fig.$('.lb-chart');
+  const plot = await chart.$('canvas.lb-plot');
+  await snapshot(page, plot, 'semi');
+  // As a spreadsheet program in a decimal-comma locale saves it: BOM, quoted names, `;`, CRLF.
+  const rows = ['\ufeff"Zeit (s)";"Drehzahl (rad/s)"'];
+  for (let k = 0; k <= 400; k++) {
+    const t = k * 0.005;
+    rows.push(`${t.toFixed(3)};${(16.1 * (1 - Math.exp(-t / 0.08))).toFixed(4)}`.replaceAll('.', ','));
+  }
+  const n = await draws(chart);
+  await (await fig.$('input.lb-csv-file')).setInputFiles({ name: 'messung.csv', mimeType: 'text/csv', buffer: Buffer.from(rows.join('\r\n')) });
+  await waitForDraw(page, chart, n);
+  const notes = await fig.textContent('.lb-notes');
+  assert.match(notes, /imported messung\.csv: separator ';', decimal comma, header `Zeit \(s\);Drehzahl \(rad\/s\)`, 401 rows/);
+  // The measured step: 16.1 rad/s at the end, as written in the file.
+  assert.match(notes, /measured: final value 16\.1/);
+  assert.ok((await pixelsChanged(page, plot, 'semi')) > 200);
+  assert.equal(await fig.getAttribute('data-error'), null);
+  // Files that are not text are explained too.
+  await (await fig.$('input.lb-csv-file')).setInputFiles({ name: 'run.xlsx', mimeType: 'application/octet-stream', buffer: Buffer.from([0x50, 0x4b, 3, 4, 0, 0, 0, 0]) });
+  await page.waitForFunction((f) => f.getAttribute('data-error') === 'true', fig);
+  assert.match(await fig.textContent('.lb-figure-error'), /run\.xlsx is a spreadsheet, not a text file; export the sheet as CSV first/);
   assert.deepEqual(problems, []);
   await page.close();
 });
