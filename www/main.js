@@ -10,29 +10,12 @@ function banner(text) {
   document.body.prepend(div);
 }
 
-const message = (err) => String(err && err.message ? err.message : err);
-
-// Reads a file a student imports (measured data) with the import module, its own wasm module,
-// loaded the first time, since most visits never import anything. Answers through
-// `done(t, u, y, source)`, or `done(null, null, null, message)`.
-let importer;
-function readMeasured(file, done) {
-  importer ??= import('./pkg/loopbook_import.js')
-    .then(async (m) => {
-      await m.default();
-      return m;
-    })
-    .catch((err) => {
-      importer = undefined;
-      throw new Error('the file reader could not be loaded: ' + message(err));
-    });
-  Promise.all([importer, file.arrayBuffer()])
-    .then(([m, buffer]) => m.read_measured(new Uint8Array(buffer), file.name))
-    .then(
-      (r) => done(r.t, r.u, r.y, r.source),
-      (err) => done(null, null, null, message(err)),
-    );
-}
+// Reads a file a student imports; the reader (import.js and its wasm module) loads on first use.
+const readMeasured = (file, done) =>
+  import('./import.js').then(
+    (m) => m.readMeasured(file, done),
+    (err) => done(null, null, null, 'the file reader could not be loaded: ' + err.message),
+  );
 
 if (page === 'lab') {
   import('./pkg/loopbook_web.js')
@@ -41,7 +24,7 @@ if (page === 'lab') {
       m.start(readMeasured);
     })
     .catch((err) => {
-      banner('This page could not start its interactive parts: ' + message(err));
+      banner('This page could not start its interactive parts: ' + String(err && err.message ? err.message : err));
       console.error(err);
     });
 } else {

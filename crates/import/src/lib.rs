@@ -1,7 +1,8 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::float_cmp))]
 //! The page's import of measured data, as its own wasm module (`pkg/loopbook_import*`): the
-//! table reader is a tenth of the lab module's weight, and only a student who imports a file
-//! needs it, so `main.js` loads this module the first time one does and hands the bytes over.
+//! table reader would add about 9 KB (gzip) to every lab page, and only a student who imports a
+//! file needs it, so `www/import.js` loads this module the first time one does and hands it the
+//! bytes.
 //!
 //! [`read`] is the whole format: `(t, y)` or `(t, u, y)` columns, a header optional, 3 to
 //! 200 000 rows, the time increasing, in any dialect `loopbook_tabular::read` detects. The one

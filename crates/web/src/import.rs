@@ -1,7 +1,7 @@
 //! Measured data from a file. The reading is done by the import module (`crates/import`,
-//! `pkg/loopbook_import*`), which `main.js` loads the first time a student imports a file and
-//! passes in as a function: `readMeasured(file, done)` calls `done(t, u, y, source)` with the
-//! columns, or `done(null, null, null, message)`.
+//! `pkg/loopbook_import*`, driven by `www/import.js`), which loads the first time a student
+//! imports a file; `main.js` passes in the function: `readMeasured(file, done)` calls
+//! `done(t, u, y, source)` with the columns, or `done(null, null, null, message)`.
 
 use std::cell::RefCell;
 

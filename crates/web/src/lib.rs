@@ -31,8 +31,8 @@ thread_local! {
 }
 
 /// Hydrates the page: called once by `main.js` after the module is loaded, with the function
-/// that reads an imported file (`readMeasured(file)`, which loads the import module on first
-/// use). Marks the body with `data-ready="true"` when done.
+/// that reads an imported file (`readMeasured(file, done)`, which loads the import module on
+/// first use; see `import`). Marks the body with `data-ready="true"` when done.
 #[wasm_bindgen]
 pub fn start(read_measured: Option<js_sys::Function>) -> Result<(), JsError> {
     panic::install();
