@@ -89,15 +89,6 @@ impl Table {
             None => row as u64,
         }
     }
-
-    /// Where a cell is, for a message: 1-based row, 0-based column.
-    pub fn place(&self, row: usize, column: usize) -> Place {
-        Place {
-            line: self.line_of(row),
-            row: Some(row),
-            column: Some((column + 1, self.name(column))),
-        }
-    }
 }
 
 /// The longest decimal-comma cell the fast path copies (a shortest round-trip `f64` has at
