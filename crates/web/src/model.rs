@@ -136,7 +136,7 @@ pub fn parse_answer(text: &str) -> Result<f64, String> {
         },
         Err(e) => e,
     };
-    Err(refused.to_string())
+    Err(format!("{refused}"))
 }
 
 /// Arithmetic with one decimal comma (`1/14,5`) as the expression language spells it

@@ -309,7 +309,7 @@ impl std::fmt::Display for PlotError {
 /// With `Display`, not `Debug`: a `{:?}` here was the module's only `Debug` formatting of text,
 /// and linked the escaping of `str` and `char` with their Unicode tables.
 fn err<E: std::fmt::Display>(e: E) -> PlotError {
-    PlotError(e.to_string())
+    PlotError(format!("{e}"))
 }
 
 /// The charts' typeface. Given as the enum rather than the string "sans-serif": plotters turns a
