@@ -2,21 +2,22 @@
 //! with sim-core at the defaults and for a few student variants.
 //!
 //! What is checked, per lab and per student seed:
-//! - figures: each expression evaluates; the plant is simulated the way its kind draws it (step,
-//!   sine run, Bode, poles, root-locus gains, closed loop with its control effort) and every
-//!   sample is finite; a loop's theoretical steady-state error matches the simulated one;
+//! - figures: each expression evaluates; the figure is computed through loopbook-figures, the
+//!   same code the page runs, and every chart has data, every plotted sample and key number is
+//!   finite; a loop's theoretical steady-state error matches the one the figure simulates (and,
+//!   exactly, the model's DC gain);
 //! - exercises: each answer is a finite number; each design exercise's example inputs pass all
 //!   of its checks (so the specification can be met by every variant);
 //! - selected answers agree with an independent computation on the model (sim-core's
 //!   `rise_time`, `bandwidth`, ... ) and, at the defaults, with hand-computed golden values.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
+use loopbook_figures::{Model, Opts};
 use loopbook_labs::render::{RenderedLab, render_labs};
-use loopbook_labs::{CheckSpec, ExerciseSpec, FigureKind, FigureSpec, Scalar, StepSignal};
+use loopbook_labs::{CheckSpec, ExerciseSpec, FigureKind, FigureSpec, Scalar};
 use sim_core::TransferFunction;
 use sim_core::expr::{Env, Value, eval};
 use sim_core::lti::{feedback, series};
-use sim_core::response::{Hold, TimeSpec, bandwidth, bode, logspace, lsim, margin, step};
 use std::path::PathBuf;
 
 /// Student IDs the variants are exercised with (`None`: the defaults).
@@ -59,13 +60,6 @@ fn scalar(s: &Scalar, env: &Env, what: &str) -> f64 {
     }
 }
 
-fn all_finite(v: &[f64], what: &str) {
-    assert!(!v.is_empty(), "{what}: no samples");
-    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-        panic!("{what}: non-finite sample {x}");
-    }
-}
-
 /// The figure's variables: the lab's parameters, then the sliders at their starting values.
 fn figure_env(f: &FigureSpec, params: &Env) -> Env {
     let mut env = params.clone();
@@ -81,40 +75,10 @@ fn figure_env(f: &FigureSpec, params: &Env) -> Env {
     env
 }
 
-/// Response to `initial` until `at`, then `final`, for a model with DC gain `g0` at rest at
-/// the initial value: initial·g0 + (final − initial)·step(t − at).
-fn step_signal_response(
-    g: &TransferFunction,
-    sig: &StepSignal,
-    env: &Env,
-    t_final: f64,
-    what: &str,
-) {
-    let initial = scalar(&sig.initial, env, what);
-    let fin = scalar(&sig.final_value, env, what);
-    let at = scalar(&sig.at, env, what);
-    assert!(at >= 0.0 && at < t_final, "{what}: step time {at} outside [0, {t_final})");
-    let r = step(g, &TimeSpec::Final(t_final - at)).unwrap_or_else(|e| panic!("{what}: {e}"));
-    all_finite(&r.y, what);
-    let y: Vec<f64> = r.y.iter().map(|y| (fin - initial) * y).collect();
-    all_finite(&y, what);
-    if initial != 0.0 {
-        let g0 = sim_core::analysis::dcgain(g).unwrap_or_else(|e| panic!("{what}: {e}"));
-        assert!(g0.is_finite(), "{what}: a non-zero initial value needs a finite DC gain");
-    }
-}
-
-fn sine_run(g: &TransferFunction, amplitude: f64, w: f64, what: &str) {
-    assert!(w > 0.0 && amplitude.is_finite(), "{what}: ω = {w}, A = {amplitude}");
-    let period = 2.0 * std::f64::consts::PI / w;
-    let t_final = (10.0 * period).max(2.0);
-    let n = ((t_final / (period / 60.0)).ceil() as usize).clamp(200, 20_000);
-    let t: Vec<f64> = (0..=n).map(|k| t_final * k as f64 / n as f64).collect();
-    let u: Vec<f64> = t.iter().map(|t| amplitude * (w * t).sin()).collect();
-    let r = lsim(g, &t, &u, Hold::Foh).unwrap_or_else(|e| panic!("{what}: {e}"));
-    all_finite(&r.y, what);
-}
-
+/// Computes the figure through the figure models the page draws (loopbook-figures), and checks
+/// what it shows: every expression evaluates, there is a chart with data, every plotted sample
+/// and key number is finite, the kind's numbers are there, and a loop's theoretical
+/// steady-state error agrees with the one the figure simulates.
 fn check_figure(f: &FigureSpec, params: &Env) {
     let env = figure_env(f, params);
     let what = format!("figure `{}`", f.id);
@@ -128,95 +92,68 @@ fn check_figure(f: &FigureSpec, params: &Env) {
             Err(e) => panic!("{what}.{field}: `{src}` failed: {e}"),
         }
     }
-    let g = system(&f.plant, &env, &format!("{what}.plant"));
-    let t_final = f.t_final.as_ref().map(|t| scalar(t, &env, &what)).unwrap_or(5.0);
-    assert!(t_final > 0.0, "{what}: t_final must be positive");
-    let w_range = f.w_range.unwrap_or([0.01, 1000.0]);
-    let grid = logspace(w_range[0], w_range[1], 200).unwrap();
+    let model = Model::new(f.clone()).unwrap_or_else(|e| panic!("{what}: {e}"));
+    let out = model.compute(&env, &Opts::default()).unwrap_or_else(|e| panic!("{what}: {e}"));
+    assert!(!out.charts.is_empty(), "{what}: no chart");
+    for c in &out.charts {
+        let samples: usize = c.series.iter().map(|s| s.points.len()).sum();
+        assert!(samples > 0, "{what}: chart `{}` has no data", c.title);
+        for s in &c.series {
+            if let Some(p) = s.points.iter().find(|p| !(p.0.is_finite() && p.1.is_finite())) {
+                panic!("{what}: series `{}` has the non-finite point {p:?}", s.name);
+            }
+        }
+    }
+    for (name, v) in &out.key_numbers {
+        assert!(v.is_finite(), "{what}: key number {name} = {v}");
+    }
     match f.kind {
-        FigureKind::Step => {
-            let sig = f.input.clone().unwrap_or_default();
-            step_signal_response(&g, &sig, &env, t_final, &what);
-        }
-        FigureKind::Sine => {
-            let a = f.amplitude.as_ref().map_or(1.0, |a| scalar(a, &env, &what));
-            let w = scalar(f.omega.as_ref().unwrap(), &env, &what);
-            sine_run(&g, a, w, &what);
-        }
         FigureKind::FreqTable => {
-            let a = f.amplitude.as_ref().map_or(1.0, |a| scalar(a, &env, &what));
             assert!(
                 f.frequencies.len() >= 5,
                 "{what}: the pre-lab asks for at least 5 frequencies"
             );
-            for &w in &f.frequencies {
-                sine_run(&g, a, w, &format!("{what} at {w} rad/s"));
-            }
-            let b = bode(&g, &grid).unwrap();
-            all_finite(&b.mag_db, &what);
-            all_finite(&b.phase_deg, &what);
+            assert_eq!(out.rows.len(), f.frequencies.len(), "{what}: a row per frequency");
         }
-        FigureKind::Bode => {
-            let b = bode(&g, &grid).unwrap();
-            all_finite(&b.mag_db, &what);
-            all_finite(&b.phase_deg, &what);
-            if f.markers.contains(&loopbook_labs::Marker::Cutoff) {
-                let wc = bandwidth(&g).unwrap();
-                assert!(wc.is_some_and(f64::is_finite), "{what}: no cutoff to mark");
-            }
-            if f.markers.contains(&loopbook_labs::Marker::Margins) {
-                margin(&g).unwrap_or_else(|e| panic!("{what}: margins: {e}"));
-            }
+        FigureKind::Sine => {
+            assert_eq!(out.rows.len(), 1, "{what}: the run is measured");
         }
-        FigureKind::Pzmap => {
-            for p in sim_core::analysis::poles(&g).unwrap() {
-                assert!(p.re.is_finite() && p.im.is_finite(), "{what}: pole {p}");
-            }
-            for z in sim_core::analysis::zeros(&g).unwrap() {
-                assert!(z.re.is_finite() && z.im.is_finite(), "{what}: zero {z}");
-            }
-        }
-        FigureKind::Rlocus => {
-            let [lo, hi] = f.gain_range.unwrap();
-            for k in 0..=20 {
-                let k = lo + (hi - lo) * f64::from(k) / 20.0;
-                let kg = series(&gain(k), &g).unwrap();
-                let cl = feedback(&kg, &gain(1.0), -1.0).unwrap();
-                for p in sim_core::analysis::poles(&cl).unwrap() {
-                    assert!(p.re.is_finite() && p.im.is_finite(), "{what}: k = {k}: pole {p}");
-                }
-            }
-        }
-        FigureKind::ClosedLoop | FigureKind::BallBeam if f.controller.is_some() => {
-            check_loop(f, &g, &env, t_final, &what);
+        FigureKind::Bode if f.markers.contains(&loopbook_labs::Marker::Cutoff) => {
+            assert!(out.key("cutoff_rad_s").is_some(), "{what}: no cutoff to mark");
         }
         FigureKind::BallBeam => {
-            let sig = f.input.clone().unwrap_or_default();
-            step_signal_response(&g, &sig, &env, t_final, &what);
+            assert!(out.animation.is_some(), "{what}: no animation");
         }
-        FigureKind::ClosedLoop => unreachable!("validated: a closed-loop figure has a controller"),
+        _ => {}
     }
-}
-
-/// Simulates y/r and u/r of the loop F·C·G/(1 + C·G·H), and compares the theoretical
-/// steady-state error with the simulated one when the loop is stable.
-fn check_loop(f: &FigureSpec, g: &TransferFunction, env: &Env, t_final: f64, what: &str) {
-    let c = system(f.controller.as_deref().unwrap(), env, &format!("{what}.controller"));
-    let h = f.sensor.as_deref().map_or(gain(1.0), |s| system(s, env, what));
-    let pf = f.prefilter.as_deref().map_or(gain(1.0), |s| system(s, env, what));
-    let cg = series(&c, g).unwrap();
-    let t = series(&pf, &feedback(&cg, &h, -1.0).unwrap()).unwrap();
-    let u = series(&pf, &feedback(&c, &series(g, &h).unwrap(), -1.0).unwrap()).unwrap();
-    let sig = f.reference.clone().unwrap_or_default();
-    step_signal_response(&t, &sig, env, t_final, &format!("{what}: output"));
-    step_signal_response(&u, &sig, env, t_final, &format!("{what}: control effort"));
     if let Some(theory) = &f.ess_theory {
-        let expected = number(theory, env, &format!("{what}.ess_theory"));
-        let stable = sim_core::analysis::is_stable(&t).unwrap();
-        if stable {
-            let r = scalar(&sig.final_value, env, what);
-            let y_ss = r * sim_core::analysis::dcgain(&t).unwrap();
-            let simulated = r - y_ss;
+        let expected = number(theory, &env, &format!("{what}.ess_theory"));
+        // The figure reads e_ss off the end of its simulation; the formula is the limit.
+        if let (Some(th), Some(simulated)) = (out.key("ess_theory"), out.key("ess_simulated")) {
+            assert!((th - expected).abs() <= 1e-12 * expected.abs().max(1.0), "{what}");
+            let r = f
+                .reference
+                .as_ref()
+                .map_or(1.0, |sig| scalar(&sig.final_value, &env, &what))
+                .abs()
+                .max(1.0);
+            // The figure simulates 1.5 times the window in which the output settles to ±2 %
+            // of the reference, so what it reads at the end is within that band.
+            assert!(
+                (simulated - expected).abs() <= 0.02 * r,
+                "{what}: e_ss theory {expected} but the figure simulates {simulated}"
+            );
+        }
+        // And the formula against the model's DC gain, exactly.
+        let g = system(&f.plant, &env, &format!("{what}.plant"));
+        let c = system(f.controller.as_deref().unwrap(), &env, &format!("{what}.controller"));
+        let h = f.sensor.as_deref().map_or(gain(1.0), |s| system(s, &env, &what));
+        let pf = f.prefilter.as_deref().map_or(gain(1.0), |s| system(s, &env, &what));
+        let t = series(&pf, &feedback(&series(&c, &g).unwrap(), &h, -1.0).unwrap()).unwrap();
+        if sim_core::analysis::is_stable(&t).unwrap() {
+            let sig = f.reference.clone().unwrap_or_default();
+            let r = scalar(&sig.final_value, &env, &what);
+            let simulated = r - r * sim_core::analysis::dcgain(&t).unwrap();
             assert!(
                 (simulated - expected).abs() <= 1e-6 * r.abs().max(1.0),
                 "{what}: e_ss theory {expected} but the model gives {simulated}"

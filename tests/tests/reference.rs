@@ -688,8 +688,8 @@ fn stepinfo_agrees_on_a_fine_grid() {
             value(&mut r, "settling_max", ours.settling_max, row.settling_max, y_scale, VALUE_TOL);
             // Percentages of the final value: the response tolerance carried through the ratio.
             let pct_scale = 100.0 * y_scale / steady.abs();
-            value(&mut r, "overshoot", ours.overshoot, row.overshoot, pct_scale, VALUE_TOL);
-            value(&mut r, "undershoot", ours.undershoot, row.undershoot, pct_scale, VALUE_TOL);
+            value(&mut r, "overshoot", ours.overshoot_pct, row.overshoot, pct_scale, VALUE_TOL);
+            value(&mut r, "undershoot", ours.undershoot_pct, row.undershoot, pct_scale, VALUE_TOL);
         }
     }
     r.finish("stepinfo");

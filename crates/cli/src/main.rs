@@ -306,10 +306,10 @@ fn finite(v: Option<f64>) -> Option<f64> {
     v.filter(|x| x.is_finite())
 }
 
-fn warn(warnings: &[String]) {
+fn warn(warnings: &[response::Warning]) {
     let mut err = io::stderr().lock();
     for w in warnings {
-        let _ = writeln!(err, "warning: {}", one_line(w));
+        let _ = writeln!(err, "warning: {}", one_line(&w.to_string()));
     }
 }
 
@@ -354,7 +354,7 @@ fn time_spec(
     g: &TransferFunction,
     t: &TimeOpts,
     what: &'static str,
-) -> Res<(TimeSpec, Vec<String>)> {
+) -> Res<(TimeSpec, Vec<response::Warning>)> {
     Ok(match (t.t_final, t.dt) {
         (Some(t_final), Some(dt)) => (TimeSpec::Uniform { t_final, dt }, Vec::new()),
         (Some(t_final), None) => (TimeSpec::Final(t_final), Vec::new()),
@@ -467,8 +467,8 @@ fn stepinfo_out(i: &StepInfo) -> StepInfoOut {
     StepInfoOut {
         rise_time: finite(i.rise_time),
         settling_time: finite(i.settling_time),
-        overshoot: finite(i.overshoot),
-        undershoot: finite(i.undershoot),
+        overshoot: finite(i.overshoot_pct),
+        undershoot: finite(i.undershoot_pct),
         peak: finite(i.peak),
         peak_time: finite(i.peak_time),
         steady_state: finite(i.steady_state),

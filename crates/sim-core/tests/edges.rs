@@ -18,7 +18,7 @@ use sim_core::analysis::{Region, Stability, dcgain, regions, stability};
 use sim_core::lti::{Discretization, TransferFunction, c2d, feedback, tf};
 use sim_core::poly;
 use sim_core::response::{
-    StepInfoOptions, TimeSpec, auto_time, bandwidth, bode, margin, step, stepinfo,
+    StepInfoOptions, TimeSpec, Warning, auto_time, bandwidth, bode, margin, step, stepinfo,
 };
 
 fn config(cases: u32) -> Config {
@@ -162,7 +162,7 @@ proptest! {
         let h = tf(g.num(), &den).unwrap();
         prop_assert_eq!(stability(&h).unwrap(), want, "den {:?}", den);
         let info = stepinfo(&h, &StepInfoOptions::default()).unwrap();
-        prop_assert!(info.overshoot.is_none() && info.settling_time.is_none() && info.peak.is_none());
+        prop_assert!(info.overshoot_pct.is_none() && info.settling_time.is_none() && info.peak.is_none());
         prop_assert!(!info.warnings.is_empty());
     }
 
@@ -273,8 +273,13 @@ fn a_window_cut_off_at_its_limit_says_so() {
     let g = tf(&[1.0], &[1e6, 1.0]).unwrap();
     let (t, _, w) = auto_time(&g).unwrap();
     assert!(t <= sim_core::response::AUTO_T_MAX * 1.0001);
-    assert!(w.iter().any(|m| m.contains("automatic limit")), "{w:?}");
+    assert!(w.iter().any(|m| matches!(m, Warning::WindowCapped { .. })), "{w:?}");
+    assert!(w.iter().any(|m| m.to_string().contains("automatic limit")), "{w:?}");
     let i = stepinfo(&g, &StepInfoOptions::default()).unwrap();
     assert_eq!(i.settling_time, None);
-    assert!(i.warnings.iter().any(|m| m.contains("automatic limit")), "{:?}", i.warnings);
+    assert!(
+        i.warnings.iter().any(|m| matches!(m, Warning::WindowCapped { .. })),
+        "{:?}",
+        i.warnings
+    );
 }

@@ -68,8 +68,8 @@ fn stepinfo_of_a_model_with_feedthrough() {
     let i = stepinfo(&g, &opts).unwrap();
     assert!((i.rise_time.unwrap() - 5f64.ln()).abs() < 1e-4, "{i:?}");
     assert!((i.settling_time.unwrap() - 25f64.ln()).abs() < 1e-4, "{i:?}");
-    assert_eq!(i.overshoot, Some(0.0));
-    assert_eq!(i.undershoot, Some(0.0));
+    assert_eq!(i.overshoot_pct, Some(0.0));
+    assert_eq!(i.undershoot_pct, Some(0.0));
     assert_eq!(i.steady_state, Some(2.0));
 }
 
@@ -84,7 +84,7 @@ fn stepinfo_of_data_starting_away_from_zero() {
     let i = stepinfo_data(&t, &y, &StepInfoOptions::default()).unwrap();
     assert!((i.rise_time.unwrap() - tau * 9f64.ln()).abs() < 2e-4, "{i:?}");
     assert!((i.settling_time.unwrap() - tau * 50f64.ln()).abs() < 2e-4, "{i:?}");
-    assert_eq!(i.overshoot, Some(0.0));
+    assert_eq!(i.overshoot_pct, Some(0.0));
     assert!((i.peak.unwrap() - 9.0).abs() < 1e-9);
     // The same data shifted down by 2 gives the same times: the offset is what #554 got wrong.
     let y0: Vec<f64> = y.iter().map(|v| v - 2.0).collect();
@@ -102,7 +102,7 @@ fn stepinfo_of_a_downward_step_from_an_offset() {
     let i = stepinfo_data(&t, &y, &StepInfoOptions::default()).unwrap();
     assert!((i.rise_time.unwrap() - tau * 9f64.ln()).abs() < 2e-4, "{i:?}");
     assert!((i.settling_time.unwrap() - tau * 50f64.ln()).abs() < 2e-4, "{i:?}");
-    assert_eq!(i.overshoot, Some(0.0));
+    assert_eq!(i.overshoot_pct, Some(0.0));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -11,10 +11,10 @@ use wasm_bindgen::JsCast;
 use web_sys::{Element, HtmlInputElement};
 
 use crate::dom::{self, Fail, Res};
-use crate::model::{Expr, Num, parse_answer};
 use crate::page::Page;
 use crate::plot::format::num;
 use crate::store::ExerciseProgress;
+use loopbook_figures::model::{Expr, Num, parse_answer};
 
 /// The outcome of checking an answer.
 #[derive(Debug, Clone, PartialEq)]

@@ -8,7 +8,7 @@ use std::cell::RefCell;
 use wasm_bindgen::prelude::*;
 use web_sys::File;
 
-use crate::figures::Measured;
+use loopbook_figures::Measured;
 
 thread_local! {
     static READER: RefCell<Option<js_sys::Function>> = const { RefCell::new(None) };

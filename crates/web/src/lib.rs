@@ -5,19 +5,18 @@
 //! - `plot/` draws charts with plotters and never computes;
 //! - `import` hands an imported file to the import module (`crates/import`, its own wasm
 //!   module, loaded by `main.js` when first needed) and takes the columns back;
-//! - `figures/` builds charts from lab specs with sim-core (and `figures::widget` puts them on
-//!   the page), `view` is the chart widget, `exercise`, `workbench` and `report` the other
-//!   widgets, `page` ties a lab page together;
+//! - the figure models (charts built from lab specs with sim-core) are the
+//!   `loopbook-figures` crate; `figure` puts them on the page, `view` is the chart widget,
+//!   `exercise`, `workbench` and `report` the other widgets, `page` ties a lab page together;
 //! - `serial/` is the only module that touches Web Serial.
 
 use wasm_bindgen::prelude::*;
 
 mod dom;
 mod exercise;
-pub mod figures;
+mod figure;
 mod import;
 mod json;
-pub mod model;
 mod page;
 mod panic;
 pub mod plot;
@@ -64,7 +63,9 @@ pub fn evaluate(src: &str, variables_json: &str) -> Result<f64, JsError> {
     } else {
         json::from_str(variables_json).map_err(|e| JsError::new(&format!("variables: {e}")))?
     };
-    model::Expr::parse(src).and_then(|e| e.number(&env)).map_err(|e| JsError::new(&e))
+    loopbook_figures::model::Expr::parse(src)
+        .and_then(|e| e.number(&env))
+        .map_err(|e| JsError::new(&e))
 }
 
 // ---- bench page ----

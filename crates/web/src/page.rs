@@ -10,9 +10,9 @@ use web_sys::Element;
 
 use crate::dom::{self, Res};
 use crate::exercise::ExerciseWidget;
-use crate::figures::widget::FigureWidget;
-use crate::model::Expr;
+use crate::figure::FigureWidget;
 use crate::store::{self, LabProgress};
+use loopbook_figures::model::Expr;
 
 /// Everything the widgets of one lab page share.
 pub struct Page {

@@ -20,7 +20,7 @@ use crate::dom::{self, Fail, Res};
 use crate::plot::backend::CanvasMeasure;
 use crate::plot::format;
 use crate::plot::overlay::{Overlay, Tip};
-use crate::plot::{self, Chart, Frame, View};
+use crate::plot::{self, Chart, Frame, ToRgb, View};
 
 /// A point of a series the pointer is on.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -459,7 +459,7 @@ impl ChartView {
             .chart
             .series
             .get(h.series)
-            .map(|s| s.colour.rgb())
+            .map(|s| s.colour.to_rgb())
             .unwrap_or(plotters::style::BLACK);
         Tip { at: f.to_px(h.x, h.y), colour, lines: self.tip_lines(h) }
     }

@@ -6,4 +6,4 @@ mod pid;
 mod rlocus;
 
 pub use pid::{Pid, PidConfig, pid};
-pub use rlocus::{RootLocus, default_gains, rlocus, rlocus_poles};
+pub use rlocus::{RootLocus, default_gains, rlocus, rlocus_between, rlocus_poles};

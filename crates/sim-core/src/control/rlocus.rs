@@ -21,6 +21,9 @@ pub struct RootLocus {
     pub k: Vec<f64>,
     /// The closed-loop poles at each gain; `poles[i][j]` continues branch `j` of `poles[i − 1]`.
     pub poles: Vec<Vec<Complex64>>,
+    /// Whether the closed loop is stable at each gain (every pole strictly inside the stability
+    /// region, beyond rounding: see [`stability_of`](crate::analysis::stability_of)).
+    pub stable: Vec<bool>,
 }
 
 impl RootLocus {
@@ -93,7 +96,11 @@ pub fn rlocus(l: &TransferFunction, gains: Option<&[f64]>) -> Result<RootLocus> 
             }
             g.to_vec()
         }
-        None => return auto_locus(l),
+        None => {
+            let (p, z) = (l.pole_roots()?.roots, l.zero_roots()?.roots);
+            let top = k_max(l, &p, &z, feature_scale(&p, &z));
+            return sweep(l, 0.0, top);
+        }
     };
     let mut poles: Vec<Vec<Complex64>> = Vec::with_capacity(k.len());
     for &kk in &k {
@@ -104,12 +111,51 @@ pub fn rlocus(l: &TransferFunction, gains: Option<&[f64]>) -> Result<RootLocus> 
         };
         poles.push(matched);
     }
-    Ok(RootLocus { k, poles })
+    let stable = stability_flags(l, &k, &poles);
+    Ok(RootLocus { k, poles, stable })
+}
+
+/// Stability of the closed loop at each gain, with each pole's tolerance from the closed-loop
+/// polynomial.
+fn stability_flags(l: &TransferFunction, k: &[f64], poles: &[Vec<Complex64>]) -> Vec<bool> {
+    let domain = l.domain();
+    k.iter()
+        .zip(poles)
+        .map(|(&kk, p)| {
+            let cl = closed_loop(l, kk);
+            let set = crate::lti::RootSet {
+                roots: p.clone(),
+                tolerances: crate::analysis::root_tolerances(&cl, p, domain),
+            };
+            crate::analysis::stability_of(&set, domain) == crate::analysis::Stability::Stable
+        })
+        .collect()
 }
 
 /// The gains [`rlocus`] chooses for a plot of `L` (see the module docs).
 pub fn default_gains(l: &TransferFunction) -> Result<Vec<f64>> {
-    Ok(auto_locus(l)?.k)
+    Ok(rlocus(l, None)?.k)
+}
+
+/// The root locus over the gains from `k_lo` to `k_hi`, chosen as for a plot: the breakaway
+/// gains in the range exactly, and more gains where a branch turns or jumps.
+pub fn rlocus_between(l: &TransferFunction, k_lo: f64, k_hi: f64) -> Result<RootLocus> {
+    crate::error::finite("the lowest gain", k_lo)?;
+    crate::error::finite("the highest gain", k_hi)?;
+    if k_lo >= k_hi {
+        return Err(SimError::InvalidArgument(format!(
+            "the gain range needs its low end below its high end, not {} to {}",
+            crate::fmt::num(k_lo),
+            crate::fmt::num(k_hi)
+        )));
+    }
+    if poly::is_zero(l.num()) {
+        return Err(SimError::InvalidArgument(
+            "the loop transfer function is zero, so its closed-loop poles do not move with the gain"
+                .into(),
+        ));
+    }
+    sweep(l, k_lo, k_hi)
 }
 
 /// The scale of the loop's features: the largest magnitude among its poles, zeros and the
@@ -170,18 +216,19 @@ fn breakaway_gains(l: &TransferFunction, k_top: f64) -> Result<Vec<f64>> {
     Ok(out)
 }
 
-fn auto_locus(l: &TransferFunction) -> Result<RootLocus> {
+fn sweep(l: &TransferFunction, lo: f64, top: f64) -> Result<RootLocus> {
     let p = l.pole_roots()?.roots;
     let z = l.zero_roots()?.roots;
     let scale = feature_scale(&p, &z);
-    let top = k_max(l, &p, &z, scale);
     // A coarse start, denser at small gains (poles leave coincident points like √k), with the
     // breakaway gains exactly.
     const START: usize = 48;
-    let mut k: Vec<f64> = (0..=START).map(|i| top * (i as f64 / START as f64).powi(2)).collect();
-    k.extend(breakaway_gains(l, top)?);
+    let span = top - lo;
+    let mut k: Vec<f64> =
+        (0..=START).map(|i| lo + span * (i as f64 / START as f64).powi(2)).collect();
+    k.extend(breakaway_gains(l, top)?.into_iter().filter(|&b| b >= lo));
     k.sort_unstable_by(f64::total_cmp);
-    k.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * top);
+    k.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * top.abs().max(span));
     let mut roots: Vec<Vec<Complex64>> = Vec::with_capacity(k.len());
     for &kk in &k {
         roots.push(poly::roots(&closed_loop(l, kk))?);
@@ -201,7 +248,7 @@ fn auto_locus(l: &TransferFunction) -> Result<RootLocus> {
         };
         if let (Some(prev), Some(&k_prev)) = (matched.last(), out_k.last())
             && out_k.len() + pending.len() < MAX_GAINS
-            && kk - k_prev > 1e-12 * top
+            && kk - k_prev > 1e-12 * top.abs().max(span)
         {
             let before = matched.len().checked_sub(2).and_then(|j| matched.get(j));
             if needs_refinement(before, prev, &r, long) {
@@ -215,7 +262,8 @@ fn auto_locus(l: &TransferFunction) -> Result<RootLocus> {
         out_k.push(kk);
         matched.push(r);
     }
-    Ok(RootLocus { k: out_k, poles: matched })
+    let stable = stability_flags(l, &out_k, &matched);
+    Ok(RootLocus { k: out_k, poles: matched, stable })
 }
 
 /// Whether the segment from `prev` to `next` is too long, or bends too sharply from the segment

@@ -338,7 +338,7 @@ pub(crate) fn b_settling_time(c: &Call) -> R<Val> {
 
 /// `overshoot`.
 pub(crate) fn b_overshoot(c: &Call) -> R<Val> {
-    step_metric(c, "overshoot", |i| i.overshoot)
+    step_metric(c, "overshoot", |i| i.overshoot_pct)
 }
 
 /// `peak_time`.

@@ -6,6 +6,7 @@
 mod freq;
 mod stepinfo;
 mod time;
+mod warning;
 
 pub use freq::{Bode, Margins, bandwidth, bode, freqresp, logspace, margin, phase_deg};
 pub use stepinfo::{StepInfo, StepInfoOptions, stepinfo, stepinfo_data};
@@ -13,3 +14,4 @@ pub use time::{
     AUTO_T_MAX, Hold, Simulator, TimeResponse, TimeSpec, auto_time, auto_window, impulse, initial,
     lsim, lsim_owned, step,
 };
+pub use warning::Warning;

@@ -14,6 +14,7 @@
 
 use serde::Serialize;
 
+use super::Warning;
 use super::time::{TimeSpec, step, uniform_step};
 use crate::analysis;
 use crate::error::{Result, SimError};
@@ -24,25 +25,38 @@ use crate::lti::TransferFunction;
 pub struct StepInfo {
     /// 10 → 90 % rise time, s.
     pub rise_time: Option<f64>,
+    /// When the response first reaches the low rise limit (10 %), s: where a plot marks the
+    /// start of the rise.
+    pub rise_start_time: Option<f64>,
+    /// When it first reaches the high rise limit (90 %), s.
+    pub rise_end_time: Option<f64>,
+    /// When it first covers 63.2 % (1 − e⁻¹) of the change, s: the time constant of a
+    /// first-order response (from the step, so a plot marks it at `t_step + this`).
+    pub time_63_percent: Option<f64>,
     /// 2 % settling time, s.
     pub settling_time: Option<f64>,
     /// Overshoot, % of the change.
-    pub overshoot: Option<f64>,
+    pub overshoot_pct: Option<f64>,
+    /// When the response is furthest past its final value in the direction of the change (where
+    /// the overshoot is measured; the sample time, not interpolated), s.
+    pub overshoot_time: Option<f64>,
     /// Undershoot, % of the change.
-    pub undershoot: Option<f64>,
+    pub undershoot_pct: Option<f64>,
     /// Largest |y|.
     pub peak: Option<f64>,
     /// Time of the peak, s.
     pub peak_time: Option<f64>,
     /// The final value used.
     pub steady_state: Option<f64>,
+    /// The value before the step used.
+    pub initial_value: Option<f64>,
     /// Smallest y after the rise.
     pub settling_min: Option<f64>,
     /// Largest y after the rise.
     pub settling_max: Option<f64>,
     /// Why metrics are missing, or what bounded the computation (an automatic window cut off
     /// at its limit), for the student to read.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 /// Thresholds and overrides.
@@ -104,17 +118,11 @@ pub fn stepinfo(g: &TransferFunction, opts: &StepInfoOptions) -> Result<StepInfo
     let stability = analysis::stability(&reduced)?;
     if stability != analysis::Stability::Stable || !y_final.is_finite() {
         let why = match stability {
-            analysis::Stability::Marginal => {
-                "the system is marginally stable (a pole on the stability boundary): its step response never settles, so it has no rise time, settling time, overshoot or peak"
-            }
-            analysis::Stability::Unstable => {
-                "the system is unstable: its step response grows without bound, so it has no rise time, settling time, overshoot or peak"
-            }
-            analysis::Stability::Stable => {
-                "the final value is not finite, so the step metrics do not exist"
-            }
+            analysis::Stability::Marginal => Warning::NoMetricsMarginal,
+            analysis::Stability::Unstable => Warning::NoMetricsUnstable,
+            analysis::Stability::Stable => Warning::NoMetricsFinalValue,
         };
-        return Ok(StepInfo { warnings: vec![why.to_owned()], ..StepInfo::default() });
+        return Ok(StepInfo { warnings: vec![why], ..StepInfo::default() });
     }
     let mut warnings = Vec::new();
     let spec = match opts.time {
@@ -170,7 +178,11 @@ pub fn stepinfo_data(t: &[f64], y: &[f64], opts: &StepInfoOptions) -> Result<Ste
 }
 
 fn metrics(t: &[f64], y: &[f64], y_final: f64, y_init: f64, opts: &StepInfoOptions) -> StepInfo {
-    let mut info = StepInfo { steady_state: Some(y_final), ..StepInfo::default() };
+    let mut info = StepInfo {
+        steady_state: Some(y_final),
+        initial_value: Some(y_init),
+        ..StepInfo::default()
+    };
     // Peak: largest |y| (first occurrence).
     if let Some((k, v)) =
         y.iter().map(|v| v.abs()).enumerate().fold(None, |best: Option<(usize, f64)>, (k, v)| {
@@ -195,6 +207,9 @@ fn metrics(t: &[f64], y: &[f64], y_final: f64, y_init: f64, opts: &StepInfoOptio
     if let (Some(a), Some(b)) = (t_lo, t_hi) {
         info.rise_time = Some(b - a);
     }
+    info.rise_start_time = t_lo;
+    info.rise_end_time = t_hi;
+    info.time_63_percent = first_crossing(t, &z, 1.0 - (-1.0f64).exp());
     // Settling: after the last sample outside the band.
     let band = opts.settling_threshold;
     let outside = |zk: f64| (zk - 1.0).abs() > band;
@@ -211,9 +226,10 @@ fn metrics(t: &[f64], y: &[f64], y_final: f64, y_init: f64, opts: &StepInfoOptio
         },
     };
     let zmax = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    info.overshoot_time = z.iter().position(|&v| v == zmax).and_then(|k| t.get(k).copied());
     let zmin = z.iter().copied().fold(f64::INFINITY, f64::min);
-    info.overshoot = Some(if zmax > 1.0 { 100.0 * (zmax - 1.0) } else { 0.0 });
-    info.undershoot = Some(if zmin < 0.0 { -100.0 * zmin } else { 0.0 });
+    info.overshoot_pct = Some(if zmax > 1.0 { 100.0 * (zmax - 1.0) } else { 0.0 });
+    info.undershoot_pct = Some(if zmin < 0.0 { -100.0 * zmin } else { 0.0 });
     if let Some(k) = z.iter().position(|&zk| zk >= hi) {
         let tail = y.get(k..).unwrap_or(&[]);
         info.settling_min = tail.iter().copied().reduce(f64::min).map(|m| m.min(y_final));
@@ -250,7 +266,7 @@ mod tests {
         let i = stepinfo(&g, &StepInfoOptions::default()).unwrap();
         assert!((i.rise_time.unwrap() - tau * 9f64.ln()).abs() < 1e-5);
         assert!((i.settling_time.unwrap() - tau * 50f64.ln()).abs() < 1e-5);
-        assert_eq!(i.overshoot, Some(0.0));
+        assert_eq!(i.overshoot_pct, Some(0.0));
         assert!((i.steady_state.unwrap() - 2.42).abs() < 1e-12);
     }
 
@@ -266,11 +282,11 @@ mod tests {
         let i = stepinfo(&g, &StepInfoOptions::default()).unwrap();
         assert!((i.rise_time.unwrap() - 3.8434).abs() < 2e-4, "{i:?}");
         assert!((i.settling_time.unwrap() - 27.9801).abs() < 2e-4, "{i:?}");
-        assert!((i.overshoot.unwrap() - 7.512989).abs() < 1e-4, "{i:?}");
+        assert!((i.overshoot_pct.unwrap() - 7.512989).abs() < 1e-4, "{i:?}");
         assert!((i.peak.unwrap() - 2.6878247).abs() < 1e-6, "{i:?}");
         assert!((i.peak_time.unwrap() - 8.0839).abs() < 2e-2, "{i:?}");
         assert!((i.rise_time.unwrap() - 3.8456).abs() < 1e-2);
-        assert!((i.overshoot.unwrap() - 7.4915).abs() < 0.05);
+        assert!((i.overshoot_pct.unwrap() - 7.4915).abs() < 0.05);
     }
 
     #[test]
@@ -279,7 +295,7 @@ mod tests {
         let i =
             stepinfo(&tf(&[1.0], &[1.0, 1.0, 0.0]).unwrap(), &StepInfoOptions::default()).unwrap();
         assert_eq!(i, StepInfo { warnings: i.warnings.clone(), ..StepInfo::default() });
-        assert!(i.warnings[0].contains("marginally stable"), "{:?}", i.warnings);
+        assert_eq!(i.warnings, vec![Warning::NoMetricsMarginal]);
         let i = stepinfo(&tf(&[1.0], &[1.0, -1.0]).unwrap(), &StepInfoOptions::default()).unwrap();
         assert_eq!(i.settling_time, None);
     }
@@ -295,7 +311,7 @@ mod tests {
                 .unwrap();
         assert!((i.rise_time.unwrap() - tau * 9f64.ln()).abs() < 1e-5, "{i:?}");
         assert!((i.settling_time.unwrap() - tau * 50f64.ln()).abs() < 1e-5);
-        assert_eq!(i.overshoot, Some(0.0));
+        assert_eq!(i.overshoot_pct, Some(0.0));
     }
 
     #[test]

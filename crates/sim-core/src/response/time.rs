@@ -4,6 +4,7 @@
 
 use nalgebra::DVector;
 
+use super::Warning;
 use crate::analysis;
 use crate::error::{Result, SimError};
 use crate::lti::discrete::{Sampled, sample};
@@ -44,7 +45,7 @@ pub struct TimeResponse {
     /// Output at each sample time.
     pub y: Vec<f64>,
     /// Things a student should know, e.g. that an unstable response was cut off.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 /// Largest number of samples a response may have (guards memory in the browser).
@@ -215,7 +216,7 @@ fn check_dt(dt: f64) -> Result<()> {
 }
 
 /// Builds `0, dt, …` for a spec, with warnings for automatic choices that had to be bounded.
-fn grid(g: &TransferFunction, spec: &TimeSpec) -> Result<(Vec<f64>, Vec<String>)> {
+fn grid(g: &TransferFunction, spec: &TimeSpec) -> Result<(Vec<f64>, Vec<Warning>)> {
     let (t_final, dt, warnings) = match *spec {
         TimeSpec::Uniform { t_final, dt } => {
             check_dt(dt)?;
@@ -271,12 +272,11 @@ fn grid(g: &TransferFunction, spec: &TimeSpec) -> Result<(Vec<f64>, Vec<String>)
         )));
     }
     if (ratio - steps).abs() > 1e-9 * ratio.max(1.0) {
-        warnings.push(format!(
-            "{} s is not a whole number of {} s steps, so the response ends at {} s, the last whole step before it",
-            crate::fmt::num(t_final),
-            crate::fmt::num(dt),
-            crate::fmt::num(steps * dt)
-        ));
+        warnings.push(Warning::NotWholeSteps {
+            t_final_s: t_final,
+            dt_s: dt,
+            ends_at_s: steps * dt,
+        });
     }
     let n = steps as usize + 1;
     Ok(((0..n).map(|k| k as f64 * dt).collect(), warnings))
@@ -284,7 +284,7 @@ fn grid(g: &TransferFunction, spec: &TimeSpec) -> Result<(Vec<f64>, Vec<String>)
 
 /// The automatic time vector for a unit step with the default 2 % settling band; see
 /// [`auto_window`]. Returns `(t_final, dt, warnings)`.
-pub fn auto_time(g: &TransferFunction) -> Result<(f64, f64, Vec<String>)> {
+pub fn auto_time(g: &TransferFunction) -> Result<(f64, f64, Vec<Warning>)> {
     auto_window(g, 0.02)
 }
 
@@ -303,7 +303,7 @@ pub const AUTO_T_MAX: f64 = 86_400.0;
 /// electrical pole next to a slow mechanical one) are covered to their slow pole. Unstable and
 /// marginally stable models get a bounded window and a warning, as does any window that the
 /// [`AUTO_T_MAX`] cap shortens.
-pub fn auto_window(g: &TransferFunction, band: f64) -> Result<(f64, f64, Vec<String>)> {
+pub fn auto_window(g: &TransferFunction, band: f64) -> Result<(f64, f64, Vec<Warning>)> {
     const POINTS_MIN: f64 = 500.0;
     const POINTS_MAX: f64 = 5000.0;
     let mut warnings = Vec::new();
@@ -358,19 +358,15 @@ pub fn auto_window(g: &TransferFunction, band: f64) -> Result<(f64, f64, Vec<Str
     };
     if osc_marginal > 0.0 {
         t_final = t_final.max(10.0 * 2.0 * std::f64::consts::PI / osc_marginal);
-        warnings.push("the system is marginally stable (poles on the imaginary axis): the oscillation never dies out, so the plot shows ten periods".into());
+        warnings.push(Warning::Marginal);
     }
     if integrator {
-        warnings.push("the system has an integrator: its response grows without bound, so the plot shows a fixed window".into());
+        warnings.push(Warning::Integrator);
     }
     if grow > 0.0 {
         // Enough to see the growth clearly (about e^6 ≈ 400×), never astronomically long.
         t_final = t_final.min(6.0 / grow);
-        warnings.push(format!(
-            "the system is unstable (a pole with real part {}): the response grows without bound, so it is shown only up to {} s",
-            crate::fmt::num(grow),
-            crate::fmt::num(t_final)
-        ));
+        warnings.push(Warning::Unstable { growth_rate: grow, shown_until_s: t_final });
     }
     if stability != analysis::Stability::Stable && fast > 0.0 {
         // No settling to wait for: never more than a million of the fastest time constants.
@@ -387,10 +383,7 @@ pub fn auto_window(g: &TransferFunction, band: f64) -> Result<(f64, f64, Vec<Str
         Some(ts) => {
             let n = (t_final / ts).ceil().clamp(10.0, 100_000.0);
             if t_final / ts > 100_000.0 {
-                warnings.push(format!(
-                    "the response is shown for 100000 samples ({} s); it has not settled yet by then",
-                    crate::fmt::num(n * ts)
-                ));
+                warnings.push(Warning::SamplesCapped { samples: 100_000, shown_s: n * ts });
             }
             t_final = n * ts;
             ts
@@ -404,17 +397,13 @@ pub fn auto_window(g: &TransferFunction, band: f64) -> Result<(f64, f64, Vec<Str
     Ok((t_final, dt, warnings))
 }
 
-fn cap_warning(wanted: f64) -> String {
-    format!(
-        "the response would need about {} s to settle, longer than the automatic limit of {} s (a day), so it is cut off there; give a final time to see more",
-        crate::fmt::num(wanted),
-        crate::fmt::num(AUTO_T_MAX)
-    )
+fn cap_warning(wanted: f64) -> Warning {
+    Warning::WindowCapped { needed_s: wanted, limit_s: AUTO_T_MAX }
 }
 
 /// Lengthens `t` (doubling, up to [`AUTO_T_MAX`]) until the step response of the stable model
 /// `g` has stayed within `band` of its final value from at most 70 % of the window on.
-fn settled_window(g: &TransferFunction, t: f64, band: f64, warnings: &mut Vec<String>) -> f64 {
+fn settled_window(g: &TransferFunction, t: f64, band: f64, warnings: &mut Vec<Warning>) -> f64 {
     const CHECK_POINTS: f64 = 4000.0;
     let Ok(y_final) = analysis::dcgain(g) else { return t };
     if !y_final.is_finite() || g.require_proper("step response").is_err() {

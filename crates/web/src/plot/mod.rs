@@ -16,9 +16,7 @@
 pub mod backend;
 pub mod beam;
 pub mod decimate;
-pub mod format;
 pub mod overlay;
-pub mod palette;
 
 use plotters::coord::Shift;
 use plotters::coord::combinators::LogCoord;
@@ -27,272 +25,21 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters_backend::text_anchor::{HPos, Pos, VPos};
 
-pub use palette::Colour;
+// The chart model comes from the figures crate; this module only draws it.
+pub use loopbook_figures::chart::*;
+pub use loopbook_figures::palette::Colour;
+pub use loopbook_figures::{format, palette};
 
-/// How an axis maps values to pixels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Scale {
-    Linear,
-    /// Base-10 logarithmic; only positive values are drawn.
-    Log,
+/// A palette colour as plotters takes it.
+pub trait ToRgb {
+    /// The plotters colour.
+    fn to_rgb(self) -> RGBColor;
 }
 
-/// An axis: what it shows, in which unit, on which scale.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Axis {
-    pub label: String,
-    pub unit: String,
-    pub scale: Scale,
-    /// A fixed range; `None` fits the data.
-    pub range: Option<(f64, f64)>,
-    /// When fitting the data, make the range include zero (linear axes only).
-    pub include_zero: bool,
-}
-
-impl Axis {
-    /// A linear axis fitted to the data.
-    pub fn linear(label: &str, unit: &str) -> Axis {
-        Axis {
-            label: label.into(),
-            unit: unit.into(),
-            scale: Scale::Linear,
-            range: None,
-            include_zero: false,
-        }
-    }
-
-    /// A logarithmic axis fitted to the data.
-    pub fn log(label: &str, unit: &str) -> Axis {
-        Axis { scale: Scale::Log, ..Axis::linear(label, unit) }
-    }
-
-    /// The axis title, `label (unit)`.
-    pub fn title(&self) -> String {
-        if self.unit.is_empty() {
-            self.label.clone()
-        } else {
-            format!("{} ({})", self.label, self.unit)
-        }
-    }
-}
-
-/// How a series is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Style {
-    Line,
-    Dashed,
-    /// Unjoined markers, for poles, measured rows and imported samples.
-    Points(Shape),
-}
-
-/// A marker shape.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Shape {
-    Circle,
-    Cross,
-    Dot,
-}
-
-/// One data series.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Series {
-    /// Name in the legend, the data tip and the CSV header.
-    pub name: String,
-    pub colour: Colour,
-    pub style: Style,
-    pub points: Vec<(f64, f64)>,
-    /// Whether it appears in the legend.
-    pub legend: bool,
-}
-
-impl Series {
-    /// A solid line.
-    pub fn line(name: &str, colour: Colour, points: Vec<(f64, f64)>) -> Series {
-        Series { name: name.into(), colour, style: Style::Line, points, legend: true }
-    }
-
-    /// Unjoined markers.
-    pub fn points(name: &str, colour: Colour, shape: Shape, points: Vec<(f64, f64)>) -> Series {
-        Series { name: name.into(), colour, style: Style::Points(shape), points, legend: true }
-    }
-}
-
-/// Something drawn on top of the data to point at a feature.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Annotation {
-    /// A dashed horizontal line across the plot, labelled at the right.
-    HLine { y: f64, colour: Colour, label: String },
-    /// A dashed vertical line, labelled at the top.
-    VLine { x: f64, colour: Colour, label: String },
-    /// A translucent horizontal band (a settling band).
-    Band { y0: f64, y1: f64, colour: Colour, label: String },
-    /// A marked point with a label beside it.
-    Point { x: f64, y: f64, colour: Colour, label: String },
-    /// A two-headed measurement segment (a rise time, a delay).
-    Span { from: (f64, f64), to: (f64, f64), colour: Colour, label: String },
-    /// Lines of text in a box in the top-left corner of the plot.
-    Note { lines: Vec<String> },
-}
-
-/// A chart: title, axes, data, annotations.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Chart {
-    pub title: String,
-    pub x: Axis,
-    pub y: Axis,
-    pub series: Vec<Series>,
-    pub annotations: Vec<Annotation>,
-}
-
-impl Chart {
-    /// An empty chart with the given title and axes.
-    pub fn new(title: &str, x: Axis, y: Axis) -> Chart {
-        Chart { title: title.into(), x, y, series: Vec::new(), annotations: Vec::new() }
-    }
-}
-
-/// The visible ranges of both axes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct View {
-    pub x: (f64, f64),
-    pub y: (f64, f64),
-}
-
-fn valid(scale: Scale, v: f64) -> bool {
-    v.is_finite() && (scale == Scale::Linear || v > 0.0)
-}
-
-fn pad(scale: Scale, lo: f64, hi: f64, fraction: f64) -> (f64, f64) {
-    match scale {
-        Scale::Linear => {
-            let span = hi - lo;
-            if span <= f64::EPSILON * lo.abs().max(hi.abs()).max(1e-300) {
-                let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
-                (lo - d, hi + d)
-            } else {
-                (lo - fraction * span, hi + fraction * span)
-            }
-        }
-        Scale::Log => {
-            let (a, b) = (lo.log10(), hi.log10());
-            let span = (b - a).max(0.0);
-            let d = if span < 1e-9 { 0.5 } else { fraction * span };
-            (10f64.powf(a - d), 10f64.powf(b + d))
-        }
-    }
-}
-
-fn fit_axis(axis: &Axis, values: impl Iterator<Item = f64>, fraction: f64) -> (f64, f64) {
-    if let Some((lo, hi)) = axis.range
-        && valid(axis.scale, lo)
-        && valid(axis.scale, hi)
-        && lo < hi
-    {
-        return (lo, hi);
-    }
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| valid(axis.scale, *v)) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if axis.include_zero && axis.scale == Scale::Linear {
-        lo = lo.min(0.0);
-        hi = hi.max(0.0);
-    }
-    if !(lo.is_finite() && hi.is_finite()) {
-        return match axis.scale {
-            Scale::Linear => (0.0, 1.0),
-            Scale::Log => (0.1, 10.0),
-        };
-    }
-    // Keep the range inside what f64 pixel arithmetic handles (an unstable response grows
-    // without bound; the plot shows it leaving the frame).
-    let (lo, hi) = (lo.max(-1e12), hi.min(1e12));
-    pad(axis.scale, lo.min(hi), hi.max(lo), fraction)
-}
-
-impl View {
-    /// The ranges that show all the data (and the annotations' positions) with a margin.
-    pub fn fit(chart: &Chart) -> View {
-        let mut xs: Vec<f64> = Vec::new();
-        let mut ys: Vec<f64> = Vec::new();
-        for s in &chart.series {
-            for &(x, y) in &s.points {
-                if x.is_finite() && y.is_finite() {
-                    xs.push(x);
-                    ys.push(y);
-                }
-            }
-        }
-        for a in &chart.annotations {
-            match a {
-                Annotation::HLine { y, .. } => ys.push(*y),
-                Annotation::VLine { x, .. } => xs.push(*x),
-                Annotation::Band { y0, y1, .. } => ys.extend([*y0, *y1]),
-                Annotation::Point { x, y, .. } => {
-                    xs.push(*x);
-                    ys.push(*y);
-                }
-                Annotation::Span { from, to, .. } => {
-                    xs.extend([from.0, to.0]);
-                    ys.extend([from.1, to.1]);
-                }
-                Annotation::Note { .. } => {}
-            }
-        }
-        // Time and frequency axes end at the data; values get a margin.
-        View {
-            x: fit_axis(&chart.x, xs.into_iter(), 0.0),
-            y: fit_axis(&chart.y, ys.into_iter(), 0.06),
-        }
-    }
-}
-
-/// Where a chart landed on its canvas: the plotting area in pixels and the ranges it shows.
-/// Interaction maps mouse positions with it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Frame {
-    pub left: f64,
-    pub top: f64,
-    pub right: f64,
-    pub bottom: f64,
-    pub view: View,
-    pub x_scale: Scale,
-    pub y_scale: Scale,
-}
-
-fn to_unit(scale: Scale, (a, b): (f64, f64), v: f64) -> f64 {
-    match scale {
-        Scale::Linear => (v - a) / (b - a),
-        Scale::Log => (v.log10() - a.log10()) / (b.log10() - a.log10()),
-    }
-}
-
-fn from_unit(scale: Scale, (a, b): (f64, f64), u: f64) -> f64 {
-    match scale {
-        Scale::Linear => a + u * (b - a),
-        Scale::Log => 10f64.powf(a.log10() + u * (b.log10() - a.log10())),
-    }
-}
-
-impl Frame {
-    /// Pixel position of a data point (NaN for values a log axis cannot show).
-    pub fn to_px(&self, x: f64, y: f64) -> (f64, f64) {
-        let ux = to_unit(self.x_scale, self.view.x, x);
-        let uy = to_unit(self.y_scale, self.view.y, y);
-        (self.left + ux * (self.right - self.left), self.bottom - uy * (self.bottom - self.top))
-    }
-
-    /// Data coordinates of a pixel position.
-    pub fn from_px(&self, px: f64, py: f64) -> (f64, f64) {
-        let ux = (px - self.left) / (self.right - self.left);
-        let uy = (self.bottom - py) / (self.bottom - self.top);
-        (from_unit(self.x_scale, self.view.x, ux), from_unit(self.y_scale, self.view.y, uy))
-    }
-
-    /// Whether a pixel position lies inside the plotting area.
-    pub fn contains(&self, px: f64, py: f64) -> bool {
-        px >= self.left && px <= self.right && py >= self.top && py <= self.bottom
+impl ToRgb for Colour {
+    fn to_rgb(self) -> RGBColor {
+        let (r, g, b) = self.rgb();
+        RGBColor(r, g, b)
     }
 }
 
@@ -662,7 +409,7 @@ fn draw_data(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result<(), Pl
             if top < bottom {
                 root.draw(&Rectangle::new(
                     [(f.left as i32, top as i32), (f.right as i32, bottom as i32)],
-                    colour.rgb().mix(0.12).filled(),
+                    colour.to_rgb().mix(0.12).filled(),
                 ))
                 .map_err(err)?;
             }
@@ -670,7 +417,7 @@ fn draw_data(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result<(), Pl
     }
     for s in &chart.series {
         let mapped: Vec<(f64, f64)> = s.points.iter().map(|&(x, y)| f.to_px(x, y)).collect();
-        let colour = s.colour.rgb();
+        let colour = s.colour.to_rgb();
         match s.style {
             Style::Line | Style::Dashed => {
                 let pts = if decimate::is_sorted_by_x(&mapped) {
@@ -744,7 +491,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                         root,
                         (f.left, py),
                         (f.right, py),
-                        colour.rgb().stroke_width(thin),
+                        colour.to_rgb().stroke_width(thin),
                         scale,
                     )?;
                 }
@@ -756,7 +503,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                     } else {
                         (HPos::Right, f.right - gap)
                     };
-                    let st = text_style(size, colour.rgb(), h, VPos::Bottom);
+                    let st = text_style(size, colour.to_rgb(), h, VPos::Bottom);
                     backed_text(root, label, (x as i32, (py - 2.0) as i32), &st)?;
                 }
             }
@@ -769,7 +516,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                     root,
                     (pxx, f.top),
                     (pxx, f.bottom),
-                    colour.rgb().stroke_width(thin),
+                    colour.to_rgb().stroke_width(thin),
                     scale,
                 )?;
                 if !label.is_empty() {
@@ -777,7 +524,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                     let near_right = pxx > f.right - 0.3 * (f.right - f.left);
                     let (h, x) =
                         if near_right { (HPos::Right, pxx - gap) } else { (HPos::Left, pxx + gap) };
-                    let st = text_style(size, colour.rgb(), h, VPos::Top);
+                    let st = text_style(size, colour.to_rgb(), h, VPos::Top);
                     backed_text(root, label, (x as i32, (f.top + gap) as i32), &st)?;
                 }
             }
@@ -789,7 +536,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                 let (ai, bi) = (a.round() as i32, b.round() as i32);
                 let r = (4.5 * scale).round() as i32;
                 root.draw(&Circle::new((ai, bi), r, WHITE.filled())).map_err(err)?;
-                root.draw(&Circle::new((ai, bi), r, colour.rgb().stroke_width(thin)))
+                root.draw(&Circle::new((ai, bi), r, colour.to_rgb().stroke_width(thin)))
                     .map_err(err)?;
                 if !label.is_empty() {
                     // Keep the label inside the plot: left of the point near the right edge.
@@ -801,7 +548,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                     };
                     let v = if b < f.top + 20.0 * scale { VPos::Top } else { VPos::Bottom };
                     let dy = if matches!(v, VPos::Top) { gap } else { -gap };
-                    let st = text_style(size, colour.rgb(), h, v);
+                    let st = text_style(size, colour.to_rgb(), h, v);
                     backed_text(root, label, ((a + dx) as i32, (b + dy) as i32), &st)?;
                 }
             }
@@ -810,7 +557,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                 let b = f.to_px(to.0, to.1);
                 let runs = clip_polyline(&[a, b], (f.left, f.top, f.right, f.bottom));
                 for run in runs {
-                    root.draw(&PathElement::new(run, colour.rgb().stroke_width(thin)))
+                    root.draw(&PathElement::new(run, colour.to_rgb().stroke_width(thin)))
                         .map_err(err)?;
                 }
                 for p in [a, b] {
@@ -822,7 +569,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                         } else {
                             vec![(pi - t, qi), (pi + t, qi)]
                         };
-                        root.draw(&PathElement::new(tick, colour.rgb().stroke_width(thin)))
+                        root.draw(&PathElement::new(tick, colour.to_rgb().stroke_width(thin)))
                             .map_err(err)?;
                     }
                 }
@@ -832,7 +579,7 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                     && mid.1.is_finite()
                     && f.contains(mid.0, mid.1)
                 {
-                    let st = text_style(size, colour.rgb(), HPos::Center, VPos::Bottom);
+                    let st = text_style(size, colour.to_rgb(), HPos::Center, VPos::Bottom);
                     backed_text(root, label, (mid.0 as i32, (mid.1 - gap) as i32), &st)?;
                 }
             }
@@ -933,7 +680,7 @@ fn draw_legend(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result<(), 
     for (i, s) in entries.iter().enumerate() {
         let cy = y0 + pad + line_h * (i as f64 + 0.5);
         let sx = x0 + pad;
-        let colour = s.colour.rgb();
+        let colour = s.colour.to_rgb();
         let w2 = px(2.0, scale).max(1);
         match s.style {
             Style::Line => root

@@ -1,8 +1,6 @@
 //! The colour-blind-safe palette of Okabe and Ito ("Color Universal Design", 2008), in the order
 //! series take them. Yellow comes last: it is weak on white.
 
-use plotters::style::RGBColor;
-
 /// A palette entry; series and annotations name colours by role, never by RGB.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Colour {
@@ -37,23 +35,23 @@ impl Colour {
     }
 
     /// The RGB value.
-    pub fn rgb(self) -> RGBColor {
+    pub fn rgb(self) -> (u8, u8, u8) {
         match self {
-            Colour::Blue => RGBColor(0x00, 0x72, 0xB2),
-            Colour::Vermillion => RGBColor(0xD5, 0x5E, 0x00),
-            Colour::BluishGreen => RGBColor(0x00, 0x9E, 0x73),
-            Colour::Orange => RGBColor(0xE6, 0x9F, 0x00),
-            Colour::ReddishPurple => RGBColor(0xCC, 0x79, 0xA7),
-            Colour::SkyBlue => RGBColor(0x56, 0xB4, 0xE9),
-            Colour::Black => RGBColor(0x00, 0x00, 0x00),
-            Colour::Yellow => RGBColor(0xF0, 0xE4, 0x42),
-            Colour::Grey => RGBColor(0x77, 0x77, 0x77),
+            Colour::Blue => (0x00, 0x72, 0xB2),
+            Colour::Vermillion => (0xD5, 0x5E, 0x00),
+            Colour::BluishGreen => (0x00, 0x9E, 0x73),
+            Colour::Orange => (0xE6, 0x9F, 0x00),
+            Colour::ReddishPurple => (0xCC, 0x79, 0xA7),
+            Colour::SkyBlue => (0x56, 0xB4, 0xE9),
+            Colour::Black => (0x00, 0x00, 0x00),
+            Colour::Yellow => (0xF0, 0xE4, 0x42),
+            Colour::Grey => (0x77, 0x77, 0x77),
         }
     }
 
     /// `#rrggbb`, for CSS.
     pub fn hex(self) -> String {
-        let RGBColor(r, g, b) = self.rgb();
+        let (r, g, b) = self.rgb();
         format!("#{r:02x}{g:02x}{b:02x}")
     }
 }

@@ -7,8 +7,9 @@ use sim_core::expr::Env;
 use sim_core::response::{bandwidth, bode, logspace, margin};
 
 use super::{Model, Opts, Output, sim};
-use crate::plot::format::num;
-use crate::plot::{Annotation, Axis, Chart, Colour, Series, Shape};
+use crate::chart::{Annotation, Axis, Chart, Series, Shape};
+use crate::format::num;
+use crate::palette::Colour;
 
 /// The frequency axis: the spec's `w_range`, or two decades around the poles and zeros
 /// (capped below the Nyquist frequency of a discrete system).
@@ -123,6 +124,7 @@ fn cutoff(
                 colour: Colour::Vermillion,
                 label: format!("{}°", num(p, 3)),
             });
+            out.put("cutoff_rad_s", wc);
             out.notes.push(format!(
                 "cutoff (−3 dB) ω_c = {} rad/s: gain {} dB ({} × the DC gain), phase {}°",
                 num(wc, 3),
@@ -163,6 +165,8 @@ fn margins(
                 colour: Colour::Grey,
                 label: "−180°".into(),
             });
+            out.put("gain_margin_db", gm);
+            out.put("w_phase_crossover_rad_s", w);
             out.notes.push(format!(
                 "gain margin {} dB at ω = {} rad/s (phase crossover)",
                 num(gm, 3),
@@ -188,6 +192,8 @@ fn margins(
                 colour: Colour::BluishGreen,
                 label: String::new(),
             });
+            out.put("phase_margin_deg", pm);
+            out.put("w_gain_crossover_rad_s", w);
             out.notes.push(format!(
                 "phase margin {}° at ω = {} rad/s (gain crossover)",
                 num(pm, 3),
@@ -236,12 +242,13 @@ pub fn table_figure(m: &Model, env: &Env, opts: &Opts) -> Result<Output, String>
     }
     let (mut lo, mut hi) = w_range(&g, m.spec.w_range);
     for r in &out.rows {
-        lo = lo.min(r.w / 2.0);
-        hi = hi.max(r.w * 2.0);
+        lo = lo.min(r.w_rad_s / 2.0);
+        hi = hi.max(r.w_rad_s * 2.0);
     }
     let (mut mag, mut phase) = bode_charts(&g, &m.spec.title, lo, hi, 1000)?;
-    let pts =
-        |f: fn(&super::FreqRow) -> f64| out.rows.iter().map(|r| (r.w, f(r))).collect::<Vec<_>>();
+    let pts = |f: fn(&super::FreqRow) -> f64| {
+        out.rows.iter().map(|r| (r.w_rad_s, f(r))).collect::<Vec<_>>()
+    };
     mag.series.push(Series::points(
         "simulated runs",
         Colour::Vermillion,
@@ -265,8 +272,8 @@ pub fn table_figure(m: &Model, env: &Env, opts: &Opts) -> Result<Output, String>
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
-    use super::super::testutil::{env, model};
     use super::*;
+    use crate::testutil::{env, model};
 
     #[test]
     fn the_cutoff_of_a_first_order_lag_is_one_over_tau() {
@@ -309,7 +316,7 @@ mod tests {
         let out = m.compute(&Env::new(), &Opts::default()).unwrap();
         assert_eq!(out.rows.len(), 3);
         for r in &out.rows {
-            let exact = 20.0 * (2.42 / (1.0 + (r.w * 0.0705).powi(2)).sqrt()).log10();
+            let exact = 20.0 * (2.42 / (1.0 + (r.w_rad_s * 0.0705).powi(2)).sqrt()).log10();
             assert!((r.gain_db - exact).abs() < 0.05, "{r:?} vs {exact}");
         }
         let added = Opts { rows: vec![5.0], ..Opts::default() };

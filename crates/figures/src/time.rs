@@ -7,9 +7,10 @@ use sim_core::expr::Env;
 use sim_core::response::{Hold, StepInfoOptions, auto_time, lsim, stepinfo_data};
 
 use super::{Measured, Model, Opts, Output, sim};
+use crate::chart::{Axis, Chart, Series, Shape};
+use crate::format::num;
 use crate::model::StepValues;
-use crate::plot::format::num;
-use crate::plot::{Axis, Chart, Colour, Series, Shape};
+use crate::palette::Colour;
 
 /// Longest sample count of one simulated response.
 pub const MAX_POINTS: usize = 20_000;
@@ -25,7 +26,7 @@ pub fn window(
         Some(t) => Ok((t, Vec::new())),
         None => {
             let (t, _, warnings) = sim(auto_time(g))?;
-            Ok((at + t, warnings))
+            Ok((at + t, warnings.iter().map(ToString::to_string).collect()))
         }
     }
 }
@@ -115,10 +116,12 @@ pub fn step_figure(m: &Model, env: &Env, opts: &Opts, points: usize) -> Result<O
     chart.series.push(Series::line(&format!("{} (model)", m.y.name), Colour::Blue, zip(&t, &y)));
     match final_value(&g, &s) {
         Some(yf) => {
-            let (ann, notes, _) =
+            let (ann, notes, found) =
                 super::markers::step_markers(&t, &y, s.at, y0, yf, &m.spec.markers, &m.y);
             chart.annotations.extend(ann);
             out.notes.extend(notes);
+            found.put_into(&mut out);
+            out.put("final_value", yf);
             let du = s.final_value - s.initial;
             if du != 0.0 && m.spec.markers.contains(&loopbook_labs::Marker::Final) {
                 out.notes.push(format!("steady-state gain K = Δy/Δu = {}", num((yf - y0) / du, 4)));
@@ -166,7 +169,7 @@ fn overlay_measured(chart: &mut Chart, out: &mut Output, meas: &Measured, y: &su
                 info.steady_state.map_or("none".to_string(), |v| y.value(v)),
                 f(info.rise_time, "s"),
                 f(info.settling_time, "s"),
-                f(info.overshoot, "%"),
+                f(info.overshoot_pct, "%"),
             ));
         }
         Err(e) => out.notes.push(format!("measured data: {e}")),
@@ -176,8 +179,8 @@ fn overlay_measured(chart: &mut Chart, out: &mut Output, meas: &Measured, y: &su
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
-    use super::super::testutil::{env, model};
     use super::*;
+    use crate::testutil::{env, model};
 
     const STEP: &str = r#"{"id":"s","kind":"step","title":"Motor","plant":"K/(tau*s+1)",
         "markers":["final","tau","rise","settling"],"input":{"initial":2,"final":9,"at":0.1},

@@ -14,12 +14,12 @@ use sim_core::expr::Env;
 use wasm_bindgen::JsCast;
 use web_sys::{Element, HtmlCanvasElement, HtmlInputElement};
 
-use super::{Animation, Model, Opts, Output};
 use crate::dom::{self, Fail, Res};
 use crate::page::Page;
 use crate::plot::backend::CanvasMeasure;
 use crate::plot::format::num;
 use crate::view::{ChartView, ViewRef};
+use loopbook_figures::{Animation, Model, Opts, Output};
 
 struct SliderCtl {
     spec: Slider,
@@ -124,7 +124,9 @@ impl FigureWidget {
         let mut sliders = Vec::new();
         for s in &model.spec.sliders {
             let default = match &s.default {
-                Some(d) => crate::model::Num::new(d).and_then(|n| n.get(&env)).map_err(Fail)?,
+                Some(d) => {
+                    loopbook_figures::model::Num::new(d).and_then(|n| n.get(&env)).map_err(Fail)?
+                }
                 None => page.values.get(&s.name).copied().unwrap_or(s.min),
             };
             let v = saved.get(&s.name).copied().unwrap_or(default);
@@ -331,7 +333,7 @@ impl FigureWidget {
                     let mut w = t.borrow_mut();
                     w.input_at.set(dom::now_ms());
                     let Some(s) = w.sliders.get_mut(i) else { return };
-                    match crate::model::parse_answer(&n2.value()) {
+                    match loopbook_figures::model::parse_answer(&n2.value()) {
                         Ok(v) => s.set(v),
                         Err(_) => s.set(s.value),
                     }
@@ -550,8 +552,16 @@ impl FigureWidget {
         let tbody = dom::el("tbody", "")?;
         for (i, r) in out.rows.iter().enumerate() {
             let tr = dom::el("tr", "")?;
-            for v in [r.w, r.amp_in, r.max_out, r.amp_out, r.delay, r.gain, r.gain_db, r.phase_deg]
-            {
+            for v in [
+                r.w_rad_s,
+                r.amp_in,
+                r.max_out,
+                r.amp_out,
+                r.delay_s,
+                r.gain,
+                r.gain_db,
+                r.phase_deg,
+            ] {
                 tr.append_child(dom::text_el("td", "", &num(v, 4))?.as_ref())?;
             }
             let td = dom::el("td", "")?;
@@ -585,7 +595,7 @@ impl FigureWidget {
         t.append_child(&add)?;
         let t2 = this.clone();
         let inp2 = inp.clone();
-        let go = move || match crate::model::parse_answer(&inp2.value()) {
+        let go = move || match loopbook_figures::model::parse_answer(&inp2.value()) {
             Ok(w) if w > 0.0 && w < 1e6 => {
                 {
                     let mut f = t2.borrow_mut();

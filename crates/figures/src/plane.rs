@@ -1,12 +1,14 @@
 //! The s-plane: pole–zero maps and root loci.
 
 use sim_core::analysis::{damp, poles, zeros};
+use sim_core::control::{rlocus, rlocus_between};
 use sim_core::expr::Env;
 use sim_core::{Complex64, TransferFunction};
 
 use super::{Model, Opts, Output, sim};
-use crate::plot::format::num;
-use crate::plot::{Annotation, Axis, Chart, Colour, Series, Shape};
+use crate::chart::{Annotation, Axis, Chart, Series, Shape};
+use crate::format::num;
+use crate::palette::Colour;
 
 fn axes(title: &str) -> Chart {
     let mut c = Chart::new(
@@ -88,63 +90,18 @@ pub fn pzmap_figure(m: &Model, env: &Env, opts: &Opts) -> Result<Output, String>
     Ok(out)
 }
 
-/// Roots of `den + k·num` (the closed-loop poles of `1 + k·L`).
-fn loop_roots(num_c: &[f64], den: &[f64], k: f64) -> Result<Vec<Complex64>, String> {
-    let n = den.len().max(num_c.len());
-    let pad = |p: &[f64]| {
-        let mut v = vec![0.0; n - p.len()];
-        v.extend_from_slice(p);
-        v
-    };
-    let (a, b) = (pad(den), pad(num_c));
-    let poly: Vec<f64> = a.iter().zip(&b).map(|(d, q)| d + k * q).collect();
-    sim(sim_core::poly::roots(&poly))
-}
-
-/// Orders `next` so that each root continues the nearest branch of `prev`.
-fn match_branches(prev: &[Complex64], next: Vec<Complex64>) -> Vec<Complex64> {
-    if prev.len() != next.len() {
-        return next;
-    }
-    let mut left = next;
-    let mut out = Vec::with_capacity(prev.len());
-    for p in prev {
-        let Some((i, _)) =
-            left.iter().enumerate().min_by(|a, b| (a.1 - p).norm().total_cmp(&(b.1 - p).norm()))
-        else {
-            break;
-        };
-        out.push(left.swap_remove(i));
-    }
-    out
-}
-
 /// The `rlocus` figure: the closed-loop poles of 1 + k·L as k sweeps its range, the open-loop
 /// poles and zeros, and the poles at the slider's gain.
 pub fn rlocus_figure(m: &Model, env: &Env, opts: &Opts) -> Result<Output, String> {
     let l: TransferFunction = m.plant(env, opts)?;
     let name = m.spec.gain.clone().unwrap_or_else(|| "k".into());
     let [lo, hi] = m.spec.gain_range.ok_or("this figure needs `gain_range`")?;
-    let (num_c, den) = (l.num().to_vec(), l.den().to_vec());
-    const N: usize = 400;
-    let mut branches: Vec<Vec<(f64, f64)>> = Vec::new();
-    let mut prev: Vec<Complex64> = Vec::new();
-    let mut stable_ks: Vec<f64> = Vec::new();
-    for i in 0..=N {
-        let u = i as f64 / N as f64;
-        let k = lo + (hi - lo) * u * u;
-        let roots = match_branches(&prev, loop_roots(&num_c, &den, k)?);
-        if branches.len() != roots.len() {
-            branches = vec![Vec::new(); roots.len()];
-        }
-        for (b, r) in branches.iter_mut().zip(&roots) {
-            b.push((r.re, r.im));
-        }
-        if roots.iter().all(|r| r.re < -1e-9) {
-            stable_ks.push(k);
-        }
-        prev = roots;
-    }
+    let locus = sim(rlocus_between(&l, lo, hi))?;
+    let branches: Vec<Vec<(f64, f64)>> = (0..locus.branches())
+        .map(|j| locus.branch(j).iter().map(|p| (p.re, p.im)).collect())
+        .collect();
+    let stable_ks: Vec<f64> =
+        locus.k.iter().zip(&locus.stable).filter(|(_, s)| **s).map(|(k, _)| *k).collect();
     let mut c = axes(&m.spec.title);
     let mut all: Vec<Complex64> = Vec::new();
     for (i, b) in branches.into_iter().enumerate() {
@@ -172,8 +129,9 @@ pub fn rlocus_figure(m: &Model, env: &Env, opts: &Opts) -> Result<Output, String
     ));
     let mut out = Output::default();
     if let Some(&k) = env.get(&name) {
-        let at = loop_roots(&num_c, &den, k)?;
-        for r in &at {
+        let at = sim(rlocus(&l, Some(&[k])))?;
+        let poles_at = at.poles.first().cloned().unwrap_or_default();
+        for r in &poles_at {
             c.annotations.push(Annotation::Point {
                 x: r.re,
                 y: r.im,
@@ -181,14 +139,14 @@ pub fn rlocus_figure(m: &Model, env: &Env, opts: &Opts) -> Result<Output, String
                 label: String::new(),
             });
         }
-        let stable = at.iter().all(|r| r.re < -1e-9);
+        let stable = at.stable.first().copied().unwrap_or(false);
         out.notes.push(format!(
             "at {name} = {}: closed-loop poles {} ({})",
             num(k, 4),
-            at.iter().map(complex).collect::<Vec<_>>().join(", "),
+            poles_at.iter().map(complex).collect::<Vec<_>>().join(", "),
             if stable { "stable" } else { "not asymptotically stable" }
         ));
-        all.extend(at);
+        all.extend(poles_at);
     }
     match (stable_ks.first(), stable_ks.last()) {
         (Some(a), Some(b)) => out.notes.push(format!(
@@ -210,8 +168,8 @@ pub fn rlocus_figure(m: &Model, env: &Env, opts: &Opts) -> Result<Output, String
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
-    use super::super::testutil::{env, model};
     use super::*;
+    use crate::testutil::{env, model};
 
     #[test]
     fn pzmap_lists_poles_with_damping() {

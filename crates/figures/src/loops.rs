@@ -13,9 +13,10 @@ use sim_core::lti::{feedback, series};
 
 use super::time::{final_value, grid, step_signal, time_axis, window};
 use super::{Model, Opts, Output, sim};
+use crate::chart::{Axis, Chart, Series, Style};
+use crate::format::num;
 use crate::model::StepValues;
-use crate::plot::format::num;
-use crate::plot::{Axis, Chart, Colour, Series, Style};
+use crate::palette::Colour;
 
 /// The loop's transfer functions from the reference.
 #[derive(Debug, Clone)]
@@ -112,7 +113,7 @@ pub fn closed_loop_figure(
     }
     if let Some(yf) = final_value(&l.y, &run.reference) {
         let y0 = run.y.first().copied().unwrap_or(0.0);
-        let (ann, notes, _) = super::markers::step_markers(
+        let (ann, notes, found) = super::markers::step_markers(
             &run.t,
             &run.y,
             run.reference.at,
@@ -123,23 +124,55 @@ pub fn closed_loop_figure(
         );
         chart.annotations.extend(ann);
         out.notes.extend(notes);
+        found.put_into(&mut out);
+        out.put("final_value", yf);
     }
     let e_end = run.e.last().copied().unwrap_or(f64::NAN);
-    if l.stable {
+    // The error at the end of the plot is the steady-state error only once the output has
+    // settled (into ±2 % of its final value) before the end.
+    let settled = final_value(&l.y, &run.reference).is_some_and(|yf| {
+        let start = run.t.partition_point(|&v| v < run.reference.at);
+        let t_rel: Vec<f64> =
+            run.t.get(start..).unwrap_or(&[]).iter().map(|v| v - run.reference.at).collect();
+        let y0 = run.y.first().copied().unwrap_or(0.0);
+        let opts = sim_core::response::StepInfoOptions {
+            y_final: Some(yf),
+            y_init: Some(y0),
+            ..sim_core::response::StepInfoOptions::default()
+        };
+        sim_core::response::stepinfo_data(&t_rel, run.y.get(start..).unwrap_or(&[]), &opts)
+            .is_ok_and(|i| i.settling_time.is_some())
+    });
+    if l.stable && !settled {
+        let t_end = run.t.last().copied().unwrap_or(0.0);
+        let mut line = format!(
+            "the output has not settled by the end of the plot (t = {} s), so the steady-state error cannot be read off it yet",
+            num(t_end, 3)
+        );
+        if let Some(th) = &m.ess_theory {
+            let theory = th.number(env)?;
+            out.put("ess_theory", theory);
+            line.push_str(&format!("; theory {} gives {}", th.src, m.y.value(theory)));
+        }
+        out.notes.push(line);
+    }
+    if l.stable && settled {
         let mut line = format!(
             "steady-state error e_ss = {} (simulated, at t = {} s)",
             m.y.value(e_end),
             num(run.t.last().copied().unwrap_or(0.0), 3)
         );
+        out.put("ess_simulated", e_end);
         if let Some(th) = &m.ess_theory {
             let theory = th.number(env)?;
+            out.put("ess_theory", theory);
             let diff = if theory != 0.0 {
                 format!("{} % apart", num(100.0 * (e_end - theory).abs() / theory.abs(), 2))
             } else {
                 format!("difference {}", num((e_end - theory).abs(), 3))
             };
             line.push_str(&format!("; theory {} gives {} ({diff})", th.src, m.y.value(theory)));
-            chart.annotations.push(crate::plot::Annotation::Note {
+            chart.annotations.push(crate::chart::Annotation::Note {
                 lines: vec![
                     format!("e_ss simulated {}", m.y.value(e_end)),
                     format!("e_ss theory {}", m.y.value(theory)),
@@ -155,6 +188,7 @@ pub fn closed_loop_figure(
             uc.y.include_zero = true;
             uc.series.push(Series::line("control effort u", Colour::Orange, zip(&run.t, u)));
             let peak = u.iter().copied().map(f64::abs).fold(0.0, f64::max);
+            out.put("u_peak", peak);
             out.notes.push(format!("largest control effort |u| = {}", m.u.value(peak)));
             out.charts.push(uc);
         }
@@ -172,8 +206,8 @@ pub fn closed_loop_figure(
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
-    use super::super::testutil::{env, model};
     use super::*;
+    use crate::testutil::{env, model};
 
     const P: &str = r#"{"id":"p","kind":"closed-loop","title":"P control","plant":"K/(tau*s+1)",
         "controller":"Kp","reference":{"final":"r_ref"},"ess_theory":"r_ref/(1 + Kp*K)",
@@ -229,5 +263,24 @@ mod tests {
         let out = m.compute(&env(&[("Kp", 2.82), ("Kd", 0.897)]), &Opts::default()).unwrap();
         assert_eq!(out.charts.len(), 1);
         assert!(out.warnings.iter().any(|w| w.contains("improper")));
+    }
+
+    #[test]
+    fn an_unsettled_loop_reports_no_steady_state_error() {
+        // PI with Kp = 0, Ki = 0.5 on 2.42/(0.0705 s + 1): ζ ≈ 1.7, a slow pole near −1.3 1/s,
+        // far from settled at 0.8 s (analytic), so the error at the end is no e_ss.
+        let m = model(
+            r#"{"id":"p","kind":"closed-loop","title":"PI","plant":"K/(tau*s+1)",
+            "controller":"pid(Kp, Ki)","reference":{"final":15},"ess_theory":"0","t_final":0.8}"#,
+        );
+        let e = env(&[("K", 2.42), ("tau", 0.0705), ("Kp", 0.0), ("Ki", 0.5)]);
+        let out = m.compute(&e, &Opts::default()).unwrap();
+        assert!(out.notes.iter().any(|n| n.contains("has not settled")), "{:?}", out.notes);
+        assert_eq!(out.key("ess_simulated"), None);
+        assert_eq!(out.key("ess_theory"), Some(0.0));
+        // With the designed gains it settles, and the simulated e_ss is the theory's 0.
+        let e = env(&[("K", 2.42), ("tau", 0.0705), ("Kp", 0.52), ("Ki", 11.65)]);
+        let out = m.compute(&e, &Opts::default()).unwrap();
+        assert!(out.key("ess_simulated").unwrap().abs() < 0.02 * 15.0, "{:?}", out.notes);
     }
 }

@@ -7,8 +7,9 @@ use sim_core::expr::Env;
 
 use super::time::{grid, step_signal, time_axis, window};
 use super::{Animation, Model, Opts, Output, sim};
-use crate::plot::format::num;
-use crate::plot::{Annotation, Axis, Chart, Colour, Series, Style};
+use crate::chart::{Annotation, Axis, Chart, Series, Style};
+use crate::format::num;
+use crate::palette::Colour;
 
 /// The `ball-beam` figure.
 pub fn ball_beam_figure(
@@ -104,8 +105,8 @@ pub fn ball_beam_figure(
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
-    use super::super::testutil::{env, model};
     use super::*;
+    use crate::testutil::{env, model};
 
     #[test]
     fn open_loop_the_ball_rolls_off() {

@@ -5,11 +5,13 @@ use std::f64::consts::PI;
 
 use sim_core::TransferFunction;
 use sim_core::expr::Env;
+use sim_core::ident::SineOptions;
 use sim_core::response::{Hold, auto_time, lsim};
 
 use super::{FreqRow, Model, Opts, Output, sim};
-use crate::plot::format::num;
-use crate::plot::{Annotation, Axis, Chart, Colour, Series};
+use crate::chart::{Annotation, Axis, Chart, Series};
+use crate::format::num;
+use crate::palette::Colour;
 
 /// A simulated sine run.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,70 +21,10 @@ pub struct SineRun {
     pub y: Vec<f64>,
 }
 
-/// Where a sampled signal peaks in `[t0, t1]`: time and value, refined by a parabola through
-/// the largest sample and its neighbours.
-fn peak_in(t: &[f64], y: &[f64], t0: f64, t1: f64) -> Option<(f64, f64)> {
-    let lo = t.partition_point(|&v| v < t0);
-    let hi = t.partition_point(|&v| v <= t1);
-    let mut best: Option<usize> = None;
-    for k in lo..hi {
-        if best.is_none_or(|b| y.get(k) > y.get(b)) {
-            best = Some(k);
-        }
-    }
-    let k = best?;
-    let (tk, yk) = (*t.get(k)?, *y.get(k)?);
-    match (k.checked_sub(1).and_then(|j| y.get(j)), y.get(k + 1), t.get(k + 1)) {
-        (Some(&ya), Some(&yb), Some(&tb)) => {
-            let dt = tb - tk;
-            let denom = ya - 2.0 * yk + yb;
-            if denom < 0.0 {
-                let d = (0.5 * (ya - yb) / denom).clamp(-1.0, 1.0);
-                Some((tk + d * dt, yk - 0.25 * (ya - yb) * d))
-            } else {
-                Some((tk, yk))
-            }
-        }
-        _ => Some((tk, yk)),
-    }
-}
-
-/// Measures a steady sine response at `w` rad/s: over the last period, the output amplitude
-/// (half the peak-to-peak) and largest value; the delay from an input peak to the next output
-/// peak; and from those the gain and the phase (−360° · delay / period).
+/// Measures a steady sine response at `w` rad/s with sim-core's least-squares phasor fit over
+/// the last whole periods (`sim_core::ident::measure_sine`); `None` when the run is too short.
 pub fn measure(run: &SineRun, w: f64) -> Option<FreqRow> {
-    let period = 2.0 * PI / w;
-    let t_end = *run.t.last()?;
-    if t_end < 2.0 * period {
-        return None;
-    }
-    let last = (t_end - period, t_end);
-    let window = |v: &[f64]| {
-        let lo = run.t.partition_point(|&x| x < last.0);
-        let s = v.get(lo..).unwrap_or(&[]);
-        let max = s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let min = s.iter().copied().fold(f64::INFINITY, f64::min);
-        (max, min)
-    };
-    let (u_max, u_min) = window(&run.u);
-    let (y_max, y_min) = window(&run.y);
-    let amp_in = (u_max - u_min) / 2.0;
-    let amp_out = (y_max - y_min) / 2.0;
-    let (tu, _) = peak_in(&run.t, &run.u, t_end - 2.0 * period, t_end - period)?;
-    let (ty, _) = peak_in(&run.t, &run.y, tu, tu + period)?;
-    let delay = (ty - tu).rem_euclid(period);
-    let gain = amp_out / amp_in;
-    let row = FreqRow {
-        w,
-        amp_in,
-        max_out: y_max,
-        amp_out,
-        delay,
-        gain,
-        gain_db: 20.0 * gain.log10(),
-        phase_deg: -360.0 * delay / period,
-    };
-    [row.amp_in, row.amp_out, row.delay, row.gain].iter().all(|v| v.is_finite()).then_some(row)
+    sim_core::ident::measure_sine(&run.t, &run.u, &run.y, w, &SineOptions { periods: Some(2) }).ok()
 }
 
 /// Simulates `amplitude · sin(w t)` into `g` long enough for the transient to die out (or up
@@ -140,19 +82,22 @@ pub fn sine_figure(m: &Model, env: &Env, opts: &Opts, points: usize) -> Result<O
         Some(row) => {
             let period = 2.0 * PI / w;
             let t_end = r.t.last().copied().unwrap_or(0.0);
-            if let Some((tu, _)) = peak_in(&r.t, &r.u, t_end - 2.0 * period, t_end - period) {
-                let level = row.max_out;
-                chart.annotations.push(Annotation::Span {
-                    from: (tu, level),
-                    to: (tu + row.delay, level),
-                    colour: Colour::BluishGreen,
-                    label: format!("delay {} s", num(row.delay, 3)),
-                });
-            }
+            // An input peak (where ωt + φ = π/2) in the last-but-one period, and the output's
+            // peak a delay later.
+            let first = (PI / 2.0 - row.input.phase_rad) / w;
+            let k = ((t_end - 2.0 * period - first) / period).ceil();
+            let tu = first + k * period;
+            let level = row.max_out;
+            chart.annotations.push(Annotation::Span {
+                from: (tu, level),
+                to: (tu + row.delay_s, level),
+                colour: Colour::BluishGreen,
+                label: format!("delay {} s", num(row.delay_s, 3)),
+            });
             chart.annotations.push(Annotation::Note {
                 lines: vec![
                     format!("amplitude ratio {} ({} dB)", num(row.gain, 3), num(row.gain_db, 3)),
-                    format!("delay {} s, phase {}°", num(row.delay, 3), num(row.phase_deg, 3)),
+                    format!("delay {} s, phase {}°", num(row.delay_s, 3), num(row.phase_deg, 3)),
                 ],
             });
             out.notes.push(format!(
@@ -164,11 +109,14 @@ pub fn sine_figure(m: &Model, env: &Env, opts: &Opts, points: usize) -> Result<O
                 num(row.gain_db, 3)
             ));
             out.notes.push(format!(
-                "delay between peaks {} s, phase {}° (−360° × delay / period, period {} s)",
-                num(row.delay, 3),
+                "delay {} s, phase {}° (−360° × delay / period, period {} s; from a least-squares fit of both sines)",
+                num(row.delay_s, 3),
                 num(row.phase_deg, 3),
                 num(period, 3)
             ));
+            out.put("gain", row.gain);
+            out.put("phase_deg", row.phase_deg);
+            out.put("delay_s", row.delay_s);
             out.rows.push(row);
         }
         None => {
@@ -182,8 +130,8 @@ pub fn sine_figure(m: &Model, env: &Env, opts: &Opts, points: usize) -> Result<O
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
-    use super::super::testutil::{env, model};
     use super::*;
+    use crate::testutil::{env, model};
     use sim_core::lti::tf;
 
     #[test]
@@ -198,7 +146,7 @@ mod tests {
             let phase = -(w * tau).atan().to_degrees();
             assert!((row.gain - gain).abs() < 0.005 * gain, "w={w}: {} vs {gain}", row.gain);
             assert!((row.phase_deg - phase).abs() < 1.0, "w={w}: {} vs {phase}", row.phase_deg);
-            assert!((row.delay - (-phase.to_radians() / w)).abs() < 0.02 / w);
+            assert!((row.delay_s - (-phase.to_radians() / w)).abs() < 0.02 / w);
         }
     }
 

@@ -1,30 +1,32 @@
 //! Step-response markers: the final value, τ at 63.2 %, the 10–90 % rise, the ±2 % settling
-//! band, overshoot and peak, following sim-core's `stepinfo` (MATLAB's definitions). Each
-//! marker is an annotation on the chart and a line of text under it.
+//! band, overshoot and peak. Every number comes from sim-core's `stepinfo_data` (MATLAB's
+//! definitions), which carries the crossing times a marker is drawn at; nothing is measured
+//! here. Each marker is an annotation on the chart and a line of text under it.
 
 use loopbook_labs::Marker;
 use sim_core::response::{StepInfoOptions, stepinfo_data};
 
 use super::Signal;
-use crate::plot::format::num;
-use crate::plot::{Annotation, Colour};
+use crate::chart::Annotation;
+use crate::format::num;
+use crate::palette::Colour;
 
-/// The first time `y` crosses `level` (interpolated), searching from `from`.
-pub fn crossing(t: &[f64], y: &[f64], level: f64, from: usize) -> Option<f64> {
-    let n = t.len().min(y.len());
-    let start = from.min(n);
-    let above = |v: f64| v >= level;
-    let first = *y.get(start)?;
-    let initially = above(first);
-    for k in start + 1..n {
-        let (ya, yb) = (*y.get(k - 1)?, *y.get(k)?);
-        if above(yb) != initially {
-            let (ta, tb) = (*t.get(k - 1)?, *t.get(k)?);
-            let f = if yb != ya { (level - ya) / (yb - ya) } else { 0.0 };
-            return Some(ta + f.clamp(0.0, 1.0) * (tb - ta));
+impl Found {
+    /// The numbers as the output's key numbers.
+    pub fn put_into(&self, out: &mut crate::Output) {
+        for (name, v) in [
+            ("tau_s", self.tau),
+            ("rise_time_s", self.rise),
+            ("settling_time_s", self.settling),
+            ("overshoot_pct", self.overshoot),
+            ("peak", self.peak.map(|p| p.1)),
+            ("peak_time_s", self.peak.map(|p| p.0)),
+        ] {
+            if let Some(v) = v {
+                out.put(name, v);
+            }
         }
     }
-    None
 }
 
 /// What the markers found, for the notes and the tests.
@@ -65,6 +67,7 @@ pub fn step_markers(
         StepInfoOptions { y_final: Some(yf), y_init: Some(y0), ..StepInfoOptions::default() };
     let info = stepinfo_data(&t_rel, y_rel, &opts).unwrap_or_default();
     let level = |f: f64| y0 + f * change;
+    let tau_level = 1.0 - (-1.0f64).exp();
     for m in wanted {
         match m {
             Marker::Final => {
@@ -75,19 +78,19 @@ pub fn step_markers(
                 });
                 notes.push(format!("final value {}", sig.value(yf)));
             }
-            Marker::Tau => match crossing(t, y, level(0.632), start) {
-                Some(tc) => {
-                    let tau = tc - at;
+            Marker::Tau => match info.time_63_percent {
+                Some(tau) => {
+                    let tc = at + tau;
                     found.tau = Some(tau);
                     ann.push(Annotation::Point {
                         x: tc,
-                        y: level(0.632),
+                        y: level(tau_level),
                         colour: Colour::Vermillion,
                         label: format!("63.2 % at τ = {} s", num(tau, 3)),
                     });
                     ann.push(Annotation::Span {
-                        from: (at, level(0.632)),
-                        to: (tc, level(0.632)),
+                        from: (at, level(tau_level)),
+                        to: (tc, level(tau_level)),
                         colour: Colour::Vermillion,
                         label: String::new(),
                     });
@@ -98,36 +101,32 @@ pub fn step_markers(
                 }
                 None => notes.push("τ: the response does not reach 63.2 % of the change".into()),
             },
-            Marker::Rise => {
-                let t10 = crossing(t, y, level(0.1), start);
-                let t90 = crossing(t, y, level(0.9), start);
-                match (t10, t90, info.rise_time) {
-                    (Some(a), Some(b), Some(r)) => {
-                        found.rise = Some(r);
-                        ann.push(Annotation::Point {
-                            x: a,
-                            y: level(0.1),
-                            colour: Colour::BluishGreen,
-                            label: "10 %".into(),
-                        });
-                        ann.push(Annotation::Point {
-                            x: b,
-                            y: level(0.9),
-                            colour: Colour::BluishGreen,
-                            label: "90 %".into(),
-                        });
-                        ann.push(Annotation::Span {
-                            from: (a, level(0.5)),
-                            to: (b, level(0.5)),
-                            colour: Colour::BluishGreen,
-                            label: format!("rise {} s", num(r, 3)),
-                        });
-                        notes.push(format!("rise time (10 → 90 %) {} s", num(r, 3)));
-                    }
-                    _ => notes
-                        .push("rise time: the response does not reach 90 % of the change".into()),
+            Marker::Rise => match (info.rise_start_time, info.rise_end_time, info.rise_time) {
+                (Some(a), Some(b), Some(r)) => {
+                    let (a, b) = (at + a, at + b);
+                    found.rise = Some(r);
+                    ann.push(Annotation::Point {
+                        x: a,
+                        y: level(0.1),
+                        colour: Colour::BluishGreen,
+                        label: "10 %".into(),
+                    });
+                    ann.push(Annotation::Point {
+                        x: b,
+                        y: level(0.9),
+                        colour: Colour::BluishGreen,
+                        label: "90 %".into(),
+                    });
+                    ann.push(Annotation::Span {
+                        from: (a, level(0.5)),
+                        to: (b, level(0.5)),
+                        colour: Colour::BluishGreen,
+                        label: format!("rise {} s", num(r, 3)),
+                    });
+                    notes.push(format!("rise time (10 → 90 %) {} s", num(r, 3)));
                 }
-            }
+                _ => notes.push("rise time: the response does not reach 90 % of the change".into()),
+            },
             Marker::Settling => {
                 let band = 0.02 * change.abs();
                 ann.push(Annotation::Band {
@@ -150,20 +149,12 @@ pub fn step_markers(
                 }
             }
             Marker::Overshoot | Marker::Peak => {
-                // The extreme in the direction of the step.
-                let mut best: Option<(f64, f64)> = None;
-                for (k, &v) in y.iter().enumerate().skip(start) {
-                    let s = (v - y0) * change.signum();
-                    if let Some(&tk) = t.get(k)
-                        && best.is_none_or(|(_, bv)| s > (bv - y0) * change.signum())
-                    {
-                        best = Some((tk, v));
-                    }
-                }
-                let Some((tp, yp)) = best else { continue };
+                // Where the response is furthest in the direction of the step.
+                let Some(tp) = info.overshoot_time.map(|v| at + v) else { continue };
+                let os = info.overshoot_pct.unwrap_or(0.0);
+                let yp = level(1.0 + os / 100.0);
                 // With both markers the peak point carries both labels, once.
                 let both = wanted.contains(&Marker::Peak) && wanted.contains(&Marker::Overshoot);
-                let os = info.overshoot.unwrap_or(0.0);
                 if *m == Marker::Peak {
                     found.peak = Some((tp, yp));
                     let mut label = format!("peak {} at {} s", num(yp, 4), num(tp - at, 3));
@@ -204,16 +195,6 @@ pub fn step_markers(
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-
-    #[test]
-    fn crossings_interpolate() {
-        let t = [0.0, 1.0, 2.0];
-        let y = [0.0, 1.0, 2.0];
-        assert_eq!(crossing(&t, &y, 1.5, 0), Some(1.5));
-        assert_eq!(crossing(&t, &y, 5.0, 0), None);
-        let down = [2.0, 1.0, 0.0];
-        assert_eq!(crossing(&t, &down, 0.5, 0), Some(1.5));
-    }
 
     #[test]
     fn first_order_markers_match_the_analytic_values() {

@@ -1,26 +1,40 @@
-//! Figures: from a lab's figure spec and the current variable values to charts.
+//! # loopbook-figures: the figure models
 //!
-//! [`Model`] is a figure spec with its expressions parsed once. [`Model::compute`] evaluates
-//! them with the parameters and sliders, simulates with sim-core and returns [`Output`]: the
-//! charts to draw, the numbers to print under them and, for the ball and beam, the animation.
-//! Nothing here touches the page, so every kind is tested natively; `widget` puts them on the
-//! page.
+//! From a lab's figure spec and the current values of its parameters and sliders to what a
+//! chart draws: [`Model`] is a figure spec with its expressions parsed once, and
+//! [`Model::compute`] evaluates them, simulates with sim-core and returns an [`Output`]: the
+//! [`Chart`](chart::Chart)s (series, markers, notes), the numbers printed under them, the rows
+//! of a frequency table and, for the ball and beam, the animation.
+//!
+//! Nothing here touches a page or draws a pixel, and nothing here computes a number that
+//! sim-core could: the figure modules call sim-core and arrange its results. The browser crate
+//! puts the output on the page; the native lab test computes every figure of every lab through
+//! this same code.
+
+#![cfg_attr(
+    test,
+    allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
 
 pub mod beam;
+pub mod chart;
+pub mod facts;
+pub mod format;
 pub mod freq;
 pub mod loops;
 pub mod markers;
+pub mod model;
+pub mod palette;
 pub mod plane;
 pub mod sine;
 pub mod time;
-pub mod widget;
 
 use loopbook_labs::{FigureKind, FigureSpec, Marker};
 use sim_core::TransferFunction;
 use sim_core::expr::Env;
 
+use crate::chart::Chart;
 use crate::model::{Expr, Num, Step};
-use crate::plot::Chart;
 
 /// Name and unit of a signal.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,7 +62,7 @@ impl Signal {
 
     /// A value with this signal's unit.
     pub fn value(&self, v: f64) -> String {
-        let n = crate::plot::format::num(v, 3);
+        let n = crate::format::num(v, 3);
         if self.unit.is_empty() { n } else { format!("{n} {}", self.unit) }
     }
 }
@@ -91,18 +105,8 @@ pub struct Animation {
     pub ball_radius: f64,
 }
 
-/// One row of a frequency-response table.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FreqRow {
-    pub w: f64,
-    pub amp_in: f64,
-    pub max_out: f64,
-    pub amp_out: f64,
-    pub delay: f64,
-    pub gain: f64,
-    pub gain_db: f64,
-    pub phase_deg: f64,
-}
+/// One row of a frequency-response table: sim-core's measurement of a sine run.
+pub type FreqRow = sim_core::ident::FreqPoint;
 
 /// What a figure shows for one set of variable values.
 #[derive(Debug, Clone, Default)]
@@ -114,6 +118,21 @@ pub struct Output {
     pub warnings: Vec<String>,
     pub animation: Option<Animation>,
     pub rows: Vec<FreqRow>,
+    /// The numbers the figure shows, by a stable name with its unit (`ess_simulated`,
+    /// `ess_theory`, `tau_s`, `cutoff_rad_s`, …): what tests and text alternatives read,
+    /// rather than parsing the notes.
+    pub key_numbers: Vec<(String, f64)>,
+}
+
+impl Output {
+    /// A key number by name.
+    pub fn key(&self, name: &str) -> Option<f64> {
+        self.key_numbers.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
+    }
+
+    pub(crate) fn put(&mut self, name: &str, value: f64) {
+        self.key_numbers.push((name.to_owned(), value));
+    }
 }
 
 /// A figure spec with its expressions parsed.
@@ -214,6 +233,7 @@ pub(crate) fn sim<T>(r: sim_core::Result<T>) -> Result<T, String> {
     r.map_err(|e| e.to_string())
 }
 
+/// Helpers for the figure modules' tests.
 #[cfg(test)]
 pub(crate) mod testutil {
     #![allow(clippy::unwrap_used)]
