@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use loopbook_labs::render::html::escape;
 use loopbook_labs::render::{RenderedLab, render_labs};
 
 /// One HTML page of the site.
@@ -113,31 +114,10 @@ fn fill(shell: &str, page: &Page, nav: &str) -> String {
         .replace("{{body}}", &page.body)
 }
 
-/// Escapes text for HTML element content and attribute values.
-pub fn escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
     use super::*;
-
-    #[test]
-    fn escape_covers_attribute_quotes() {
-        assert_eq!(escape(r#"<a href="x">&'"#), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;");
-    }
 
     #[test]
     fn every_url_in_the_shell_is_relative() {

@@ -1,0 +1,188 @@
+//! The static site: build, serve, browser tests and the web benchmark.
+//!
+//! - this module builds the site (below);
+//! - `wasm` compiles the wasm modules and runs wasm-bindgen and wasm-opt on them;
+//! - `patch` repairs what Debian's wasm-opt mis-writes in a module;
+//! - `server` is the static file server of `serve` and of the browser tests;
+//! - `browser` runs the browser tests and the web benchmark;
+//! - `site` renders the pages from `labs/`.
+//!
+//! `cargo xtask build` writes a self-contained site to `dist/`:
+//! - `pkg/` holds the wasm modules (built with the `wasm-release` profile, passed through
+//!   `wasm-bindgen --target web` and, when binaryen is present, `wasm-opt -Oz --converge`);
+//! - the files of `www/` (style sheet, bootstrap module, icon) are copied as they are;
+//! - every page is an HTML file at the top level of `dist/`, so every URL in the site is relative
+//!   and the site works from any static host under any sub-path.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::sh;
+
+mod browser;
+mod patch;
+mod server;
+mod site;
+mod wasm;
+
+pub use browser::{bench, test};
+pub use server::serve;
+use wasm::{build_wasm, optimise_wasm};
+pub use wasm::{ensure_wasm_bindgen, target_dir};
+
+/// The file `build` leaves in `dist/` so that a later build may delete the folder safely.
+pub(super) const MARKER: &str = ".loopbook-dist";
+pub(super) const WASM_TARGET: &str = "wasm32-unknown-unknown";
+pub(super) const WASM_PROFILE: &str = "wasm-release";
+pub(super) const WASM_FEATURES: &[&str] = &[
+    "--enable-bulk-memory",
+    "--enable-mutable-globals",
+    "--enable-nontrapping-float-to-int",
+    "--enable-sign-ext",
+    "--enable-multivalue",
+    "--enable-reference-types",
+];
+
+pub(super) struct BuildOptions {
+    pub(super) out: PathBuf,
+    pub(super) optimise: bool,
+}
+
+pub(super) fn parse_build_args(args: &[String]) -> Result<(BuildOptions, Vec<String>), String> {
+    let mut opts = BuildOptions { out: sh::root().join("dist"), optimise: true };
+    let mut rest = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => {
+                let v = it.next().ok_or("`--out` needs a folder")?;
+                opts.out = PathBuf::from(v);
+            }
+            "--no-wasm-opt" => opts.optimise = false,
+            _ => rest.push(a.clone()),
+        }
+    }
+    Ok((opts, rest))
+}
+
+/// Builds the site into `dist/` (or `--out DIR`) and returns that folder.
+pub fn build(args: &[String]) -> Result<PathBuf, String> {
+    let (opts, rest) = parse_build_args(args)?;
+    if let Some(a) = rest.first() {
+        return Err(format!("`build` does not know `{a}` (it takes --out DIR and --no-wasm-opt)"));
+    }
+    build_with(&opts)
+}
+
+/// The wasm modules of the site, as (name, package, features): the lab pages', the in-lab
+/// bench page's (feature `bench`), so that a lab page does not download the bench, and the
+/// import module that a lab page loads only when a student imports a file.
+const MODULES: &[(&str, &str, &[&str])] = &[
+    ("loopbook_web", "loopbook-web", &[]),
+    ("loopbook_bench", "loopbook-web", &["bench"]),
+    ("loopbook_import", "loopbook-import", &[]),
+];
+
+pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
+    let root = sh::root();
+    let bindgen = ensure_wasm_bindgen()?;
+    let mut built = Vec::new();
+    for (name, package, features) in MODULES {
+        built.push((*name, build_wasm(name, package, features)?));
+    }
+    prepare_out_dir(&opts.out)?;
+    let pkg = opts.out.join("pkg");
+    let pkg_s = path_str(&pkg)?;
+    let mut sizes = Vec::new();
+    for (name, wasm) in &built {
+        let wasm_s = path_str(wasm)?;
+        sh::run(
+            &bindgen,
+            &["--target", "web", "--no-typescript", "--out-name", name, "--out-dir", pkg_s, wasm_s],
+        )?;
+        let bg = pkg.join(format!("{name}_bg.wasm"));
+        let raw = file_len(&bg)?;
+        if opts.optimise {
+            optimise_wasm(&bg)?;
+        }
+        let shipped = std::fs::read(&bg).map_err(|e| format!("could not read wasm: {e}"))?;
+        sizes.push((*name, raw, shipped.len(), gzip_len(&shipped)));
+    }
+    copy_www(&root.join("www"), &opts.out)?;
+    site::render(&root, &opts.out)?;
+    std::fs::write(opts.out.join(MARKER), "written by cargo xtask build\n")
+        .map_err(|e| format!("could not write {}: {e}", opts.out.join(MARKER).display()))?;
+    for (name, raw, size, gz) in sizes {
+        eprintln!(
+            "xtask: {name}_bg.wasm: {raw} bytes after wasm-bindgen, {size} bytes shipped, {gz} bytes gzip"
+        );
+    }
+    eprintln!("xtask: site written to {}", opts.out.display());
+    Ok(opts.out.clone())
+}
+
+/// Empties `out`, refusing to delete a folder that a build did not write.
+fn prepare_out_dir(out: &Path) -> Result<(), String> {
+    if out.exists() {
+        let empty = std::fs::read_dir(out).map(|mut d| d.next().is_none()).unwrap_or(false);
+        if !empty && !out.join(MARKER).exists() {
+            return Err(format!(
+                "{} exists and was not written by `cargo xtask build`; remove it or pass --out",
+                out.display()
+            ));
+        }
+        std::fs::remove_dir_all(out)
+            .map_err(|e| format!("could not empty {}: {e}", out.display()))?;
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("could not create {}: {e}", out.display()))
+}
+
+/// Copies the static shell. Files whose names start with `_` are templates used by the page
+/// renderer and are not copied.
+fn copy_www(www: &Path, out: &Path) -> Result<(), String> {
+    let entries =
+        std::fs::read_dir(www).map_err(|e| format!("could not read {}: {e}", www.display()))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| e.to_string())?;
+        let name = entry.file_name();
+        let name_s = name.to_string_lossy();
+        if name_s.starts_with('_') || name_s.starts_with('.') {
+            continue;
+        }
+        let from = entry.path();
+        let to = out.join(&name);
+        if from.is_dir() {
+            std::fs::create_dir_all(&to).map_err(|e| e.to_string())?;
+            copy_www(&from, &to)?;
+        } else {
+            std::fs::copy(&from, &to)
+                .map_err(|e| format!("could not copy {}: {e}", from.display()))?;
+        }
+    }
+    Ok(())
+}
+
+pub(super) fn path_str(p: &Path) -> Result<&str, String> {
+    p.to_str().ok_or_else(|| format!("path is not UTF-8: {}", p.display()))
+}
+
+pub(super) fn file_len(p: &Path) -> Result<u64, String> {
+    std::fs::metadata(p).map(|m| m.len()).map_err(|e| format!("{}: {e}", p.display()))
+}
+
+/// Size of `data` after gzip -9, using the system's gzip (0 when it is missing).
+pub fn gzip_len(data: &[u8]) -> usize {
+    let child = std::process::Command::new("gzip")
+        .args(["-9", "-c"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn();
+    let Ok(mut child) = child else { return 0 };
+    if let Some(mut stdin) = child.stdin.take() {
+        let data = data.to_vec();
+        std::thread::spawn(move || {
+            let _ = stdin.write_all(&data);
+        });
+    }
+    child.wait_with_output().map(|o| o.stdout.len()).unwrap_or(0)
+}
