@@ -21,6 +21,7 @@ pub mod chart;
 pub mod facts;
 pub mod format;
 pub mod freq;
+pub mod layout;
 pub mod loops;
 pub mod markers;
 pub mod model;

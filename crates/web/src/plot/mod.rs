@@ -27,6 +27,7 @@ use plotters_backend::text_anchor::{HPos, Pos, VPos};
 
 // The chart model comes from the figures crate; this module only draws it.
 pub use loopbook_figures::chart::*;
+pub use loopbook_figures::layout::{self, Item, Layout, Placed, Rect};
 pub use loopbook_figures::palette::Colour;
 pub use loopbook_figures::{format, palette};
 
@@ -68,15 +69,19 @@ pub(crate) const FONT: plotters::style::FontFamily<'static> =
 /// The drawing area every chart is drawn on.
 pub(crate) type Area = DrawingArea<backend::Recorder, Shift>;
 
-/// A chart drawn into a list of operations, and where its plotting area landed.
+/// A chart drawn into a list of operations, where its plotting area landed and the boxes of
+/// its labels.
 #[derive(Debug, Clone)]
 pub struct Drawing {
     pub ops: Vec<backend::Op>,
     pub frame: Frame,
+    /// Every label box drawn (annotation labels, notes, the legend, side-list markers), as
+    /// the layout placed them.
+    pub labels: Vec<Placed>,
 }
 
 /// Draws `chart` showing `view` on a `size` pixel surface, with every size multiplied by
-/// `scale`. Either axis may be logarithmic.
+/// `scale`. Either axis may be logarithmic. The labels go where [`layout::layout`] puts them.
 pub fn draw(
     chart: &Chart,
     view: &View,
@@ -87,14 +92,21 @@ pub fn draw(
     let (rec, ops) = backend::Recorder::new(size, measure);
     let root = rec.into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let xr = AxisCoord::new(chart.x.scale, view.x);
-    let yr = AxisCoord::new(chart.y.scale, view.y);
-    let frame = frame_in(&root, chart, view, scale, xr, yr)?;
-    draw_data(&root, chart, &frame, scale)?;
+    // Where the plot lands with no room made for a side list: plotters lays out the caption
+    // and the axes' areas; what it drew meanwhile (the caption) is dropped.
+    let mark = ops.borrow().len();
+    let base = frame_in(&root, chart, view, scale, 0, false)?;
+    ops.borrow_mut().truncate(mark);
+    let measure = |t: &str, size: f64| measure_w(&root, t, size);
+    let canvas = (f64::from(size.0), f64::from(size.1));
+    let lay = layout::layout(chart, &base, canvas, scale, &measure);
+    // The reserve is whole pixels, so plotters' plotting area is the layout's frame.
+    let frame = frame_in(&root, chart, view, scale, lay.reserve as u32, true)?;
+    draw_data(&root, chart, &frame, &lay, scale)?;
     root.present().map_err(err)?;
     drop(root);
     let ops = ops.take();
-    Ok(Drawing { ops, frame })
+    Ok(Drawing { ops, frame, labels: lay.boxes })
 }
 
 /// Plays a drawing onto a canvas element (its size is the canvas's pixel size).
@@ -153,27 +165,44 @@ impl Ranged for AxisCoord {
     }
 }
 
-/// The axes, grid, ticks, caption and axis titles, by plotters. Returns the plotting area.
+/// The axes, grid, ticks, caption and axis titles, by plotters, with `reserve` pixels kept
+/// free under the x axis (for the side list of labels). Returns the plotting area; with
+/// `mesh` false it only lays the chart out.
 fn frame_in(
     root: &Area,
     chart: &Chart,
     view: &View,
     scale: f64,
-    xr: AxisCoord,
-    yr: AxisCoord,
+    reserve: u32,
+    mesh: bool,
 ) -> Result<Frame, PlotError> {
     let mut builder = ChartBuilder::on(root);
     builder
         .margin_top(px(8.0, scale))
         .margin_right(px(16.0, scale))
         .margin_left(px(6.0, scale))
-        .margin_bottom(px(4.0, scale))
+        .margin_bottom(px(4.0, scale) + reserve)
         .x_label_area_size(px(42.0, scale))
         .y_label_area_size(px(62.0, scale));
     if !chart.title.is_empty() {
         builder.caption(&chart.title, (FONT, 15.0 * scale).into_font().color(&BLACK));
     }
+    let xr = AxisCoord::new(chart.x.scale, view.x);
+    let yr = AxisCoord::new(chart.y.scale, view.y);
     let mut cc = builder.build_cartesian_2d(xr, yr).map_err(err)?;
+    let (xs, ys) = cc.plotting_area().get_pixel_range();
+    let frame = Frame {
+        left: f64::from(xs.start),
+        right: f64::from(xs.end - 1),
+        top: f64::from(ys.start),
+        bottom: f64::from(ys.end - 1),
+        view: *view,
+        x_scale: chart.x.scale,
+        y_scale: chart.y.scale,
+    };
+    if !mesh {
+        return Ok(frame);
+    }
     let x_step = (view.x.1 - view.x.0) / 8.0;
     let y_step = (view.y.1 - view.y.0) / 6.0;
     let x_log = chart.x.scale == Scale::Log;
@@ -196,16 +225,7 @@ fn frame_in(
         .set_all_tick_mark_size(px(4.0, scale))
         .draw()
         .map_err(err)?;
-    let (xs, ys) = cc.plotting_area().get_pixel_range();
-    Ok(Frame {
-        left: f64::from(xs.start),
-        right: f64::from(xs.end - 1),
-        top: f64::from(ys.start),
-        bottom: f64::from(ys.end - 1),
-        view: *view,
-        x_scale: chart.x.scale,
-        y_scale: chart.y.scale,
-    })
+    Ok(frame)
 }
 
 /// Clips the segment `a`–`b` to the rectangle (Liang–Barsky). `None` when it misses.
@@ -302,31 +322,6 @@ fn text_style(size: f64, colour: RGBColor, h: HPos, v: VPos) -> TextStyle<'stati
     }
 }
 
-/// A label on a light backing, so it stays readable over grid and data.
-fn backed_text(
-    root: &Area,
-    text: &str,
-    at: (i32, i32),
-    st: &TextStyle<'_>,
-) -> Result<(), PlotError> {
-    let (w, h) = root.estimate_text_size(text, st).map_err(err)?;
-    let (w, h) = (w as i32 + 4, h as i32 + 2);
-    let x0 = match st.pos.h_pos {
-        HPos::Left => at.0 - 2,
-        HPos::Center => at.0 - w / 2,
-        HPos::Right => at.0 - w + 2,
-    };
-    let y0 = match st.pos.v_pos {
-        VPos::Top => at.1 - 1,
-        VPos::Center => at.1 - h / 2,
-        VPos::Bottom => at.1 - h + 1,
-    };
-    root.draw(&Rectangle::new([(x0, y0), (x0 + w, y0 + h)], WHITE.mix(0.8).filled()))
-        .map_err(err)?;
-    root.draw(&Text::new(text.to_string(), at, st.clone())).map_err(err)?;
-    Ok(())
-}
-
 fn dashed(
     root: &Area,
     a: (f64, f64),
@@ -395,8 +390,14 @@ pub(crate) fn dash_runs(run: &[(i32, i32)], dash: f64, gap: f64) -> Vec<Vec<(i32
     out
 }
 
-/// The series, annotations and legend, mapped to pixels, decimated and clipped.
-fn draw_data(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result<(), PlotError> {
+/// The series, annotations and labels, mapped to pixels, decimated and clipped.
+fn draw_data(
+    root: &Area,
+    chart: &Chart,
+    f: &Frame,
+    lay: &Layout,
+    scale: f64,
+) -> Result<(), PlotError> {
     let rect = (f.left, f.top, f.right, f.bottom);
     let columns = (f.right - f.left).max(1.0) as usize;
     let line_w = px(2.0, scale).max(1);
@@ -470,89 +471,41 @@ fn draw_data(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result<(), Pl
         }
     }
     draw_annotations(root, chart, f, scale)?;
-    draw_legend(root, chart, f, scale)
+    draw_labels(root, chart, lay, scale)
 }
 
+/// The annotations' lines, bands' edges, points and spans (their labels are drawn by
+/// [`draw_labels`]).
 fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result<(), PlotError> {
-    let size = 11.5 * scale;
     let thin = px(1.5, scale).max(1);
-    let gap = 4.0 * scale;
     for a in &chart.annotations {
         match a {
-            Annotation::HLine { y, colour, label }
-            | Annotation::Band { y1: y, colour, label, .. } => {
+            Annotation::HLine { y, colour, .. } => {
                 let (_, py) = f.to_px(f.view.x.0, *y);
-                if !(py.is_finite() && py >= f.top && py <= f.bottom) {
-                    continue;
-                }
-                let band = matches!(a, Annotation::Band { .. });
-                if !band {
-                    dashed(
-                        root,
-                        (f.left, py),
-                        (f.right, py),
-                        colour.to_rgb().stroke_width(thin),
-                        scale,
-                    )?;
-                }
-                if !label.is_empty() {
-                    // Lines are labelled at the right end, bands at the left, so the labels
-                    // of a final value and of its settling band do not collide.
-                    let (h, x) = if band {
-                        (HPos::Left, f.left + gap)
-                    } else {
-                        (HPos::Right, f.right - gap)
-                    };
-                    let st = text_style(size, colour.to_rgb(), h, VPos::Bottom);
-                    backed_text(root, label, (x as i32, (py - 2.0) as i32), &st)?;
+                if py.is_finite() && py >= f.top && py <= f.bottom {
+                    let st = colour.to_rgb().stroke_width(thin);
+                    dashed(root, (f.left, py), (f.right, py), st, scale)?;
                 }
             }
-            Annotation::VLine { x, colour, label } => {
+            Annotation::VLine { x, colour, .. } => {
                 let (pxx, _) = f.to_px(*x, f.view.y.0);
-                if !(pxx.is_finite() && pxx >= f.left && pxx <= f.right) {
-                    continue;
-                }
-                dashed(
-                    root,
-                    (pxx, f.top),
-                    (pxx, f.bottom),
-                    colour.to_rgb().stroke_width(thin),
-                    scale,
-                )?;
-                if !label.is_empty() {
-                    // Right of the line, or left of it near the right edge.
-                    let near_right = pxx > f.right - 0.3 * (f.right - f.left);
-                    let (h, x) =
-                        if near_right { (HPos::Right, pxx - gap) } else { (HPos::Left, pxx + gap) };
-                    let st = text_style(size, colour.to_rgb(), h, VPos::Top);
-                    backed_text(root, label, (x as i32, (f.top + gap) as i32), &st)?;
+                if pxx.is_finite() && pxx >= f.left && pxx <= f.right {
+                    let st = colour.to_rgb().stroke_width(thin);
+                    dashed(root, (pxx, f.top), (pxx, f.bottom), st, scale)?;
                 }
             }
-            Annotation::Point { x, y, colour, label } => {
+            Annotation::Point { x, y, colour, .. } => {
                 let (a, b) = f.to_px(*x, *y);
                 if !(a.is_finite() && b.is_finite() && f.contains(a, b)) {
                     continue;
                 }
                 let (ai, bi) = (a.round() as i32, b.round() as i32);
-                let r = (4.5 * scale).round() as i32;
+                let r = (layout::POINT_R * scale).round() as i32;
                 root.draw(&Circle::new((ai, bi), r, WHITE.filled())).map_err(err)?;
                 root.draw(&Circle::new((ai, bi), r, colour.to_rgb().stroke_width(thin)))
                     .map_err(err)?;
-                if !label.is_empty() {
-                    // Keep the label inside the plot: left of the point near the right edge.
-                    let right_half = a > (f.left + f.right) / 2.0;
-                    let (h, dx) = if right_half {
-                        (HPos::Right, -gap - 3.0)
-                    } else {
-                        (HPos::Left, gap + 3.0)
-                    };
-                    let v = if b < f.top + 20.0 * scale { VPos::Top } else { VPos::Bottom };
-                    let dy = if matches!(v, VPos::Top) { gap } else { -gap };
-                    let st = text_style(size, colour.to_rgb(), h, v);
-                    backed_text(root, label, ((a + dx) as i32, (b + dy) as i32), &st)?;
-                }
             }
-            Annotation::Span { from, to, colour, label } => {
+            Annotation::Span { from, to, colour, .. } => {
                 let a = f.to_px(from.0, from.1);
                 let b = f.to_px(to.0, to.1);
                 let runs = clip_polyline(&[a, b], (f.left, f.top, f.right, f.bottom));
@@ -573,111 +526,106 @@ fn draw_annotations(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result
                             .map_err(err)?;
                     }
                 }
-                let mid = ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0);
-                if !label.is_empty()
-                    && mid.0.is_finite()
-                    && mid.1.is_finite()
-                    && f.contains(mid.0, mid.1)
-                {
-                    let st = text_style(size, colour.to_rgb(), HPos::Center, VPos::Bottom);
-                    backed_text(root, label, (mid.0 as i32, (mid.1 - gap) as i32), &st)?;
-                }
             }
+            // Drawn under the data, in `draw_data`; notes are labels.
+            Annotation::Band { .. } | Annotation::Note { .. } => {}
+        }
+    }
+    Ok(())
+}
+
+fn corners(r: &Rect) -> [(i32, i32); 2] {
+    [
+        (r.left.round() as i32, r.top.round() as i32),
+        (r.right.round() as i32, r.bottom.round() as i32),
+    ]
+}
+
+/// A numbered marker in a box (a label in the side list, and its anchor).
+fn marker_box(
+    root: &Area,
+    r: &Rect,
+    number: usize,
+    colour: RGBColor,
+    scale: f64,
+) -> Result<(), PlotError> {
+    root.draw(&Rectangle::new(corners(r), WHITE.filled())).map_err(err)?;
+    root.draw(&Rectangle::new(corners(r), colour.stroke_width(px(1.0, scale).max(1))))
+        .map_err(err)?;
+    let st = text_style(layout::MARKER_PX * scale, colour, HPos::Center, VPos::Center);
+    let c = (((r.left + r.right) / 2.0) as i32, ((r.top + r.bottom) / 2.0) as i32);
+    root.draw(&Text::new(number.to_string(), c, st)).map_err(err)
+}
+
+/// Every label, note and the legend, in the boxes the layout placed them in.
+fn draw_labels(root: &Area, chart: &Chart, lay: &Layout, scale: f64) -> Result<(), PlotError> {
+    for p in &lay.boxes {
+        let r = &p.rect;
+        let (i, legend) = match p.item {
+            Item::Legend => (0, true),
+            Item::Label(i) | Item::Marker(i) => (i, false),
+        };
+        if legend {
+            draw_legend(root, chart, r, scale)?;
+            continue;
+        }
+        let Some(a) = chart.annotations.get(i) else { continue };
+        let (label, colour) = match a {
+            Annotation::HLine { colour, label, .. }
+            | Annotation::VLine { colour, label, .. }
+            | Annotation::Band { colour, label, .. }
+            | Annotation::Point { colour, label, .. }
+            | Annotation::Span { colour, label, .. } => (label, colour.to_rgb()),
             Annotation::Note { lines } => {
-                if lines.is_empty() {
-                    continue;
+                root.draw(&Rectangle::new(corners(r), WHITE.mix(0.88).filled())).map_err(err)?;
+                let st = text_style(layout::LABEL_PX * scale, BLACK, HPos::Left, VPos::Top);
+                for (k, l) in lines.iter().enumerate() {
+                    let (x, y) = layout::note_text_at(r, k, scale);
+                    root.draw(&Text::new(l.clone(), (x as i32, y as i32), st.clone()))
+                        .map_err(err)?;
                 }
-                let st = text_style(size, BLACK, HPos::Left, VPos::Top);
-                let line_h = (size * 1.3).round();
-                let width = lines
-                    .iter()
-                    .map(|l| root.estimate_text_size(l, &st).map(|s| s.0).unwrap_or(0))
-                    .max()
-                    .unwrap_or(0);
-                let (x0, y0) = (f.left + 8.0 * scale, f.top + 8.0 * scale);
-                let h = line_h * lines.len() as f64 + 8.0 * scale;
-                root.draw(&Rectangle::new(
-                    [
-                        (x0 as i32, y0 as i32),
-                        ((x0 + f64::from(width) + 12.0 * scale) as i32, (y0 + h) as i32),
-                    ],
-                    WHITE.mix(0.88).filled(),
-                ))
-                .map_err(err)?;
-                for (i, l) in lines.iter().enumerate() {
-                    let y = y0 + 4.0 * scale + line_h * i as f64;
-                    root.draw(&Text::new(
-                        l.clone(),
-                        ((x0 + 6.0 * scale) as i32, y as i32),
-                        st.clone(),
-                    ))
-                    .map_err(err)?;
-                }
+                continue;
+            }
+        };
+        match (p.item, p.number) {
+            (Item::Marker(_), Some(n)) => marker_box(root, r, n, colour, scale)?,
+            (_, Some(n)) => {
+                // In the side list: the marker, then the label.
+                let measure = |t: &str, size: f64| measure_w(root, t, size);
+                let (m, t) = layout::side_parts(r, n, scale, &measure);
+                marker_box(root, &m, n, colour, scale)?;
+                let (x, y) = layout::label_text_at(&t, scale);
+                let st = text_style(layout::LABEL_PX * scale, colour, HPos::Left, VPos::Top);
+                root.draw(&Text::new(label.clone(), (x as i32, y as i32), st)).map_err(err)?;
+            }
+            _ => {
+                root.draw(&Rectangle::new(corners(r), WHITE.mix(0.8).filled())).map_err(err)?;
+                let (x, y) = layout::label_text_at(r, scale);
+                let st = text_style(layout::LABEL_PX * scale, colour, HPos::Left, VPos::Top);
+                root.draw(&Text::new(label.clone(), (x as i32, y as i32), st)).map_err(err)?;
             }
         }
     }
     Ok(())
 }
 
-fn draw_legend(root: &Area, chart: &Chart, f: &Frame, scale: f64) -> Result<(), PlotError> {
-    let entries: Vec<&Series> =
-        chart.series.iter().filter(|s| s.legend && !s.name.is_empty()).collect();
-    if entries.is_empty() {
-        return Ok(());
-    }
-    let size = 12.0 * scale;
+/// The width of a line of text in the charts' typeface.
+fn measure_w(root: &Area, text: &str, size: f64) -> f64 {
+    let st = text_style(size, BLACK, HPos::Left, VPos::Top);
+    root.estimate_text_size(text, &st).map(|s| f64::from(s.0)).unwrap_or(0.0)
+}
+
+fn draw_legend(root: &Area, chart: &Chart, r: &Rect, scale: f64) -> Result<(), PlotError> {
+    let size = layout::LEGEND_PX * scale;
     let st = text_style(size, BLACK, HPos::Left, VPos::Center);
-    let line_h = (size * 1.45).round();
-    let swatch = 22.0 * scale;
-    let pad = 6.0 * scale;
-    let text_w = entries
-        .iter()
-        .map(|s| root.estimate_text_size(&s.name, &st).map(|t| t.0).unwrap_or(0))
-        .max()
-        .unwrap_or(0);
-    let w = pad * 3.0 + swatch + f64::from(text_w);
-    let h = pad * 2.0 + line_h * entries.len() as f64;
-    // The corner where the fewest samples (and no note box) would be covered.
-    let m = 6.0 * scale;
-    let corners = [
-        (f.right - w - m, f.top + m),
-        (f.right - w - m, f.bottom - h - m),
-        (f.left + m, f.bottom - h - m),
-        (f.left + m, f.top + m),
-    ];
-    let has_note = chart.annotations.iter().any(|a| matches!(a, Annotation::Note { .. }));
-    let covered = |(x, y): (f64, f64)| -> usize {
-        let mut n = 0;
-        for s in &chart.series {
-            let step = (s.points.len() / 400).max(1);
-            for &(px_, py_) in s.points.iter().step_by(step) {
-                let (a, b) = f.to_px(px_, py_);
-                if a >= x && a <= x + w && b >= y && b <= y + h {
-                    n += step;
-                }
-            }
-        }
-        n
-    };
-    let (x0, y0) = corners
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| !(has_note && *i == 3))
-        .map(|(i, c)| (covered(*c) * 4 + i, *c))
-        .min_by_key(|(k, _)| *k)
-        .map(|(_, c)| c)
-        .unwrap_or(corners[0]);
-    root.draw(&Rectangle::new(
-        [(x0 as i32, y0 as i32), ((x0 + w) as i32, (y0 + h) as i32)],
-        WHITE.mix(0.9).filled(),
-    ))
-    .map_err(err)?;
-    root.draw(&Rectangle::new(
-        [(x0 as i32, y0 as i32), ((x0 + w) as i32, (y0 + h) as i32)],
-        RGBColor(0, 0, 0).mix(0.25).stroke_width(1),
-    ))
-    .map_err(err)?;
-    for (i, s) in entries.iter().enumerate() {
+    let line_h = layout::legend_line(scale);
+    let swatch = layout::SWATCH * scale;
+    let pad = layout::LEGEND_PAD * scale;
+    let (x0, y0) = (r.left, r.top);
+    root.draw(&Rectangle::new(corners(r), WHITE.mix(0.9).filled())).map_err(err)?;
+    root.draw(&Rectangle::new(corners(r), RGBColor(0, 0, 0).mix(0.25).stroke_width(1)))
+        .map_err(err)?;
+    for (i, s) in layout::legend_entries(chart).enumerate() {
         let cy = y0 + pad + line_h * (i as f64 + 0.5);
         let sx = x0 + pad;
         let colour = s.colour.to_rgb();
