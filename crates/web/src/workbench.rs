@@ -42,8 +42,12 @@ pub fn mount(page: &Rc<Page>, json: &str) -> Res<()> {
     section.append_child(&error)?;
     let facts_el = dom::el("dl", "lb-wb-facts")?;
     section.append_child(&facts_el)?;
-    let header = dom::query_all(&page.article, ".lb-toolbar")?.into_iter().next();
-    match header {
+    // Under the page's title (and the toolbar, when the page has one).
+    let above = match dom::query_all(&page.article, ".lb-toolbar")?.into_iter().next() {
+        Some(bar) => Some(bar),
+        None => dom::query_all(&page.article, "header.lb-lab-header")?.into_iter().next(),
+    };
+    match above {
         Some(h) => h.after_with_node_1(&section)?,
         None => page.article.prepend_with_node_1(&section)?,
     }
