@@ -126,6 +126,42 @@ impl Chart {
     pub fn new(title: &str, x: Axis, y: Axis) -> Chart {
         Chart { title: title.into(), x, y, series: Vec::new(), annotations: Vec::new() }
     }
+
+    /// A text alternative: the title, the axes, the series and, with `marks`, the labels of
+    /// what is marked, as sentences.
+    pub fn describe(&self, marks: bool) -> String {
+        let mut out = String::new();
+        if !self.title.is_empty() {
+            out.push_str(&self.title);
+            out.push_str(". ");
+        }
+        out.push_str(&format!("Plot of {} against {}", self.y.title(), self.x.title()));
+        let names: Vec<&str> =
+            self.series.iter().map(|s| s.name.as_str()).filter(|n| !n.is_empty()).collect();
+        if !names.is_empty() {
+            out.push_str(": ");
+            out.push_str(&names.join(", "));
+        }
+        out.push('.');
+        let mut marked: Vec<&str> = Vec::new();
+        for a in &self.annotations {
+            match a {
+                Annotation::HLine { label, .. }
+                | Annotation::VLine { label, .. }
+                | Annotation::Band { label, .. }
+                | Annotation::Point { label, .. }
+                | Annotation::Span { label, .. } => marked.push(label),
+                Annotation::Note { lines } => marked.extend(lines.iter().map(String::as_str)),
+            }
+        }
+        marked.retain(|l| !l.is_empty());
+        if marks && !marked.is_empty() {
+            out.push_str(" Marked: ");
+            out.push_str(&marked.join("; "));
+            out.push('.');
+        }
+        out
+    }
 }
 
 /// The visible ranges of both axes.

@@ -486,7 +486,17 @@ impl FigureWidget {
             let v = ChartView::new(&w.charts, &name, aspect)?;
             w.views.push(v);
         }
-        for (v, c) in w.views.iter().zip(out.charts.iter()) {
+        // The first chart's text alternative carries the figure's numbers.
+        let mut summary = String::new();
+        for n in out.notes.iter().chain(&out.warnings) {
+            summary.push_str(n);
+            summary.push_str(". ");
+        }
+        for (k, (v, c)) in w.views.iter().zip(out.charts.iter()).enumerate() {
+            ChartView::set_summary(
+                v,
+                if k == 0 { summary.trim_end().to_owned() } else { String::new() },
+            );
             ChartView::set_data(v, c.clone());
         }
         w.schedule_draw();
@@ -542,10 +552,13 @@ impl FigureWidget {
             "gain",
             "gain (dB)",
             "phase (°)",
-            "",
         ] {
             head.append_child(dom::text_el("th", "", h)?.as_ref())?;
         }
+        // The column of remove buttons: named for screen readers, blank on screen.
+        let th = dom::el("th", "")?;
+        th.append_child(dom::text_el("span", "lb-sr-only", "remove a row")?.as_ref())?;
+        head.append_child(&th)?;
         let thead = dom::el("thead", "")?;
         thead.append_child(&head)?;
         table.append_child(&thead)?;

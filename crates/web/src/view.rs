@@ -9,6 +9,10 @@
 //! - "PNG", "SVG" and "CSV" export what is shown (the CSV holds every sample, not the
 //!   decimated line).
 //! - New data is drawn at the next animation frame, once, however many times it was set.
+//! - A chart with no data shows a one-line placeholder instead of an empty frame.
+//! - The canvas's `aria-label` says what the chart shows (title, axes, series, what is marked,
+//!   and the figure's numbers); the widget's `data-labels` attribute lists the label boxes the
+//!   drawing placed, in CSS pixels, for the browser tests.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -20,7 +24,7 @@ use crate::dom::{self, Fail, Res};
 use crate::plot::backend::CanvasMeasure;
 use crate::plot::format;
 use crate::plot::overlay::{Overlay, Tip};
-use crate::plot::{self, Chart, Frame, ToRgb, View};
+use crate::plot::{self, Chart, Frame, Item, Placed, ToRgb, View};
 
 /// A point of a series the pointer is on.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,6 +37,13 @@ struct Hit {
 /// The chart widget.
 pub struct ChartView {
     pub root: Element,
+    /// The canvases, and the toolbar: hidden while there is no data.
+    stack: Element,
+    bar: Element,
+    /// Shown instead while there is no data.
+    empty: Element,
+    /// Said after the chart's own description (the figure's numbers).
+    summary: String,
     canvas: HtmlCanvasElement,
     overlay: HtmlCanvasElement,
     chart: Chart,
@@ -107,9 +118,16 @@ impl ChartView {
         )?;
         bar.append_child(&help)?;
         root.append_child(&bar)?;
+        let empty =
+            dom::text_el("p", "lb-chart-empty", "The chart appears here once there is data.")?;
+        root.append_child(&empty)?;
         parent.append_child(&root)?;
         let this = Rc::new(RefCell::new(ChartView {
             root,
+            stack,
+            bar,
+            empty,
+            summary: String::new(),
             canvas,
             overlay: overlay.clone(),
             chart: Chart::new("", plot::Axis::linear("", ""), plot::Axis::linear("", "")),
@@ -127,6 +145,7 @@ impl ChartView {
             dirty: false,
             draws: 0,
         }));
+        this.borrow().show_empty(true)?;
         Self::wire(&this, &overlay, &reset, &png, &svg, &csv)?;
         for (axis, b) in [log_x, log_y].into_iter().enumerate() {
             let t = this.clone();
@@ -206,6 +225,23 @@ impl ChartView {
         Ok(())
     }
 
+    /// The line shown while the chart has no data: what will appear.
+    pub fn set_placeholder(&self, text: &str) {
+        self.empty.set_text_content(Some(text));
+    }
+
+    /// Text said after the chart's own description: the figure's numbers.
+    pub fn set_summary(this: &ViewRef, text: String) {
+        this.borrow_mut().summary = text;
+    }
+
+    /// Shows the placeholder instead of the canvases and the toolbar, or the other way round.
+    fn show_empty(&self, empty: bool) -> Res<()> {
+        dom::set_hidden(&self.stack, empty)?;
+        dom::set_hidden(&self.bar, empty)?;
+        dom::set_hidden(&self.empty, !empty)
+    }
+
     /// Replaces the data and schedules a draw. Zoom and pins stay; pins follow their series.
     pub fn set_chart(this: &ViewRef, chart: Chart) {
         Self::set_data(this, chart);
@@ -230,6 +266,7 @@ impl ChartView {
             v.pins = pins;
             v.hover = None;
             v.dirty = true;
+            let _ = v.show_empty(!has_data(&v.chart));
         }
     }
 
@@ -310,6 +347,14 @@ impl ChartView {
 
     /// Draws the chart now.
     pub fn draw_now(&mut self) -> Res<()> {
+        self.draws = self.draws.wrapping_add(1);
+        self.root.set_attribute("data-draws", &self.draws.to_string())?;
+        if !has_data(&self.chart) {
+            self.frame = None;
+            self.root.set_attribute("data-labels", "[]")?;
+            return self.show_empty(true);
+        }
+        self.show_empty(false)?;
         let css_w = f64::from(self.root.client_width()).max(240.0);
         let css_h = (css_w * self.aspect).clamp(160.0, 520.0);
         self.scale = dom::device_pixel_ratio();
@@ -326,9 +371,14 @@ impl ChartView {
         let d = plot::draw(&self.chart, &view, self.scale, (w, h), Box::new(CanvasMeasure(ctx)))?;
         plot::paint(&self.canvas, &d.ops)?;
         self.frame = Some(d.frame);
-        self.canvas.set_attribute("aria-label", &self.chart.title)?;
-        self.draws = self.draws.wrapping_add(1);
-        self.root.set_attribute("data-draws", &self.draws.to_string())?;
+        // The figure's numbers say what the labels say, and more.
+        let mut label = self.chart.describe(self.summary.is_empty());
+        if !self.summary.is_empty() {
+            label.push(' ');
+            label.push_str(&self.summary);
+        }
+        self.canvas.set_attribute("aria-label", &label)?;
+        self.root.set_attribute("data-labels", &labels_json(&d.labels, self.scale))?;
         self.draw_overlay()
     }
 
@@ -538,6 +588,39 @@ impl ChartView {
         let _ = self.draw_overlay();
         result
     }
+}
+
+/// Whether the chart has a finite sample to show.
+fn has_data(chart: &Chart) -> bool {
+    chart.series.iter().any(|s| s.points.iter().any(|p| p.0.is_finite() && p.1.is_finite()))
+}
+
+/// The label boxes as JSON, in CSS pixels: `[{"item":"label","i":2,"x":…,"y":…,"w":…,"h":…,
+/// "side":false,"cover":…}, …]`, where `item` is `label` (annotation `i`'s label or note),
+/// `legend` or `marker` (the numbered marker of annotation `i`), and `cover` the largest share
+/// of one trace's samples under the box.
+fn labels_json(labels: &[Placed], scale: f64) -> String {
+    let mut out = String::from("[");
+    for (k, p) in labels.iter().enumerate() {
+        let (item, i) = match p.item {
+            Item::Label(i) => ("label", i),
+            Item::Legend => ("legend", 0),
+            Item::Marker(i) => ("marker", i),
+        };
+        let r = &p.rect;
+        out.push_str(&format!(
+            "{}{{\"item\":\"{item}\",\"i\":{i},\"x\":{:.2},\"y\":{:.2},\"w\":{:.2},\"h\":{:.2},\"side\":{},\"cover\":{:.4}}}",
+            if k == 0 { "" } else { "," },
+            r.left / scale,
+            r.top / scale,
+            r.width() / scale,
+            r.height() / scale,
+            p.side,
+            p.cover,
+        ));
+    }
+    out.push(']');
+    out
 }
 
 /// `offsetX` is an `i32` in web-sys's stable API and an `f64` behind its unstable-API gate,

@@ -133,6 +133,13 @@ pub fn mount() -> Res<()> {
         voltage: ChartView::new(&by_id("bench-scope-voltage")?, "bench-voltage", 0.32)?,
         fit: ChartView::new(&by_id("bench-fit-chart")?, "bench-fit", 0.45)?,
     };
+    for (v, text) in [
+        (&charts.velocity, "The measured velocity appears here while a bench streams."),
+        (&charts.voltage, "The applied voltage appears here while a bench streams."),
+        (&charts.fit, "The recorded step and the fitted model appear here after a fit."),
+    ] {
+        v.borrow().set_placeholder(text);
+    }
     let app: AppRef = Rc::new(App {
         bench: RefCell::new(Bench {
             session: Session::new(),
