@@ -606,17 +606,42 @@ fn e2e_dir() -> PathBuf {
     sh::root().join("tests").join("e2e")
 }
 
-/// Installs chromium, chromedriver, node and the npm test packages when they are missing.
+/// Installs chromium, chromedriver and node when they are missing, and the npm test packages
+/// (`npm ci`) when one is missing or not at the version that tests/e2e/package.json pins.
 fn ensure_browser_tools() -> Result<(), String> {
     sh::apt_install(&["chromium", "chromium-driver"])?;
     if !sh::have("node") || !sh::have("npm") {
         sh::apt_install(&["nodejs", "npm"])?;
     }
     let dir = e2e_dir();
-    if !dir.join("node_modules").join("playwright-core").is_dir() {
+    let manifest = std::fs::read_to_string(dir.join("package.json"))
+        .map_err(|e| format!("could not read tests/e2e/package.json: {e}"))?;
+    let missing = dev_dependencies(&manifest).into_iter().any(|(name, version)| {
+        let installed = dir.join("node_modules").join(&name).join("package.json");
+        let text = std::fs::read_to_string(installed).unwrap_or_default();
+        !text.contains(&format!("\"version\": \"{version}\""))
+    });
+    if missing {
         sh::run_in(&dir, "npm", &["ci", "--no-audit", "--no-fund"])?;
     }
     Ok(())
+}
+
+/// The `devDependencies` of a package.json, as (name, version): the test suite pins exact
+/// versions, one `"name": "version"` per line.
+fn dev_dependencies(manifest: &str) -> Vec<(String, String)> {
+    let Some(start) = manifest.find("\"devDependencies\"") else { return Vec::new() };
+    let rest = manifest.get(start..).unwrap_or_default();
+    let body = rest.split_once('{').map(|(_, b)| b).unwrap_or_default();
+    let body = body.split_once('}').map(|(b, _)| b).unwrap_or_default();
+    body.split(',')
+        .filter_map(|entry| {
+            let (name, version) = entry.split_once(':')?;
+            let unquote = |s: &str| s.trim().trim_matches('"').to_string();
+            Some((unquote(name), unquote(version)))
+        })
+        .filter(|(name, _)| !name.is_empty())
+        .collect()
 }
 
 /// Runs the plot layer's wasm-bindgen tests in headless Chromium.
@@ -794,6 +819,16 @@ mod tests {
         let mut truncated = module(0);
         truncated.truncate(20);
         assert!(repair_table_exports(&mut truncated).is_err());
+    }
+
+    #[test]
+    fn the_e2e_packages_are_read_from_package_json() {
+        let manifest = std::fs::read_to_string(e2e_dir().join("package.json")).unwrap();
+        let deps = dev_dependencies(&manifest);
+        let names: Vec<&str> = deps.iter().map(|(n, _)| n.as_str()).collect();
+        assert!(names.contains(&"playwright-core") && names.contains(&"axe-core"), "{deps:?}");
+        assert!(deps.iter().all(|(_, v)| v.chars().all(|c| c.is_ascii_digit() || c == '.')));
+        assert!(dev_dependencies("{}").is_empty());
     }
 
     #[test]
