@@ -366,6 +366,12 @@ impl Pass {
     fn best(&self, candidates: &[Rect]) -> Option<(Rect, f64)> {
         let mut best: Option<(f64, Rect, f64)> = None;
         for (k, r) in candidates.iter().enumerate() {
+            // Covered length decides; the order of preference breaks near ties.
+            let rank = 2.0 * self.scale * k as f64;
+            // No later candidate can cost less than its rank.
+            if best.is_some_and(|(c, ..)| c <= rank) {
+                break;
+            }
             if !r.within(&self.plot) || self.taken.iter().any(|t| t.overlaps(r)) {
                 continue;
             }
@@ -373,8 +379,7 @@ impl Pass {
             if share > MAX_COVER {
                 continue;
             }
-            // Covered length decides; the order of preference breaks near ties.
-            let cost = len + 2.0 * self.scale * k as f64;
+            let cost = len + rank;
             if best.is_none_or(|(c, ..)| cost < c) {
                 best = Some((cost, *r, share));
             }
@@ -393,7 +398,11 @@ impl Pass {
         let m = INSET * self.scale;
         let (l, r) = (p.left + m, p.right - m - w);
         let (t, b) = (p.top + m, p.bottom - m - h);
-        SPOTS.iter().map(|(u, v)| Rect::at(l + u * (r - l), b + v * (t - b), w, h)).collect()
+        let mut out = Vec::with_capacity(SPOTS.len());
+        for (u, v) in SPOTS {
+            out.push(Rect::at(l + u * (r - l), b + v * (t - b), w, h));
+        }
+        out
     }
 }
 
@@ -428,126 +437,84 @@ const SPOTS: [(f64, f64); 25] = [
     (0.25, 0.25),
 ];
 
-/// Where a label may go around its anchor, in order of preference.
-fn candidates(a: &Annotation, f: &Frame, (w, h): (f64, f64), scale: f64) -> Vec<Rect> {
+/// Where a label may go around its anchor, in order of preference. `fine` tries more places
+/// along lines (for the small side-list markers).
+fn candidates(a: &Annotation, f: &Frame, (w, h): (f64, f64), scale: f64, fine: bool) -> Vec<Rect> {
     let g = GAP * scale;
-    let finite = |p: (f64, f64)| p.0.is_finite() && p.1.is_finite();
-    // Around a point, `d` away: above right, right, below right, the same on the left, then
-    // above and below.
-    let around = |(x, y): (f64, f64), d: f64| -> Vec<Rect> {
-        [
-            (x + d, y - d - h),
-            (x + d, y - h / 2.0),
-            (x + d, y + d),
-            (x - d - w, y - d - h),
-            (x - d - w, y - h / 2.0),
-            (x - d - w, y + d),
-            (x - w / 2.0, y - d - h),
-            (x - w / 2.0, y + d),
-        ]
-        .into_iter()
-        .map(|(l, t)| Rect::at(l, t, w, h))
-        .collect()
+    let mut out = Vec::new();
+    let mut at = |x: f64, y: f64| {
+        if x.is_finite() && y.is_finite() {
+            out.push(Rect::at(x, y, w, h));
+        }
     };
-    // Along a horizontal edge at `y`, above then below, from the `from_right` end first.
-    let along_h = |y: f64, from_right: bool| -> Vec<Rect> {
-        let span = (f.right - f.left - 2.0 * g - w).max(0.0);
-        let mut xs: Vec<f64> =
-            [0.0, 1.0, 0.5, 0.25, 0.75].iter().map(|u| f.left + g + u * span).collect();
-        if from_right {
-            xs.swap(0, 1);
-        }
-        let mut out = Vec::new();
-        for x in xs {
-            out.push(Rect::at(x, y - 2.0 * scale - h, w, h));
-            out.push(Rect::at(x, y + 2.0 * scale, w, h));
-        }
-        out
+    // Fractions along a line: its ends, its middle, its quarters (and tenths with `fine`).
+    let along: &[f64] = if fine {
+        &[1.0, 0.0, 0.5, 0.25, 0.75, 0.1, 0.2, 0.3, 0.4, 0.6, 0.7, 0.8, 0.9]
+    } else {
+        &[1.0, 0.0, 0.5, 0.25, 0.75]
     };
+    let (free_x, free_y) =
+        ((f.right - f.left - 2.0 * g - w).max(0.0), (f.bottom - f.top - 2.0 * g - h).max(0.0));
     match a {
-        Annotation::Point { x, y, .. } => {
-            let p = f.to_px(*x, *y);
-            if finite(p) { around(p, POINT_R * scale + g) } else { Vec::new() }
-        }
-        Annotation::Span { from, to, .. } => {
-            let (a, b) = (f.to_px(from.0, from.1), f.to_px(to.0, to.1));
-            let m = ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0);
-            if !finite(m) {
-                return Vec::new();
+        Annotation::Point { .. } | Annotation::Span { .. } => {
+            // Around the point (a span's middle), clear of its circle (the span's ticks):
+            // above right, right, below right, the same on the left, above, below.
+            let ((x, y), d) = match a {
+                Annotation::Point { x, y, .. } => (f.to_px(*x, *y), (POINT_R + GAP) * scale),
+                Annotation::Span { from, to, .. } => {
+                    let (p, q) = (f.to_px(from.0, from.1), f.to_px(to.0, to.1));
+                    (((p.0 + q.0) / 2.0, (p.1 + q.1) / 2.0), (TICK + 1.0) * scale)
+                }
+                _ => return Vec::new(),
+            };
+            if matches!(a, Annotation::Span { .. }) {
+                at(x - w / 2.0, y - d - h);
+                at(x - w / 2.0, y + d);
             }
-            // Clear of the bar and its end ticks.
-            let d = (TICK + 1.0) * scale;
-            let mut out = vec![
-                Rect::at(m.0 - w / 2.0, m.1 - d - h, w, h),
-                Rect::at(m.0 - w / 2.0, m.1 + d, w, h),
-            ];
-            out.extend(around(m, d));
-            out
-        }
-        Annotation::HLine { y, .. } => {
-            let py = f.to_px(f.view.x.0, *y).1;
-            if py.is_finite() { along_h(py, true) } else { Vec::new() }
-        }
-        Annotation::Band { y0, y1, .. } => {
-            let (p0, p1) = (f.to_px(f.view.x.0, *y0).1, f.to_px(f.view.x.0, *y1).1);
-            if !(p0.is_finite() && p1.is_finite()) {
-                return Vec::new();
+            for (l, t) in [
+                (x + d, y - d - h),
+                (x + d, y - h / 2.0),
+                (x + d, y + d),
+                (x - d - w, y - d - h),
+                (x - d - w, y - h / 2.0),
+                (x - d - w, y + d),
+                (x - w / 2.0, y - d - h),
+                (x - w / 2.0, y + d),
+            ] {
+                at(l, t);
             }
-            let (top, bottom) = (p0.min(p1), p0.max(p1));
-            let mut out = along_h(top, false);
-            // Below the band rather than above its lower edge.
-            out.extend(along_h(bottom, false).into_iter().skip(1).step_by(2));
-            out.retain(|r| r.bottom <= top || r.top >= bottom);
-            out
         }
-        Annotation::VLine { x, .. } => {
-            let px = f.to_px(*x, f.view.y.0).0;
-            if !px.is_finite() {
-                return Vec::new();
-            }
-            let span = (f.bottom - f.top - 2.0 * g - h).max(0.0);
-            let mut out = Vec::new();
-            for u in [0.0, 1.0, 0.5, 0.25, 0.75] {
-                let t = f.top + g + u * span;
-                out.push(Rect::at(px + g, t, w, h));
-                out.push(Rect::at(px - g - w, t, w, h));
-            }
-            out
-        }
-        Annotation::Note { .. } => Vec::new(),
-    }
-}
-
-/// Where a numbered marker may go at an annotation's anchor.
-fn marker_candidates(a: &Annotation, f: &Frame, size: (f64, f64), scale: f64) -> Vec<Rect> {
-    let (w, h) = size;
-    let g = GAP * scale;
-    match a {
-        // Along a line, at more places than its label would go.
         Annotation::HLine { y, .. } | Annotation::Band { y1: y, .. } => {
+            // Along the line (above and below), or along a band (above and below it).
+            let band = match a {
+                Annotation::Band { y0, .. } => Some(f.to_px(f.view.x.0, *y0).1),
+                _ => None,
+            };
             let py = f.to_px(f.view.x.0, *y).1;
-            let span = (f.right - f.left - 2.0 * g - w).max(0.0);
-            let mut out = Vec::new();
-            for k in 0..=10 {
-                let x = f.right - g - w - span * f64::from(k) / 10.0;
-                out.push(Rect::at(x, py - 2.0 * scale - h, w, h));
-                out.push(Rect::at(x, py + 2.0 * scale, w, h));
+            let (top, bottom) = match band {
+                Some(p0) => (py.min(p0), py.max(p0)),
+                None => (py, py),
+            };
+            for u in along {
+                // Lines are labelled from the right end, bands from the left.
+                let u = if band.is_some() { 1.0 - u } else { *u };
+                let x = f.left + g + u * free_x;
+                at(x, top - 2.0 * scale - h);
+                at(x, bottom + 2.0 * scale);
             }
-            out
         }
         Annotation::VLine { x, .. } => {
             let px = f.to_px(*x, f.view.y.0).0;
-            let span = (f.bottom - f.top - 2.0 * g - h).max(0.0);
-            let mut out = Vec::new();
-            for k in 0..=10 {
-                let t = f.top + g + span * f64::from(k) / 10.0;
-                out.push(Rect::at(px + g, t, w, h));
-                out.push(Rect::at(px - g - w, t, w, h));
+            for u in along {
+                // From the top.
+                let t = f.top + g + (1.0 - u) * free_y;
+                at(px + g, t);
+                at(px - g - w, t);
             }
-            out
         }
-        _ => candidates(a, f, size, scale),
+        Annotation::Note { .. } => {}
     }
+    out
 }
 
 /// The order annotations are labelled in: points and spans, vertical lines, horizontal lines,
@@ -635,7 +602,7 @@ fn place(chart: &Chart, f: &Frame, scale: f64, measure: Measure<'_>) -> (Pass, O
                     continue;
                 }
                 let size = label_size(text, scale, measure);
-                match pass.best(&candidates(a, f, size, scale)) {
+                match pass.best(&candidates(a, f, size, scale, false)) {
                     Some((r, c)) => pass.put(Item::Label(i), r, c, None, false),
                     None => missing.push(i),
                 }
@@ -647,7 +614,7 @@ fn place(chart: &Chart, f: &Frame, scale: f64, measure: Measure<'_>) -> (Pass, O
         let number = n + 1;
         let Some(a) = chart.annotations.get(i) else { continue };
         let size = marker_size(number, scale, measure);
-        if let Some((r, c)) = pass.best(&marker_candidates(a, f, size, scale)) {
+        if let Some((r, c)) = pass.best(&candidates(a, f, size, scale, true)) {
             pass.put(Item::Marker(i), r, c, Some(number), false);
         }
         let (w, h) = label_size(label_of(a), scale, measure);
