@@ -487,16 +487,10 @@ impl FigureWidget {
             w.views.push(v);
         }
         // The first chart's text alternative carries the figure's numbers.
-        let mut summary = String::new();
-        for n in out.notes.iter().chain(&out.warnings) {
-            summary.push_str(n);
-            summary.push_str(". ");
+        if let Some(v) = w.views.first() {
+            ChartView::set_summary(v, out.notes.join(". "));
         }
-        for (k, (v, c)) in w.views.iter().zip(out.charts.iter()).enumerate() {
-            ChartView::set_summary(
-                v,
-                if k == 0 { summary.trim_end().to_owned() } else { String::new() },
-            );
+        for (v, c) in w.views.iter().zip(out.charts.iter()) {
             ChartView::set_data(v, c.clone());
         }
         w.schedule_draw();

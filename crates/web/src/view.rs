@@ -376,6 +376,7 @@ impl ChartView {
         if !self.summary.is_empty() {
             label.push(' ');
             label.push_str(&self.summary);
+            label.push('.');
         }
         self.canvas.set_attribute("aria-label", &label)?;
         self.root.set_attribute("data-labels", &labels_json(&d.labels, self.scale))?;

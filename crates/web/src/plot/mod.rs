@@ -322,6 +322,7 @@ fn text_style(size: f64, colour: RGBColor, h: HPos, v: VPos) -> TextStyle<'stati
     }
 }
 
+/// A dashed straight line (6 px dashes, 4 px gaps).
 fn dashed(
     root: &Area,
     a: (f64, f64),
@@ -329,22 +330,9 @@ fn dashed(
     style: ShapeStyle,
     scale: f64,
 ) -> Result<(), PlotError> {
-    let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
-    if !(len.is_finite() && len > 0.0) {
-        return Ok(());
-    }
-    let (dash, gap) = (6.0 * scale, 4.0 * scale);
-    let mut s = 0.0;
-    while s < len {
-        let e = (s + dash).min(len);
-        let p = |u: f64| {
-            (
-                (a.0 + (b.0 - a.0) * u / len).round() as i32,
-                (a.1 + (b.1 - a.1) * u / len).round() as i32,
-            )
-        };
-        root.draw(&PathElement::new(vec![p(s), p(e)], style)).map_err(err)?;
-        s = e + gap;
+    let ip = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
+    for dash in dash_runs(&[ip(a), ip(b)], 6.0 * scale, 4.0 * scale) {
+        root.draw(&PathElement::new(dash, style)).map_err(err)?;
     }
     Ok(())
 }
