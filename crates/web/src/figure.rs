@@ -486,6 +486,10 @@ impl FigureWidget {
             let v = ChartView::new(&w.charts, &name, aspect)?;
             w.views.push(v);
         }
+        // The first chart's text alternative carries the figure's numbers.
+        if let Some(v) = w.views.first() {
+            ChartView::set_summary(v, out.notes.join(". "));
+        }
         for (v, c) in w.views.iter().zip(out.charts.iter()) {
             ChartView::set_data(v, c.clone());
         }
@@ -542,10 +546,13 @@ impl FigureWidget {
             "gain",
             "gain (dB)",
             "phase (°)",
-            "",
         ] {
             head.append_child(dom::text_el("th", "", h)?.as_ref())?;
         }
+        // The column of remove buttons: named for screen readers, blank on screen.
+        let th = dom::el("th", "")?;
+        th.append_child(dom::text_el("span", "lb-sr-only", "remove a row")?.as_ref())?;
+        head.append_child(&th)?;
         let thead = dom::el("thead", "")?;
         thead.append_child(&head)?;
         table.append_child(&thead)?;
