@@ -136,6 +136,18 @@ pub enum Marker {
 }
 
 impl Marker {
+    /// Every marker, in documentation order.
+    pub const ALL: [Marker; 8] = [
+        Marker::Final,
+        Marker::Tau,
+        Marker::Rise,
+        Marker::Settling,
+        Marker::Overshoot,
+        Marker::Peak,
+        Marker::Cutoff,
+        Marker::Margins,
+    ];
+
     /// The name used in the block.
     pub fn name(self) -> &'static str {
         match self {
@@ -153,16 +165,20 @@ impl Marker {
 
 /// A step signal: `initial` until time `at`, then `final`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct StepSignal {
     /// Value before the step (default 0).
     #[serde(default = "zero")]
+    #[cfg_attr(feature = "nanoserde", nserde(default_with = "zero"))]
     pub initial: Scalar,
     /// Value after the step (default 1).
     #[serde(rename = "final", default = "one")]
+    #[cfg_attr(feature = "nanoserde", nserde(rename = "final", default_with = "one"))]
     pub final_value: Scalar,
     /// Time of the step in seconds (default 0).
     #[serde(default = "zero")]
+    #[cfg_attr(feature = "nanoserde", nserde(default_with = "zero"))]
     pub at: Scalar,
 }
 
@@ -181,17 +197,20 @@ impl Default for StepSignal {
 
 /// Name and unit of a plotted signal, for axis labels and the legend.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct AxisLabel {
     /// What the signal is, e.g. `"angular velocity ω"`.
     pub name: String,
     /// Its unit, e.g. `"rad/s"`.
     #[serde(default)]
+    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub unit: String,
 }
 
 /// A slider the student drags; its value is a variable in the figure's expressions.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct Slider {
     /// Variable name. A slider shadows a lab parameter of the same name inside its figure.
@@ -204,9 +223,11 @@ pub struct Slider {
     pub step: f64,
     /// Unit shown next to the value.
     #[serde(default)]
+    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub unit: String,
     /// Label shown instead of the name (Unicode allowed, e.g. `"τ"`).
     #[serde(default)]
+    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub label: String,
     /// Starting value: a number or an expression over the parameters. When omitted the slider
     /// starts at the lab parameter of the same name (the student's variant).
@@ -214,6 +235,7 @@ pub struct Slider {
     pub default: Option<Scalar>,
     /// Logarithmic travel (for frequencies).
     #[serde(default, skip_serializing_if = "is_false")]
+    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub log: bool,
 }
 
@@ -226,6 +248,7 @@ fn is_false(b: &bool) -> bool {
 /// One flat record for all kinds; [`FigureSpec::validate`] checks that each kind gets the fields
 /// it needs and no field it would ignore.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct FigureSpec {
     /// Unique within the lab; the element id is `fig-<id>`.
@@ -236,6 +259,7 @@ pub struct FigureSpec {
     pub title: String,
     /// Markdown shown under the figure.
     #[serde(default, skip_serializing_if = "String::is_empty")]
+    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub caption: String,
     /// The system, as an expression over parameters and sliders (for `rlocus`: the open loop
     /// L(s) without the gain).
@@ -263,6 +287,7 @@ pub struct FigureSpec {
     pub omega: Option<Scalar>,
     /// Starting rows of a `freq-table`, rad/s.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub frequencies: Vec<f64>,
     /// Frequency axis `[lo, hi]` in rad/s (`bode`, `freq-table`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -278,9 +303,11 @@ pub struct FigureSpec {
     pub ess_theory: Option<String>,
     /// Annotations to draw.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub markers: Vec<Marker>,
     /// Sliders.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub sliders: Vec<Slider>,
     /// End of the simulated time in seconds; the page picks one when omitted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -299,9 +326,11 @@ pub struct FigureSpec {
     pub ball_radius: Option<Scalar>,
     /// The workbench's expression box replaces `plant`.
     #[serde(default, skip_serializing_if = "is_false")]
+    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub editable: bool,
     /// Offer "import CSV" to overlay measured (t, y) or (t, u, y) data (`step`).
     #[serde(default, skip_serializing_if = "is_false")]
+    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub csv_overlay: bool,
 }
 
@@ -545,7 +574,7 @@ impl FigureSpec {
 
 #[cfg(test)]
 mod tests {
-    #![allow(clippy::unwrap_used)]
+    #![allow(clippy::unwrap_used, clippy::panic)]
     use super::*;
 
     fn step() -> FigureSpec {
@@ -623,5 +652,25 @@ mod tests {
             let json = format!("\"{}\"", k.name());
             assert_eq!(serde_json::from_str::<FigureKind>(&json).unwrap(), k);
         }
+        for m in Marker::ALL {
+            let json = format!("\"{}\"", m.name());
+            assert_eq!(serde_json::from_str::<Marker>(&json).unwrap(), m);
+        }
+    }
+
+    /// The names serde lists for an unknown variant, in declaration order.
+    fn serde_names<T: serde::de::DeserializeOwned>() -> Vec<String> {
+        let Err(e) = serde_json::from_str::<T>("\"?\"") else { panic!("`?` was read") };
+        let e = e.to_string();
+        let list = e.split("expected one of ").nth(1).unwrap();
+        list.split(", ").map(|n| n.split('`').nth(1).unwrap().to_string()).collect()
+    }
+
+    #[test]
+    fn the_lists_of_kinds_and_markers_are_complete() {
+        let kinds: Vec<String> = FigureKind::ALL.iter().map(|k| k.name().to_string()).collect();
+        assert_eq!(kinds, serde_names::<FigureKind>());
+        let markers: Vec<String> = Marker::ALL.iter().map(|m| m.name().to_string()).collect();
+        assert_eq!(markers, serde_names::<Marker>());
     }
 }

@@ -73,6 +73,14 @@ fn parse_part(part: &str) -> Result<(Option<f64>, Option<f64>), SpecError> {
     Ok(if relative { (Some(x / 100.0), None) } else { (None, Some(x)) })
 }
 
+impl Tolerance {
+    /// The tolerance that the number `x` stands for (the TOML number `0.01`): absolute.
+    pub(crate) fn from_number(x: f64) -> Result<Tolerance, SpecError> {
+        parse_part(&x.to_string())?;
+        Ok(Tolerance::absolute(x))
+    }
+}
+
 impl FromStr for Tolerance {
     type Err = SpecError;
 
@@ -126,10 +134,7 @@ impl<'de> Deserialize<'de> for Tolerance {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         match Raw::deserialize(d)? {
             Raw::Text(t) => t.parse().map_err(serde::de::Error::custom),
-            Raw::Number(x) => {
-                parse_part(&x.to_string()).map_err(serde::de::Error::custom)?;
-                Ok(Tolerance::absolute(x))
-            }
+            Raw::Number(x) => Tolerance::from_number(x).map_err(serde::de::Error::custom),
         }
     }
 }

@@ -62,10 +62,7 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
         &params,
         (!student.is_empty()).then_some(student.as_str()),
     );
-    article.set_attribute(
-        "data-values",
-        &crate::json::to_string(&values, false).unwrap_or_default(),
-    )?;
+    article.set_attribute("data-values", &crate::json::to_string(&values, false))?;
     article.set_attribute("data-student", &student)?;
     for span in dom::query_all(&article, ".lb-param[data-param]")? {
         if let Some(v) = span.get_attribute("data-param").and_then(|n| values.get(&n).copied()) {

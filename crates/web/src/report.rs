@@ -2,7 +2,6 @@
 //! page (the browser's print dialog turns it into a PDF) with the figures as the student left
 //! them.
 
-use serde::Serialize;
 use std::collections::BTreeMap;
 use std::rc::Rc;
 
@@ -10,7 +9,8 @@ use crate::dom::{self, Res};
 use crate::page::{Page, show_value};
 use crate::plot::format::num;
 
-#[derive(Debug, Serialize)]
+#[derive(Debug)]
+#[cfg_attr(test, derive(serde::Serialize))]
 struct ExerciseRecord {
     id: String,
     prompt: String,
@@ -22,15 +22,17 @@ struct ExerciseRecord {
     solution_viewed: bool,
 }
 
-#[derive(Debug, Serialize)]
+#[derive(Debug)]
+#[cfg_attr(test, derive(serde::Serialize))]
 struct FigureRecord {
     id: String,
     title: String,
     sliders: BTreeMap<String, f64>,
 }
 
-/// The exported file.
-#[derive(Debug, Serialize)]
+/// The exported file (the tests hold it to the layout that serde's derive wrote).
+#[derive(Debug)]
+#[cfg_attr(test, derive(serde::Serialize))]
 pub struct Answers {
     format: &'static str,
     lab: String,
@@ -41,6 +43,28 @@ pub struct Answers {
     exercises: Vec<ExerciseRecord>,
     figures: Vec<FigureRecord>,
 }
+
+crate::json::json_object!(ExerciseRecord {
+    id,
+    prompt,
+    unit,
+    answer,
+    inputs,
+    attempts,
+    correct,
+    solution_viewed,
+});
+crate::json::json_object!(FigureRecord { id, title, sliders });
+crate::json::json_object!(Answers {
+    format,
+    lab,
+    title,
+    student_id,
+    exported_at,
+    params,
+    exercises,
+    figures,
+});
 
 fn answers(page: &Page) -> Answers {
     let progress = page.progress.borrow();
@@ -99,7 +123,7 @@ fn answers(page: &Page) -> Answers {
 /// Downloads the JSON file and shows the report.
 pub fn export(page: &Rc<Page>) -> Res<()> {
     let a = answers(page);
-    let json = crate::json::to_string(&a, true).map_err(dom::Fail)?;
+    let json = crate::json::to_string(&a, true);
     dom::download_bytes(
         &format!("{}-answers.json", page.slug),
         "application/json",

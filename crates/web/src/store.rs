@@ -4,7 +4,6 @@
 //! [`LabProgress`] as JSON). Storage can be missing or full (private windows, quotas): reading
 //! then gives defaults and writing reports nothing, so the page keeps working without it.
 
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 const PREFIX: &str = "loopbook:v1:";
@@ -20,40 +19,48 @@ pub fn map_of<V>(pairs: impl IntoIterator<Item = (String, V)>) -> BTreeMap<Strin
 }
 
 /// What a student did with one exercise.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+///
+/// Stored as serde's derive wrote it (every field optional on reading); the serde derive is
+/// kept for the tests, which hold the page's reader and writer to that format.
+#[derive(Debug, Clone, Default, PartialEq, nanoserde::DeJson)]
+#[nserde(default)]
+#[cfg_attr(test, derive(serde::Serialize, serde::Deserialize), serde(default))]
 pub struct ExerciseProgress {
     /// The text in the answer box (answer form), as typed.
-    #[serde(default)]
     pub answer: String,
     /// The numbers typed in the boxes (design form), by input name.
-    #[serde(default)]
     pub inputs: BTreeMap<String, String>,
     /// How many times the student pressed "Check".
-    #[serde(default)]
     pub attempts: u32,
     /// Whether the last check passed.
-    #[serde(default)]
     pub correct: bool,
     /// Whether the worked solution was opened.
-    #[serde(default)]
     pub revealed: bool,
 }
 
-/// Everything saved for one lab.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+crate::json::json_object!(ExerciseProgress { answer, inputs, attempts, correct, revealed });
+
+/// Everything saved for one lab (stored as serde wrote it, like [`ExerciseProgress`]).
+#[derive(Debug, Clone, Default, PartialEq, nanoserde::DeJson)]
+#[nserde(default)]
+#[cfg_attr(test, derive(serde::Serialize, serde::Deserialize), serde(default))]
 pub struct LabProgress {
-    #[serde(default)]
     pub exercises: BTreeMap<String, ExerciseProgress>,
     /// Slider values by figure id, then slider name.
-    #[serde(default)]
     pub sliders: BTreeMap<String, BTreeMap<String, f64>>,
     /// Rows of frequency tables by figure id (rad/s).
-    #[serde(default)]
     pub rows: BTreeMap<String, Vec<f64>>,
     /// The workbench's expression.
-    #[serde(default, skip_serializing_if = "String::is_empty")]
+    #[cfg_attr(test, serde(skip_serializing_if = "String::is_empty"))]
     pub workbench: String,
 }
+
+crate::json::json_object!(LabProgress {
+    exercises,
+    sliders,
+    rows,
+    workbench if |w: &String| !w.is_empty(),
+});
 
 fn storage() -> Option<web_sys::Storage> {
     web_sys::window().and_then(|w| w.local_storage().ok().flatten())
@@ -93,9 +100,7 @@ pub fn load(slug: &str) -> LabProgress {
 
 /// Saves the progress of a lab.
 pub fn save(slug: &str, progress: &LabProgress) {
-    if let Ok(json) = crate::json::to_string(progress, false) {
-        set(&format!("lab:{slug}"), &json);
-    }
+    set(&format!("lab:{slug}"), &crate::json::to_string(progress, false));
 }
 
 /// Forgets the progress of a lab.
