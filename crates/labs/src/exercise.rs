@@ -12,58 +12,47 @@ use serde::{Deserialize, Serialize};
 /// - **design**: the student types the values of `inputs` (e.g. gains); each `checks` entry is
 ///   an expression over the parameters and the inputs that must land in `[min, max]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct ExerciseSpec {
     /// Unique within the lab; the element id is `ex-<id>` and progress is stored under it.
     pub id: String,
     /// The question, Markdown with `$math$`. (Required: see [`ExerciseSpec::validate`].)
     #[serde(default, skip_serializing_if = "String::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub prompt: String,
     /// Answer form: the expected value as an expression over the parameters.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub answer: Option<String>,
     /// Answer form: how close the student must be (default `"2%"`).
     #[serde(default)]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub tolerance: Tolerance,
     /// Unit of the answer, shown next to the box; empty for a pure number.
     #[serde(default)]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub unit: String,
     /// Shown after a wrong attempt. Markdown.
     #[serde(default, skip_serializing_if = "String::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub hint: String,
     /// Worked solution, revealed after an attempt. Markdown with math. (Required.)
     #[serde(default, skip_serializing_if = "String::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub solution: String,
     /// Design form: the numbers the student enters.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub inputs: Vec<InputSpec>,
     /// Design form: the conditions the entered numbers must meet.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub checks: Vec<CheckSpec>,
 }
 
 /// One number a student enters in a design exercise.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct InputSpec {
     /// Variable name in the checks (shadows a parameter of the same name).
     pub name: String,
     /// Label next to the box (Unicode allowed).
     #[serde(default)]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub label: String,
     /// Unit next to the box.
     #[serde(default)]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub unit: String,
     /// A value that passes every check, as an expression over the parameters: it proves the
     /// design is possible for every variant, and the worked solution can quote it.
@@ -72,7 +61,6 @@ pub struct InputSpec {
 
 /// One condition of a design exercise: `min ≤ value ≤ max`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct CheckSpec {
     /// What is checked, shown with a tick or a cross, e.g. `"overshoot ≤ 15 %"`.

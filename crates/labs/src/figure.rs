@@ -165,20 +165,16 @@ impl Marker {
 
 /// A step signal: `initial` until time `at`, then `final`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct StepSignal {
     /// Value before the step (default 0).
     #[serde(default = "zero")]
-    #[cfg_attr(feature = "nanoserde", nserde(default_with = "zero"))]
     pub initial: Scalar,
     /// Value after the step (default 1).
     #[serde(rename = "final", default = "one")]
-    #[cfg_attr(feature = "nanoserde", nserde(rename = "final", default_with = "one"))]
     pub final_value: Scalar,
     /// Time of the step in seconds (default 0).
     #[serde(default = "zero")]
-    #[cfg_attr(feature = "nanoserde", nserde(default_with = "zero"))]
     pub at: Scalar,
 }
 
@@ -197,20 +193,17 @@ impl Default for StepSignal {
 
 /// Name and unit of a plotted signal, for axis labels and the legend.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct AxisLabel {
     /// What the signal is, e.g. `"angular velocity ω"`.
     pub name: String,
     /// Its unit, e.g. `"rad/s"`.
     #[serde(default)]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub unit: String,
 }
 
 /// A slider the student drags; its value is a variable in the figure's expressions.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct Slider {
     /// Variable name. A slider shadows a lab parameter of the same name inside its figure.
@@ -223,11 +216,9 @@ pub struct Slider {
     pub step: f64,
     /// Unit shown next to the value.
     #[serde(default)]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub unit: String,
     /// Label shown instead of the name (Unicode allowed, e.g. `"τ"`).
     #[serde(default)]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub label: String,
     /// Starting value: a number or an expression over the parameters. When omitted the slider
     /// starts at the lab parameter of the same name (the student's variant).
@@ -235,7 +226,6 @@ pub struct Slider {
     pub default: Option<Scalar>,
     /// Logarithmic travel (for frequencies).
     #[serde(default, skip_serializing_if = "is_false")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub log: bool,
 }
 
@@ -248,7 +238,6 @@ fn is_false(b: &bool) -> bool {
 /// One flat record for all kinds; [`FigureSpec::validate`] checks that each kind gets the fields
 /// it needs and no field it would ignore.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct FigureSpec {
     /// Unique within the lab; the element id is `fig-<id>`.
@@ -259,7 +248,6 @@ pub struct FigureSpec {
     pub title: String,
     /// Markdown shown under the figure.
     #[serde(default, skip_serializing_if = "String::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub caption: String,
     /// The system, as an expression over parameters and sliders (for `rlocus`: the open loop
     /// L(s) without the gain).
@@ -287,7 +275,6 @@ pub struct FigureSpec {
     pub omega: Option<Scalar>,
     /// Starting rows of a `freq-table`, rad/s.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub frequencies: Vec<f64>,
     /// Frequency axis `[lo, hi]` in rad/s (`bode`, `freq-table`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -303,11 +290,9 @@ pub struct FigureSpec {
     pub ess_theory: Option<String>,
     /// Annotations to draw.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub markers: Vec<Marker>,
     /// Sliders.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub sliders: Vec<Slider>,
     /// End of the simulated time in seconds; the page picks one when omitted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -326,11 +311,9 @@ pub struct FigureSpec {
     pub ball_radius: Option<Scalar>,
     /// The workbench's expression box replaces `plant`.
     #[serde(default, skip_serializing_if = "is_false")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub editable: bool,
     /// Offer "import CSV" to overlay measured (t, y) or (t, u, y) data (`step`).
     #[serde(default, skip_serializing_if = "is_false")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub csv_overlay: bool,
 }
 

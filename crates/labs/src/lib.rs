@@ -10,8 +10,7 @@
 //!   ([`Lab`], [`Param`], [`FigureSpec`], [`ExerciseSpec`], [`Tolerance`]), their validation,
 //!   JSON (de)serialisation, the answer check ([`Tolerance::accepts`]) and the per-student
 //!   variant rule ([`variant`]). The web crate uses it to read the `data-spec` attributes that the
-//!   renderer writes, through `nanoserde` (feature `nanoserde`: the same JSON as serde's, read
-//!   with less code in the page's wasm module).
+//!   renderer writes (with a reader of its own that follows these types' serde attributes).
 //! - the `render` feature (native only) reads a lab folder from disk and renders it to HTML with
 //!   MathML math: [`render::render_lab`].
 //!
@@ -20,15 +19,8 @@
 //! strings in the Loopbook expression language of `sim_core::expr`; this crate stores them and
 //! never evaluates them.
 
-#[cfg(feature = "nanoserde")]
-mod de_json;
-// The `nanoserde::DeJson` derive reads an absent `Option` field as
-// `if let Some(t) = field { t } else { None }`, which clippy would have written with `?`.
-#[cfg_attr(feature = "nanoserde", allow(clippy::question_mark))]
 mod exercise;
-#[cfg_attr(feature = "nanoserde", allow(clippy::question_mark))]
 mod figure;
-#[cfg_attr(feature = "nanoserde", allow(clippy::question_mark))]
 mod manifest;
 mod scalar;
 mod tolerance;

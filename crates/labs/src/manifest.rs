@@ -31,7 +31,6 @@ pub struct Lab {
 
 /// A named number of a lab, optionally varied per student.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct Param {
     /// Identifier used in expressions and in `{{name}}` references in the Markdown.
@@ -40,11 +39,9 @@ pub struct Param {
     pub default: f64,
     /// Unit as shown to the student, e.g. `"rad/s/V"`; empty for a pure number.
     #[serde(default, skip_serializing_if = "String::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub unit: String,
     /// What the parameter is, for the parameter table.
     #[serde(default, skip_serializing_if = "String::is_empty")]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub label: String,
     /// Range `[lo, hi]` that per-student variants are drawn from (see [`crate::variant`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -57,14 +54,12 @@ pub struct Param {
 /// Settings of the workbench page: the expression box that the figures marked `editable`
 /// follow.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "nanoserde", derive(nanoserde::DeJson))]
 #[serde(deny_unknown_fields)]
 pub struct Workbench {
     /// The expression shown in the box when the page opens.
     pub expression: String,
     /// Label of the expression box.
     #[serde(default)]
-    #[cfg_attr(feature = "nanoserde", nserde(default))]
     pub label: String,
 }
 

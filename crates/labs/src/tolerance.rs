@@ -75,7 +75,7 @@ fn parse_part(part: &str) -> Result<(Option<f64>, Option<f64>), SpecError> {
 
 impl Tolerance {
     /// The tolerance that the number `x` stands for (the TOML number `0.01`): absolute.
-    pub(crate) fn from_number(x: f64) -> Result<Tolerance, SpecError> {
+    pub fn from_number(x: f64) -> Result<Tolerance, SpecError> {
         parse_part(&x.to_string())?;
         Ok(Tolerance::absolute(x))
     }

@@ -2,37 +2,39 @@
 //! workbench settings; writing the progress and the exported answers.
 //!
 //! The text format is serde's, both ways: the specs are written by serde_json when the site is
-//! built, and progress saved by earlier versions of the page must still load (the tests in
-//! `json/tests.rs` hold both to it). The code is not serde's: a serde deserializer compiles a
-//! copy of its visitor machinery for every type it fills, which cost the page's wasm module
-//! tens of kilobytes. Instead:
-//! - reading is `nanoserde::DeJson`, one non-generic tokenizer with a small match per type
-//!   (derived here and in loopbook-labs, feature `nanoserde`). Before it runs, [`from_str`]
-//!   checks the text against the JSON grammar in one pass with no recursion, so the tokenizer
-//!   only ever sees well-formed JSON nested at most [`MAX_DEPTH`] deep: it then never panics,
-//!   never loops and never overflows the stack on hostile text. The same pass rewrites the two
-//!   number forms that JSON allows and the tokenizer misreads (`1e+21`, and integers too long
-//!   for 64 bits or `-0`), so every number reads as `JSON.parse` reads it.
-//! - writing is [`ToJson`], a few lines per type over one [`Writer`], in the layout of
-//!   serde_json and `JSON.stringify` (compact, or indented by two spaces), numbers as
-//!   `JSON.stringify` writes them: the page writes the text that it wrote before.
+//! built, and progress saved by earlier versions of the page (serde's derive through
+//! `JSON.stringify`) must still load; the tests in `json/tests.rs` hold both directions to it.
+//! The code is not serde's. A serde deserializer compiles its visitor machinery once for every
+//! type it fills, and a derive such as nanoserde's compiles a state machine per type with a
+//! local and a drop path per field: either cost the page's wasm module tens of kilobytes. Here
+//! instead:
+//! - [`from_str`] parses the text once, with one non-generic parser, into a [`Value`] tree, then
+//!   each type takes its fields out of it with one line per field ([`FromJson`], written by hand
+//!   in `json/labs.rs` for the lab types and beside the page's own types; the struct literal
+//!   makes the compiler insist on every field). The parser follows the JSON grammar strictly,
+//!   reads numbers with Rust's correctly rounded reader (as `JSON.parse` reads them), and
+//!   refuses nesting deeper than [`MAX_DEPTH`], so that hostile text costs a bounded stack and
+//!   gives an error, never a panic.
+//! - [`to_string`] writes through [`ToJson`], a few lines per type over one [`Writer`], in the
+//!   layout of serde_json and `JSON.stringify` (compact, or indented by two spaces), with
+//!   numbers as `JSON.stringify` writes them: the page writes the text it wrote before.
 //!
-//! Where the readers differ from serde's on text that serde would refuse: unknown fields are
-//! skipped (the site's build checks the specs strictly) and of a repeated key the last wins (as
-//! `JSON.parse`, which the page used before).
+//! Field names, defaults and strictness are serde's: a missing field takes the default that the
+//! serde attributes give, a spec with an unknown or repeated field is refused (serde's
+//! `deny_unknown_fields`), and saved progress ignores what it does not know. Where the page
+//! follows `JSON.parse` rather than serde_json: of a key repeated in progress the last wins, a
+//! number too large for `f64` is infinite, and a whole number written `3.0` is a count of 3.
 
-use nanoserde::{DeJson, DeJsonErr, DeJsonErrReason};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 /// The deepest nesting of arrays and objects that [`from_str`] accepts. What the page stores
 /// and reads is nested four deep at most.
-pub const MAX_DEPTH: u32 = 64;
+pub const MAX_DEPTH: usize = 64;
 
 /// Parses `text` into `T`. The error is a one-line description.
-pub fn from_str<T: DeJson>(text: &str) -> Result<T, String> {
-    let fixed = check(text)?;
-    T::deserialize_json(fixed.as_deref().unwrap_or(text)).map_err(|e| message(&e))
+pub fn from_str<T: FromJson>(text: &str) -> Result<T, String> {
+    T::from_json(parse(text)?)
 }
 
 /// Writes `value` as JSON, indented by two spaces when `pretty` (for files people read).
@@ -44,227 +46,455 @@ pub fn to_string<T: ToJson + ?Sized>(value: &T, pretty: bool) -> String {
 
 // ---- reading ----
 
-/// A change that the tokenizer needs in a well-formed number.
-enum Fix {
-    /// Drop the `+` of an exponent at this byte.
-    Plus(usize),
-    /// Append `.0` to the integer that ends at this byte, so that it is read as a float.
-    Float(usize),
+/// A JSON value. An object keeps its members in the order written, repeats included.
+#[derive(Debug)]
+pub enum Value {
+    Null,
+    Bool(bool),
+    Number(f64),
+    String(String),
+    Array(Vec<Value>),
+    Object(Vec<(String, Value)>),
 }
 
-/// Checks that `text` is one JSON value, nested at most [`MAX_DEPTH`] deep; returns the text
-/// with its numbers rewritten when some need it (see the module doc).
-///
-/// An explicit state machine with a bit per open bracket, rather than a recursive parser, so
-/// that its own stack use does not depend on the text either.
+impl Value {
+    /// What the value is, for messages.
+    fn kind(&self) -> &'static str {
+        match self {
+            Value::Null => "null",
+            Value::Bool(_) => "a boolean",
+            Value::Number(_) => "a number",
+            Value::String(_) => "a string",
+            Value::Array(_) => "an array",
+            Value::Object(_) => "an object",
+        }
+    }
+
+    /// The error "expected `what`, found …" for this value.
+    pub fn expected<T>(&self, what: &str) -> Result<T, String> {
+        Err(format!("expected {what}, found {}", self.kind()))
+    }
+}
+
+/// Parses `text` as one JSON value.
 #[inline(never)]
-fn check(text: &str) -> Result<Option<String>, String> {
-    let b = text.as_bytes();
-    let at = |i: usize| b.get(i).copied();
-    let ws = |i: &mut usize| {
-        while matches!(at(*i), Some(b' ' | b'\t' | b'\n' | b'\r')) {
-            *i += 1;
+pub fn parse(text: &str) -> Result<Value, String> {
+    let mut p = Parser { text, i: 0 };
+    let v = p.value(0)?;
+    p.ws();
+    if p.i < text.len() {
+        return p.fail("the end of the text");
+    }
+    Ok(v)
+}
+
+/// A recursive-descent parser over the bytes of the text; the recursion is bounded by
+/// [`MAX_DEPTH`].
+struct Parser<'a> {
+    text: &'a str,
+    /// The next byte.
+    i: usize,
+}
+
+impl Parser<'_> {
+    fn peek(&self) -> Option<u8> {
+        self.text.as_bytes().get(self.i).copied()
+    }
+
+    fn fail<T>(&self, what: &str) -> Result<T, String> {
+        Err(format!("not JSON: expected {what} at byte {}", self.i))
+    }
+
+    fn ws(&mut self) {
+        while matches!(self.peek(), Some(b' ' | b'\t' | b'\n' | b'\r')) {
+            self.i += 1;
         }
-    };
-    let fail = |what: &str, i: usize| Err(format!("not JSON: expected {what} at byte {i}"));
-    let mut fixes = Vec::new();
-    // Bit k of `objects` tells whether open bracket k (from the outside) is an object.
-    let mut objects = 0u64;
-    let mut depth = 0u32;
-    let mut i = 0;
-    // Whether a value is expected next (else a `,`, a closing bracket or the end).
-    let mut want_value = true;
-    loop {
-        ws(&mut i);
-        if want_value {
-            match at(i) {
-                Some(open @ (b'{' | b'[')) => {
-                    if depth == MAX_DEPTH {
-                        return Err(format!("not JSON: nested deeper than {MAX_DEPTH} levels"));
+    }
+
+    /// Consumes `byte` after whitespace, or fails with "expected `what`".
+    fn expect(&mut self, byte: u8, what: &str) -> Result<(), String> {
+        self.ws();
+        if self.peek() != Some(byte) {
+            return self.fail(what);
+        }
+        self.i += 1;
+        Ok(())
+    }
+
+    /// Consumes `byte` after whitespace if it is next.
+    fn eat(&mut self, byte: u8) -> bool {
+        self.ws();
+        let next = self.peek() == Some(byte);
+        if next {
+            self.i += 1;
+        }
+        next
+    }
+
+    fn value(&mut self, depth: usize) -> Result<Value, String> {
+        self.ws();
+        match self.peek() {
+            Some(open @ (b'[' | b'{')) => {
+                if depth >= MAX_DEPTH {
+                    return Err(format!("not JSON: nested deeper than {MAX_DEPTH} levels"));
+                }
+                self.i += 1;
+                if open == b'[' {
+                    let mut items = Vec::new();
+                    if !self.eat(b']') {
+                        loop {
+                            items.push(self.value(depth + 1)?);
+                            if !self.eat(b',') {
+                                break;
+                            }
+                        }
+                        self.expect(b']', "`,` or `]`")?;
                     }
-                    i += 1;
-                    let is_object = open == b'{';
-                    objects = (objects & !(1 << depth)) | (u64::from(is_object) << depth);
-                    depth += 1;
-                    ws(&mut i);
-                    if at(i) == Some(if is_object { b'}' } else { b']' }) {
-                        i += 1;
-                        depth -= 1;
-                        want_value = false;
-                    } else if is_object {
-                        i = key(b, i)?;
+                    Ok(Value::Array(items))
+                } else {
+                    let mut members = Vec::new();
+                    if !self.eat(b'}') {
+                        loop {
+                            self.ws();
+                            if self.peek() != Some(b'"') {
+                                return self.fail("a key");
+                            }
+                            let key = self.string()?;
+                            self.expect(b':', "`:`")?;
+                            members.push((key, self.value(depth + 1)?));
+                            if !self.eat(b',') {
+                                break;
+                            }
+                        }
+                        self.expect(b'}', "`,` or `}`")?;
                     }
-                }
-                Some(b'"') => {
-                    i = string(b, i)?;
-                    want_value = false;
-                }
-                Some(b'-' | b'0'..=b'9') => {
-                    i = number(b, i, &mut fixes)?;
-                    want_value = false;
-                }
-                _ => {
-                    let rest = b.get(i..).unwrap_or_default();
-                    let len = [&b"true"[..], b"false", b"null"]
-                        .into_iter()
-                        .find(|w| rest.starts_with(w))
-                        .map(<[u8]>::len);
-                    let Some(len) = len else { return fail("a value", i) };
-                    i += len;
-                    want_value = false;
+                    Ok(Value::Object(members))
                 }
             }
-        } else if depth == 0 {
-            if i < b.len() {
-                return fail("the end", i);
-            }
-            break;
-        } else {
-            let in_object = objects & (1 << (depth - 1)) != 0;
-            match at(i) {
-                Some(b',') => {
-                    i += 1;
-                    if in_object {
-                        i = key(b, i)?;
+            Some(b'"') => self.string().map(Value::String),
+            Some(b'-' | b'0'..=b'9') => self.number().map(Value::Number),
+            _ => {
+                let rest = self.text.get(self.i..).unwrap_or_default();
+                for (word, v) in [
+                    ("true", Value::Bool(true)),
+                    ("false", Value::Bool(false)),
+                    ("null", Value::Null),
+                ] {
+                    if rest.starts_with(word) {
+                        self.i += word.len();
+                        return Ok(v);
                     }
-                    want_value = true;
                 }
-                Some(b'}') if in_object => {
-                    i += 1;
-                    depth -= 1;
-                }
-                Some(b']') if !in_object => {
-                    i += 1;
-                    depth -= 1;
-                }
-                _ => return fail(if in_object { "`,` or `}`" } else { "`,` or `]`" }, i),
+                self.fail("a value")
             }
         }
     }
-    if fixes.is_empty() {
-        return Ok(None);
+
+    /// The string that opens at the next byte.
+    fn string(&mut self) -> Result<String, String> {
+        let start = self.i;
+        self.i += 1;
+        let mut out = String::new();
+        // Start of the run of plain characters not yet copied to `out`.
+        let mut run = self.i;
+        loop {
+            let Some(c) = self.peek() else {
+                self.i = start;
+                return self.fail("the end of this string");
+            };
+            if c == b'"' || c == b'\\' {
+                // Both are ASCII, so the run ends on a character boundary.
+                out.push_str(self.text.get(run..self.i).unwrap_or_default());
+            }
+            match c {
+                b'"' => {
+                    self.i += 1;
+                    return Ok(out);
+                }
+                b'\\' => {
+                    self.i += 1;
+                    let e = self.peek();
+                    self.i += 1;
+                    let c = match e {
+                        Some(b'"') => '"',
+                        Some(b'\\') => '\\',
+                        Some(b'/') => '/',
+                        Some(b'b') => '\u{8}',
+                        Some(b'f') => '\u{c}',
+                        Some(b'n') => '\n',
+                        Some(b'r') => '\r',
+                        Some(b't') => '\t',
+                        Some(b'u') => {
+                            let hi = self.hex4()?;
+                            let code = if (0xd800..0xdc00).contains(&hi) {
+                                // A surrogate pair: `\uD83C\uDF9B`.
+                                if self.peek() != Some(b'\\')
+                                    || self.text.as_bytes().get(self.i + 1) != Some(&b'u')
+                                {
+                                    return self.fail("the second half of a surrogate pair");
+                                }
+                                self.i += 2;
+                                let lo = self.hex4()?;
+                                if !(0xdc00..0xe000).contains(&lo) {
+                                    return self.fail("the second half of a surrogate pair");
+                                }
+                                0x10000 + ((hi - 0xd800) << 10) + (lo - 0xdc00)
+                            } else {
+                                hi
+                            };
+                            match char::from_u32(code) {
+                                Some(c) => c,
+                                None => return self.fail("a character, not half a surrogate pair"),
+                            }
+                        }
+                        _ => {
+                            self.i -= 1;
+                            return self.fail("an escape (one of \\\" \\\\ / b f n r t u)");
+                        }
+                    };
+                    out.push(c);
+                    run = self.i;
+                }
+                0..0x20 => return self.fail("no control character in a string"),
+                _ => self.i += 1,
+            }
+        }
     }
-    let mut out = String::with_capacity(text.len() + 2 * fixes.len());
-    let mut from = 0;
-    for fix in fixes {
-        let (to, skip, insert) = match fix {
-            Fix::Plus(p) => (p, 1, ""),
-            Fix::Float(p) => (p, 0, ".0"),
+
+    /// Four hex digits.
+    fn hex4(&mut self) -> Result<u32, String> {
+        let mut code = 0;
+        for _ in 0..4 {
+            let Some(d) = self.peek().and_then(|c| char::from(c).to_digit(16)) else {
+                return self.fail("four hex digits");
+            };
+            code = code * 16 + d;
+            self.i += 1;
+        }
+        Ok(code)
+    }
+
+    /// The number that starts at the next byte, by the JSON grammar.
+    fn number(&mut self) -> Result<f64, String> {
+        let start = self.i;
+        let digits = |p: &mut Self| {
+            let from = p.i;
+            while p.peek().is_some_and(|c| c.is_ascii_digit()) {
+                p.i += 1;
+            }
+            p.i - from
         };
-        out.push_str(text.get(from..to).unwrap_or_default());
-        out.push_str(insert);
-        from = to + skip;
+        if self.peek() == Some(b'-') {
+            self.i += 1;
+        }
+        let leading_zero = self.peek() == Some(b'0');
+        let n = digits(self);
+        let mut ok = n == 1 || (n > 1 && !leading_zero);
+        if self.peek() == Some(b'.') {
+            self.i += 1;
+            ok &= digits(self) > 0;
+        }
+        if matches!(self.peek(), Some(b'e' | b'E')) {
+            self.i += 1;
+            if matches!(self.peek(), Some(b'+' | b'-')) {
+                self.i += 1;
+            }
+            ok &= digits(self) > 0;
+        }
+        // What remains is Rust's number grammar too; its reader rounds correctly.
+        match self.text.get(start..self.i).map(str::parse::<f64>) {
+            Some(Ok(x)) if ok => Ok(x),
+            _ => {
+                self.i = start;
+                self.fail("a number")
+            }
+        }
     }
-    out.push_str(text.get(from..).unwrap_or_default());
-    Ok(Some(out))
 }
 
-/// Skips an object key and its colon, from byte `i` (whitespace first); returns the byte after.
-fn key(b: &[u8], mut i: usize) -> Result<usize, String> {
-    while matches!(b.get(i), Some(b' ' | b'\t' | b'\n' | b'\r')) {
-        i += 1;
-    }
-    if b.get(i) != Some(&b'"') {
-        return Err(format!("not JSON: expected a key at byte {i}"));
-    }
-    i = string(b, i)?;
-    while matches!(b.get(i), Some(b' ' | b'\t' | b'\n' | b'\r')) {
-        i += 1;
-    }
-    if b.get(i) != Some(&b':') {
-        return Err(format!("not JSON: expected `:` at byte {i}"));
-    }
-    Ok(i + 1)
+/// A type read from a JSON [`Value`].
+pub trait FromJson: Sized {
+    fn from_json(v: Value) -> Result<Self, String>;
 }
 
-/// Skips the string that opens at byte `i`; returns the byte after its closing quote.
-fn string(b: &[u8], start: usize) -> Result<usize, String> {
-    let mut i = start + 1;
-    loop {
-        match b.get(i) {
-            Some(b'"') => return Ok(i + 1),
-            Some(b'\\') => match b.get(i + 1) {
-                Some(b'"' | b'\\' | b'/' | b'b' | b'f' | b'n' | b'r' | b't') => i += 2,
-                Some(b'u')
-                    if b.get(i + 2..i + 6).is_some_and(|h| h.iter().all(u8::is_ascii_hexdigit)) =>
-                {
-                    i += 6
-                }
-                _ => return Err(format!("not JSON: a bad escape at byte {i}")),
+impl FromJson for Value {
+    fn from_json(v: Value) -> Result<Self, String> {
+        Ok(v)
+    }
+}
+
+impl FromJson for String {
+    fn from_json(v: Value) -> Result<Self, String> {
+        match v {
+            Value::String(s) => Ok(s),
+            v => v.expected("a string"),
+        }
+    }
+}
+
+impl FromJson for f64 {
+    fn from_json(v: Value) -> Result<Self, String> {
+        match v {
+            Value::Number(x) => Ok(x),
+            v => v.expected("a number"),
+        }
+    }
+}
+
+impl FromJson for u32 {
+    fn from_json(v: Value) -> Result<Self, String> {
+        match v {
+            Value::Number(x) if x.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(&x) => {
+                Ok(x as u32)
+            }
+            v => v.expected("a whole number from 0 to 4294967295"),
+        }
+    }
+}
+
+impl FromJson for bool {
+    fn from_json(v: Value) -> Result<Self, String> {
+        match v {
+            Value::Bool(b) => Ok(b),
+            v => v.expected("true or false"),
+        }
+    }
+}
+
+impl<T: FromJson> FromJson for Option<T> {
+    fn from_json(v: Value) -> Result<Self, String> {
+        match v {
+            Value::Null => Ok(None),
+            v => T::from_json(v).map(Some),
+        }
+    }
+}
+
+impl<T: FromJson> FromJson for Vec<T> {
+    fn from_json(v: Value) -> Result<Self, String> {
+        let Value::Array(items) = v else { return v.expected("an array") };
+        let mut out = Vec::with_capacity(items.len());
+        for item in items {
+            out.push(T::from_json(item)?);
+        }
+        Ok(out)
+    }
+}
+
+impl FromJson for [f64; 2] {
+    fn from_json(v: Value) -> Result<Self, String> {
+        match v {
+            Value::Array(items) => match items.as_slice() {
+                [Value::Number(a), Value::Number(b)] => Ok([*a, *b]),
+                _ => Err("expected two numbers, `[lo, hi]`".into()),
             },
-            Some(c) if *c >= 0x20 => i += 1,
-            Some(_) => {
-                return Err(format!("not JSON: a control character in a string at byte {i}"));
-            }
-            None => return Err(format!("not JSON: the string at byte {start} is not closed")),
+            v => v.expected("two numbers, `[lo, hi]`"),
         }
     }
 }
 
-/// Skips the number that starts at byte `i`, noting the fixes it needs; returns the byte after.
-fn number(b: &[u8], start: usize, fixes: &mut Vec<Fix>) -> Result<usize, String> {
-    let digits = |i: &mut usize| {
-        let from = *i;
-        while b.get(*i).is_some_and(u8::is_ascii_digit) {
-            *i += 1;
+impl<V: FromJson> FromJson for BTreeMap<String, V> {
+    fn from_json(v: Value) -> Result<Self, String> {
+        let Value::Object(members) = v else { return v.expected("an object") };
+        let mut map = BTreeMap::new();
+        for (k, v) in members {
+            let v = V::from_json(v).map_err(|e| in_field(&k, e))?;
+            map.insert(k, v);
         }
-        *i - from
-    };
-    let bad = || Err(format!("not JSON: a malformed number at byte {start}"));
-    let mut i = start;
-    let negative = b.get(i) == Some(&b'-');
-    if negative {
-        i += 1;
+        Ok(map)
     }
-    let int_start = i;
-    let int_digits = digits(&mut i);
-    if int_digits == 0 || (int_digits > 1 && b.get(int_start) == Some(&b'0')) {
-        return bad();
-    }
-    let mut float = false;
-    if b.get(i) == Some(&b'.') {
-        i += 1;
-        if digits(&mut i) == 0 {
-            return bad();
-        }
-        float = true;
-    }
-    if matches!(b.get(i), Some(b'e' | b'E')) {
-        i += 1;
-        match b.get(i) {
-            Some(b'+') => {
-                fixes.push(Fix::Plus(i));
-                i += 1;
-            }
-            Some(b'-') => i += 1,
-            _ => {}
-        }
-        if digits(&mut i) == 0 {
-            return bad();
-        }
-        float = true;
-    }
-    // The tokenizer reads an integer as u64 or i64: one of more than 18 digits may not fit,
-    // and -0 would lose its sign.
-    if !float && (int_digits > 18 || (negative && b.get(int_start) == Some(&b'0'))) {
-        fixes.push(Fix::Float(i));
-    }
-    Ok(i)
 }
 
-/// A reader error in one line, without the tokenizer's `Debug` text.
+/// `error`, said of the field `name`.
 #[inline(never)]
-fn message(e: &DeJsonErr) -> String {
-    let what = match &e.msg {
-        DeJsonErrReason::UnexpectedKey(k) => format!("unexpected key `{k}`"),
-        DeJsonErrReason::UnexpectedToken(_, expected) => format!("expected {expected}"),
-        DeJsonErrReason::MissingKey(k) => format!("missing field `{k}`"),
-        DeJsonErrReason::NoSuchEnum(name) => format!("unknown name `{name}`"),
-        DeJsonErrReason::OutOfRange(v) => format!("number out of range ({v})"),
-        DeJsonErrReason::WrongType(t) | DeJsonErrReason::CannotParse(t) => t.clone(),
-        _ => "unreadable".to_string(),
-    };
-    format!("{what} (line {}, column {})", e.line + 1, e.col)
+fn in_field(name: &str, error: String) -> String {
+    format!("`{name}`: {error}")
+}
+
+/// The members of an object, taken out one field at a time by a [`FromJson`] impl.
+///
+/// A field that cannot be read gives its fallback and keeps the first error for
+/// [`Fields::finish`], so that an impl builds its struct in one expression with no early
+/// return per field: each early return would compile its own drops of the fields before it.
+#[derive(Debug)]
+pub struct Fields {
+    members: Vec<(String, Value)>,
+    error: Option<String>,
+}
+
+impl Fields {
+    /// The members of `v`, which must be an object.
+    pub fn of(v: Value) -> Result<Fields, String> {
+        match v {
+            Value::Object(members) => Ok(Fields { members, error: None }),
+            v => v.expected("an object"),
+        }
+    }
+
+    /// Takes out the member `name` (its last occurrence).
+    fn take(&mut self, name: &str) -> Option<Value> {
+        let k = self.members.iter().rposition(|(key, _)| key == name)?;
+        Some(self.members.swap_remove(k).1)
+    }
+
+    fn fail(&mut self, error: String) {
+        self.error.get_or_insert(error);
+    }
+
+    /// The field `name`; `fallback` when it is absent and not `required`, or unreadable.
+    #[inline(never)]
+    fn get<T: FromJson>(&mut self, name: &str, fallback: T, required: bool) -> T {
+        let read = match self.take(name) {
+            Some(v) => T::from_json(v),
+            None if required => Err("missing".to_string()),
+            None => return fallback,
+        };
+        match read {
+            Ok(v) => v,
+            Err(e) => {
+                self.fail(in_field(name, e));
+                fallback
+            }
+        }
+    }
+
+    /// The field `name`, which must be present.
+    #[inline]
+    pub fn required<T: FromJson + Default>(&mut self, name: &str) -> T {
+        self.get(name, T::default(), true)
+    }
+
+    /// The field `name`, which must be present, for a type without a default: `placeholder`
+    /// stands in until [`Fields::finish`] reports the error.
+    #[inline]
+    pub fn required_or<T: FromJson>(&mut self, name: &str, placeholder: T) -> T {
+        self.get(name, placeholder, true)
+    }
+
+    /// The field `name`, or `T`'s default when it is absent (serde's `#[serde(default)]`).
+    #[inline]
+    pub fn or_default<T: FromJson + Default>(&mut self, name: &str) -> T {
+        self.get(name, T::default(), false)
+    }
+
+    /// The field `name`, or `default` when it is absent (`#[serde(default = "…")]`).
+    #[inline]
+    pub fn or<T: FromJson>(&mut self, name: &str, default: T) -> T {
+        self.get(name, default, false)
+    }
+
+    /// The first field that could not be read. With `deny_unknown`, also the members not taken:
+    /// fields the type does not have, or repeated ones (serde's `deny_unknown_fields`, which
+    /// also refuses repeats).
+    pub fn finish(self, deny_unknown: bool) -> Result<(), String> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        match self.members.first() {
+            Some((name, _)) if deny_unknown => Err(format!("unknown or repeated field `{name}`")),
+            _ => Ok(()),
+        }
+    }
 }
 
 // ---- writing ----
@@ -496,5 +726,6 @@ macro_rules! json_object {
 }
 pub(crate) use json_object;
 
+mod labs;
 #[cfg(test)]
 mod tests;

@@ -6,6 +6,8 @@
 
 use std::collections::BTreeMap;
 
+use crate::json::{Fields, FromJson, Value};
+
 const PREFIX: &str = "loopbook:v1:";
 
 /// A map of the stored kind from name–value pairs (later pairs win, as with `collect`).
@@ -20,10 +22,9 @@ pub fn map_of<V>(pairs: impl IntoIterator<Item = (String, V)>) -> BTreeMap<Strin
 
 /// What a student did with one exercise.
 ///
-/// Stored as serde's derive wrote it (every field optional on reading); the serde derive is
+/// Stored as serde's derive wrote it, every field optional on reading; the serde derive is
 /// kept for the tests, which hold the page's reader and writer to that format.
-#[derive(Debug, Clone, Default, PartialEq, nanoserde::DeJson)]
-#[nserde(default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 #[cfg_attr(test, derive(serde::Serialize, serde::Deserialize), serde(default))]
 pub struct ExerciseProgress {
     /// The text in the answer box (answer form), as typed.
@@ -40,9 +41,24 @@ pub struct ExerciseProgress {
 
 crate::json::json_object!(ExerciseProgress { answer, inputs, attempts, correct, revealed });
 
+impl FromJson for ExerciseProgress {
+    fn from_json(v: Value) -> Result<Self, String> {
+        let mut f = Fields::of(v)?;
+        let p = ExerciseProgress {
+            answer: f.or_default("answer"),
+            inputs: f.or_default("inputs"),
+            attempts: f.or_default("attempts"),
+            correct: f.or_default("correct"),
+            revealed: f.or_default("revealed"),
+        };
+        // Progress ignores what it does not know (serde's default).
+        f.finish(false)?;
+        Ok(p)
+    }
+}
+
 /// Everything saved for one lab (stored as serde wrote it, like [`ExerciseProgress`]).
-#[derive(Debug, Clone, Default, PartialEq, nanoserde::DeJson)]
-#[nserde(default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 #[cfg_attr(test, derive(serde::Serialize, serde::Deserialize), serde(default))]
 pub struct LabProgress {
     pub exercises: BTreeMap<String, ExerciseProgress>,
@@ -61,6 +77,21 @@ crate::json::json_object!(LabProgress {
     rows,
     workbench if |w: &String| !w.is_empty(),
 });
+
+impl FromJson for LabProgress {
+    fn from_json(v: Value) -> Result<Self, String> {
+        let mut f = Fields::of(v)?;
+        let p = LabProgress {
+            exercises: f.or_default("exercises"),
+            sliders: f.or_default("sliders"),
+            rows: f.or_default("rows"),
+            workbench: f.or_default("workbench"),
+        };
+        // Progress ignores what it does not know (serde's default).
+        f.finish(false)?;
+        Ok(p)
+    }
+}
 
 fn storage() -> Option<web_sys::Storage> {
     web_sys::window().and_then(|w| w.local_storage().ok().flatten())

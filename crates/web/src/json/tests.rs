@@ -18,7 +18,7 @@ use std::fmt::Debug;
 use std::path::PathBuf;
 
 /// `json` read by the page's reader and by serde_json: the same value, or both refuse it.
-fn agree<T: DeJson + DeserializeOwned + PartialEq + Debug>(json: &str) -> Option<T> {
+fn agree<T: FromJson + DeserializeOwned + PartialEq + Debug>(json: &str) -> Option<T> {
     let ours = from_str::<T>(json);
     let serde = serde_json::from_str::<T>(json);
     match (ours, serde) {
@@ -32,7 +32,7 @@ fn agree<T: DeJson + DeserializeOwned + PartialEq + Debug>(json: &str) -> Option
 }
 
 /// `value` written by serde_json reads back identically through the page's reader.
-fn reads_back<T: Serialize + DeJson + PartialEq + Debug>(value: &T) {
+fn reads_back<T: Serialize + FromJson + PartialEq + Debug>(value: &T) {
     let json = serde_json::to_string(value).unwrap();
     assert_eq!(&from_str::<T>(&json).unwrap(), value, "{json}");
     let pretty = serde_json::to_string_pretty(value).unwrap();
@@ -290,7 +290,9 @@ fn numbers_read_as_json_parse_reads_them() {
     assert_eq!(from_str::<u32>("4294967295").unwrap(), u32::MAX);
     assert!(from_str::<u32>("4294967296").is_err());
     assert!(from_str::<u32>("-1").is_err());
-    assert!(from_str::<u32>("1.0").is_err());
+    // `JSON.parse` does not tell 3 from 3.0, and the earlier page read both as 3.
+    assert_eq!(from_str::<u32>("3.0").unwrap(), 3);
+    assert!(from_str::<u32>("1.5").is_err());
 }
 
 #[test]
@@ -341,7 +343,7 @@ fn numbers_are_written_as_json_stringify_writes_them() {
 fn hostile_text_is_an_error_not_a_panic() {
     let deep = "[".repeat(100_000) + &"]".repeat(100_000);
     let deep_objects = r#"{"a":"#.repeat(100_000) + &"}".repeat(100_000);
-    let just_deep_enough = "[".repeat(MAX_DEPTH as usize) + &"]".repeat(MAX_DEPTH as usize);
+    let just_deep_enough = "[".repeat(MAX_DEPTH) + &"]".repeat(MAX_DEPTH);
     let too_deep = format!("[{just_deep_enough}]");
     // Not JSON, or nested too deep: refused whatever the type.
     let not_json = [
