@@ -81,12 +81,34 @@ impl Tolerance {
     }
 }
 
+/// The parts of `s` between the words " or ", as `s.split(" or ")` gives them.
+///
+/// By hand: a `&str` pattern is the substring searcher, whose panic path brings `Debug`
+/// escaping of text into the page's wasm module, and this is the page's only use of it.
+fn or_parts(s: &str) -> impl Iterator<Item = &str> {
+    let mut rest = Some(s);
+    std::iter::from_fn(move || {
+        let r = rest?;
+        match r.as_bytes().windows(4).position(|w| w == b" or ") {
+            // ASCII: both ends are character boundaries.
+            Some(p) => {
+                rest = r.get(p + 4..);
+                r.get(..p)
+            }
+            None => {
+                rest = None;
+                Some(r)
+            }
+        }
+    })
+}
+
 impl FromStr for Tolerance {
     type Err = SpecError;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let mut tol = Tolerance { relative: None, absolute: None };
-        for part in s.split(" or ") {
+        for part in or_parts(s) {
             let (r, a) = parse_part(part)?;
             if (r.is_some() && tol.relative.is_some()) || (a.is_some() && tol.absolute.is_some()) {
                 return Err(SpecError::new(format!(
@@ -154,6 +176,14 @@ mod tests {
         assert!("2% or 3%".parse::<Tolerance>().is_err());
         assert!("two percent".parse::<Tolerance>().is_err());
         assert!("-1".parse::<Tolerance>().is_err());
+    }
+
+    #[test]
+    fn or_parts_splits_as_split_does() {
+        for s in ["", "2%", "2% or 0.001", " or ", "a or  or b", "a oror b", "or", "x or", "ω or é"]
+        {
+            assert_eq!(or_parts(s).collect::<Vec<_>>(), s.split(" or ").collect::<Vec<_>>(), "{s}");
+        }
     }
 
     #[test]

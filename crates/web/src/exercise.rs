@@ -207,7 +207,9 @@ impl ExerciseWidget {
     fn set_feedback(&self, class: &str, text: &str) -> Res<()> {
         self.feedback.set_class_name(&format!("lb-feedback {class}"));
         self.feedback.set_text_content(Some(text));
-        self.root.set_attribute("data-result", class.trim_start_matches("lb-"))?;
+        // `strip_prefix`, not `trim_start_matches`: a `&str` pattern there is the substring
+        // searcher, whose panic path brings `Debug` escaping into the module.
+        self.root.set_attribute("data-result", class.strip_prefix("lb-").unwrap_or(class))?;
         Ok(())
     }
 
