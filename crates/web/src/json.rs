@@ -583,24 +583,37 @@ impl Writer {
 
     /// A number as `JSON.stringify` writes it: the shortest digits that read back to `x`,
     /// in exponent form below 1e-6 and from 1e21 on; `null` when not finite, `0` for −0.
-    ///
-    /// The digits are those of Rust's `Display` (also the shortest round trip), placed here
-    /// by hand: the exponent-form formatter would add its own code to the module.
     pub fn number(&mut self, x: f64) {
         if !x.is_finite() {
             self.out.push_str("null");
-            return;
-        }
-        if x == 0.0 {
+        } else if x == 0.0 {
             self.out.push('0');
-            return;
+        } else {
+            self.digits(x < 0.0, &format!("{}", x.abs()));
         }
-        if x < 0.0 {
+    }
+
+    /// An `f32` as [`Writer::number`] writes an `f64`, with the shortest digits that read
+    /// back to the same `f32` (`0.1`, not the `0.10000000149011612` of its `f64`).
+    pub fn number_f32(&mut self, x: f32) {
+        if !x.is_finite() {
+            self.out.push_str("null");
+        } else if x == 0.0 {
+            self.out.push('0');
+        } else {
+            self.digits(x < 0.0, &format!("{}", x.abs()));
+        }
+    }
+
+    /// Writes the number whose magnitude `Display` wrote as `plain` (no exponent) in
+    /// `JSON.stringify`'s form: the exponent-form formatter would add its own code to the
+    /// module.
+    fn digits(&mut self, negative: bool, plain: &str) {
+        if negative {
             self.out.push('-');
         }
         // |x| = 0.d₁d₂…d_k × 10ⁿ.
-        let plain = format!("{}", x.abs());
-        let (int, frac) = plain.split_once('.').unwrap_or((plain.as_str(), ""));
+        let (int, frac) = plain.split_once('.').unwrap_or((plain, ""));
         let all = format!("{int}{frac}");
         let leading = all.len() - all.trim_start_matches('0').len();
         let digits = all.trim_matches('0');
@@ -659,15 +672,36 @@ impl ToJson for f64 {
     }
 }
 
-impl ToJson for u32 {
+impl ToJson for f32 {
     fn write(&self, w: &mut Writer) {
-        w.number(f64::from(*self));
+        w.number_f32(*self);
     }
 }
+
+/// Integers, exactly (`usize` up to 2⁵³).
+macro_rules! to_json_integer {
+    ($($t:ty),*) => {$(
+        impl ToJson for $t {
+            fn write(&self, w: &mut Writer) {
+                w.number(*self as f64);
+            }
+        }
+    )*};
+}
+to_json_integer!(u8, u16, u32, i32, usize);
 
 impl ToJson for bool {
     fn write(&self, w: &mut Writer) {
         w.out.push_str(if *self { "true" } else { "false" });
+    }
+}
+
+impl<T: ToJson> ToJson for Option<T> {
+    fn write(&self, w: &mut Writer) {
+        match self {
+            Some(v) => v.write(w),
+            None => w.out.push_str("null"),
+        }
     }
 }
 
@@ -706,16 +740,17 @@ impl<V: ToJson> ToJson for BTreeMap<String, V> {
 }
 
 /// Implements [`ToJson`] for a struct as the object of the fields listed, in their order of
-/// declaration (the order serde writes). `field if keep` writes the field only when
-/// `keep(&field)` holds, as serde's `skip_serializing_if` with the opposite test.
+/// declaration (the order serde writes). `field as "name"` names the member (serde's
+/// `rename`); `field if keep` writes the field only when `keep(&field)` holds, as serde's
+/// `skip_serializing_if` with the opposite test.
 macro_rules! json_object {
-    ($ty:ty { $($field:ident $(if $keep:expr)?),* $(,)? }) => {
+    ($ty:ty { $($field:ident $(as $name:literal)? $(if $keep:expr)?),* $(,)? }) => {
         impl $crate::json::ToJson for $ty {
             fn write(&self, w: &mut $crate::json::Writer) {
                 w.open('{');
                 $(
                     if true $(&& ($keep)(&self.$field))? {
-                        w.key(stringify!($field));
+                        w.key($crate::json::json_object!(@key $field $($name)?));
                         $crate::json::ToJson::write(&self.$field, w);
                     }
                 )*
@@ -723,6 +758,8 @@ macro_rules! json_object {
             }
         }
     };
+    (@key $field:ident) => { stringify!($field) };
+    (@key $field:ident $name:literal) => { $name };
 }
 pub(crate) use json_object;
 

@@ -6,7 +6,6 @@
 //! (section 8 of `docs/protocol.md`), `None` where the derivation restarts; `setpoint` the
 //! device's `r(t)`.
 
-use serde::Serialize;
 use sim_core::ident::{FirstOrderFit, StepData, StepFitOptions, find_steps, fit_first_order};
 
 use loopbook_protocol::DeviceHello;
@@ -55,7 +54,7 @@ pub struct Recording {
 }
 
 /// What the link counted during the recording (from the host decoder and the device status).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Counters {
     pub crc_errors: u32,
     pub framing_errors: u32,
@@ -65,6 +64,16 @@ pub struct Counters {
     pub watchdog_trips: u32,
     pub overruns: u32,
 }
+
+crate::json::json_object!(Counters {
+    crc_errors,
+    framing_errors,
+    seq_gaps,
+    lost_frames,
+    lost_batches,
+    watchdog_trips,
+    overruns,
+});
 
 /// The fit of a recorded step, ready to show.
 #[derive(Debug, Clone, PartialEq)]
@@ -136,7 +145,7 @@ impl Recording {
 
     /// The recording as JSON: metadata, counters, the columns of the CSV, and the fit if any.
     pub fn to_json(&self) -> String {
-        #[derive(Serialize)]
+        use crate::json::json_object;
         struct Device {
             board: String,
             firmware: String,
@@ -145,7 +154,7 @@ impl Recording {
             supply_v: f32,
             rate_hz: u16,
         }
-        #[derive(Serialize)]
+        json_object!(Device { board, firmware, protocol, counts_per_rev, supply_v, rate_hz });
         struct Fit {
             k: f64,
             tau_s: f64,
@@ -155,16 +164,15 @@ impl Recording {
             u_final: f64,
             rms_residual: f64,
         }
-        #[derive(Serialize)]
+        json_object!(Fit { k, tau_s, y0, t_step_s, u_initial, u_final, rms_residual });
         struct Columns {
             t_s: Vec<f64>,
-            #[serde(rename = "u_V")]
             u_v: Vec<f32>,
             count: Vec<i32>,
             velocity_rad_s: Vec<Option<f64>>,
             setpoint: Vec<f32>,
         }
-        #[derive(Serialize)]
+        json_object!(Columns { t_s, u_v as "u_V", count, velocity_rad_s, setpoint });
         struct Doc<'a> {
             format: &'static str,
             version: u32,
@@ -178,6 +186,19 @@ impl Recording {
             fit: Option<Fit>,
             columns: Columns,
         }
+        json_object!(Doc<'_> {
+            format,
+            version,
+            experiment,
+            state,
+            interruption,
+            samples,
+            duration_s,
+            device,
+            counters,
+            fit,
+            columns,
+        });
         let (state, interruption) = match &self.state {
             RecState::Running => ("running", None),
             RecState::Stopped => ("stopped", None),
@@ -221,7 +242,7 @@ impl Recording {
                 setpoint: self.points.iter().map(|p| finite32(p.setpoint)).collect(),
             },
         };
-        serde_json::to_string_pretty(&doc).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+        crate::json::to_string(&doc, true)
     }
 
     /// Fits `K/(τs + 1)` to the largest step of the setpoint (the first, if several are as

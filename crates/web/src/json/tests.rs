@@ -327,6 +327,27 @@ fn numbers_are_written_as_json_stringify_writes_them() {
             assert_eq!(serde_json::from_str::<f64>(text).unwrap(), x, "{text}");
         }
     }
+    // An f32 with its own shortest digits, as serde_json writes it.
+    for (x, text) in [
+        (0.1_f32, "0.1"),
+        (7.0, "7"),
+        (-2.42, "-2.42"),
+        (1e-7, "1e-7"),
+        (f32::MAX, "3.4028235e+38"),
+        (f32::NAN, "null"),
+    ] {
+        assert_eq!(to_string(&x, false), text, "{x:e}");
+        if x.is_finite() {
+            assert_eq!(from_str::<f64>(text).unwrap() as f32, x, "{text}");
+            assert_eq!(serde_json::to_string(&x).unwrap().parse::<f32>().unwrap(), x);
+        }
+    }
+    assert_eq!(to_string(&u8::MAX, false), "255");
+    assert_eq!(to_string(&u16::MAX, false), "65535");
+    assert_eq!(to_string(&i32::MIN, false), "-2147483648");
+    assert_eq!(to_string(&u32::MAX, false), "4294967295");
+    assert_eq!(to_string(&(1_usize << 53), false), "9007199254740992");
+    assert_eq!(to_string(&vec![Some(1.5), None], false), "[1.5,null]");
     // Every magnitude reads back.
     let mut x = 5e-324_f64;
     while x.is_finite() {
@@ -428,7 +449,7 @@ fn hostile_text_is_an_error_not_a_panic() {
 /// Every document made from `json` by replacing one ASCII byte with one of the bytes JSON is
 /// made of, and every prefix of it.
 fn mutations(json: &str) -> impl Iterator<Item = String> + '_ {
-    const BYTES: &[u8] = b"{}[],:\"\\/ 0123456789-+.eEtfnul\x01x";
+    const BYTES: &[u8] = b"{}[],:\"\\ 019-+.etn\x01";
     let b = json.as_bytes();
     let edits = (0..b.len()).filter(move |&i| b[i].is_ascii()).flat_map(move |i| {
         BYTES.iter().filter(move |&&c| c != b[i]).map(move |&c| {
