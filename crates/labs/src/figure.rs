@@ -136,6 +136,18 @@ pub enum Marker {
 }
 
 impl Marker {
+    /// Every marker, in documentation order.
+    pub const ALL: [Marker; 8] = [
+        Marker::Final,
+        Marker::Tau,
+        Marker::Rise,
+        Marker::Settling,
+        Marker::Overshoot,
+        Marker::Peak,
+        Marker::Cutoff,
+        Marker::Margins,
+    ];
+
     /// The name used in the block.
     pub fn name(self) -> &'static str {
         match self {
@@ -545,7 +557,7 @@ impl FigureSpec {
 
 #[cfg(test)]
 mod tests {
-    #![allow(clippy::unwrap_used)]
+    #![allow(clippy::unwrap_used, clippy::panic)]
     use super::*;
 
     fn step() -> FigureSpec {
@@ -623,5 +635,25 @@ mod tests {
             let json = format!("\"{}\"", k.name());
             assert_eq!(serde_json::from_str::<FigureKind>(&json).unwrap(), k);
         }
+        for m in Marker::ALL {
+            let json = format!("\"{}\"", m.name());
+            assert_eq!(serde_json::from_str::<Marker>(&json).unwrap(), m);
+        }
+    }
+
+    /// The names serde lists for an unknown variant, in declaration order.
+    fn serde_names<T: serde::de::DeserializeOwned>() -> Vec<String> {
+        let Err(e) = serde_json::from_str::<T>("\"?\"") else { panic!("`?` was read") };
+        let e = e.to_string();
+        let list = e.split("expected one of ").nth(1).unwrap();
+        list.split(", ").map(|n| n.split('`').nth(1).unwrap().to_string()).collect()
+    }
+
+    #[test]
+    fn the_lists_of_kinds_and_markers_are_complete() {
+        let kinds: Vec<String> = FigureKind::ALL.iter().map(|k| k.name().to_string()).collect();
+        assert_eq!(kinds, serde_names::<FigureKind>());
+        let markers: Vec<String> = Marker::ALL.iter().map(|m| m.name().to_string()).collect();
+        assert_eq!(markers, serde_names::<Marker>());
     }
 }

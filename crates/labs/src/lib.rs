@@ -10,7 +10,7 @@
 //!   ([`Lab`], [`Param`], [`FigureSpec`], [`ExerciseSpec`], [`Tolerance`]), their validation,
 //!   JSON (de)serialisation, the answer check ([`Tolerance::accepts`]) and the per-student
 //!   variant rule ([`variant`]). The web crate uses it to read the `data-spec` attributes that the
-//!   renderer writes.
+//!   renderer writes (with a reader of its own that follows these types' serde attributes).
 //! - the `render` feature (native only) reads a lab folder from disk and renders it to HTML with
 //!   MathML math: [`render::render_lab`].
 //!
