@@ -17,8 +17,12 @@ const readMeasured = (file, done) =>
     (err) => done(null, null, null, 'the file reader could not be loaded: ' + err.message),
   );
 
+// A lab page names its module: the full one, or a lighter one when the page has no pole-zero
+// or root-locus plot, no ball-and-beam animation and no workbench (see crates/xtask/src/web).
+const module = /^[a-z_]+$/.test(document.body.dataset.module || '') ? document.body.dataset.module : 'loopbook_web';
+
 if (page === 'lab') {
-  import('./pkg/loopbook_web.js')
+  import(`./pkg/${module}.js`)
     .then(async (m) => {
       await m.default();
       m.start(readMeasured);

@@ -16,6 +16,7 @@
     allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
 )]
 
+#[cfg(feature = "beam")]
 pub mod beam;
 pub mod chart;
 pub mod facts;
@@ -26,6 +27,7 @@ pub mod loops;
 pub mod markers;
 pub mod model;
 pub mod palette;
+#[cfg(feature = "plane")]
 pub mod plane;
 pub mod sine;
 pub mod time;
@@ -150,7 +152,9 @@ pub struct Model {
     omega: Option<Num>,
     t_final: Option<Num>,
     ess_theory: Option<Expr>,
+    #[cfg_attr(not(feature = "beam"), allow(dead_code))]
     beam_length: Num,
+    #[cfg_attr(not(feature = "beam"), allow(dead_code))]
     ball_radius: Num,
     pub y: Signal,
     pub u: Signal,
@@ -222,9 +226,18 @@ impl Model {
             FigureKind::FreqTable => freq::table_figure(self, env, opts),
             FigureKind::Bode => freq::bode_figure(self, env, opts, points),
             FigureKind::ClosedLoop => loops::closed_loop_figure(self, env, opts, points),
+            #[cfg(feature = "plane")]
             FigureKind::Pzmap => plane::pzmap_figure(self, env, opts),
+            #[cfg(feature = "plane")]
             FigureKind::Rlocus => plane::rlocus_figure(self, env, opts),
+            #[cfg(feature = "beam")]
             FigureKind::BallBeam => beam::ball_beam_figure(self, env, opts, points),
+            #[cfg(not(all(feature = "plane", feature = "beam")))]
+            #[allow(unreachable_patterns)]
+            kind => Err(format!(
+                "this page's module was built without `{}` figures: rebuild the site with `cargo xtask build`",
+                kind.name()
+            )),
         }
     }
 }

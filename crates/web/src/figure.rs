@@ -194,7 +194,7 @@ impl FigureWidget {
         } else {
             None
         };
-        let anim = if model.spec.kind == FigureKind::BallBeam {
+        let anim = if cfg!(feature = "full") && model.spec.kind == FigureKind::BallBeam {
             let stage = dom::el("div", "lb-beam")?;
             let canvas = dom::el("canvas", "lb-beam-canvas")?
                 .dyn_into::<HtmlCanvasElement>()
@@ -398,6 +398,7 @@ impl FigureWidget {
     }
 
     /// Whether the figure follows the workbench box.
+    #[cfg_attr(not(feature = "full"), allow(dead_code))]
     pub fn editable(&self) -> bool {
         self.model.spec.editable
     }

@@ -23,6 +23,7 @@ pub mod plot;
 mod report;
 mod store;
 pub mod view;
+#[cfg(feature = "full")]
 mod workbench;
 
 thread_local! {

@@ -89,7 +89,13 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
         toolbar(&page)?;
     }
     if let Some(json) = article.get_attribute("data-workbench") {
+        #[cfg(feature = "full")]
         crate::workbench::mount(&page, &json)?;
+        #[cfg(not(feature = "full"))]
+        return Err(dom::Fail(format!(
+            "this page's module was built without the workbench ({} bytes of settings unread): rebuild the site with `cargo xtask build`",
+            json.len()
+        )));
     }
     for el in dom::query_all(&article, "figure.lb-figure")? {
         match FigureWidget::mount(&page, &el) {

@@ -74,11 +74,20 @@ pub fn build(args: &[String]) -> Result<PathBuf, String> {
     build_with(&opts)
 }
 
-/// The wasm modules of the site, as (name, package, features): the lab pages', the in-lab
-/// bench page's (feature `bench`), so that a lab page does not download the bench, and the
-/// import module that a lab page loads only when a student imports a file.
+/// The lab module with every figure kind and the workbench.
+pub(super) const LAB_MODULE_FULL: &str = "loopbook_web";
+/// The lab module without the pole-zero and root-locus plots, the ball-and-beam animation and
+/// the workbench, for the pages that have none of them (about 4 % lighter).
+pub(super) const LAB_MODULE_CORE: &str = "loopbook_web_core";
+
+/// The wasm modules of the site, as (name, package, features): the two lab modules (each lab
+/// page loads one, `site::lab_module`), the in-lab bench page's (feature `bench`), so that a
+/// lab page does not download the bench, and the import module that a lab page loads only
+/// when a student imports a file. An empty feature list means the package's defaults, `-`
+/// means none.
 const MODULES: &[(&str, &str, &[&str])] = &[
-    ("loopbook_web", "loopbook-web", &[]),
+    (LAB_MODULE_FULL, "loopbook-web", &[]),
+    (LAB_MODULE_CORE, "loopbook-web", &["-"]),
     ("loopbook_bench", "loopbook-web", &["bench"]),
     ("loopbook_import", "loopbook-import", &[]),
 ];

@@ -6,6 +6,7 @@
 use std::path::Path;
 
 use loopbook_labs::render::html::escape;
+use loopbook_labs::FigureKind;
 use loopbook_labs::render::{RenderedLab, render_labs};
 
 /// One HTML page of the site.
@@ -15,6 +16,8 @@ struct Page {
     description: String,
     kind: &'static str,
     slug: String,
+    /// The lab module the page loads (`data-module`), empty for pages without one.
+    module: &'static str,
     body: String,
 }
 
@@ -34,6 +37,7 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
         description: "Interactive control-systems labs: read, drag, answer, export.".into(),
         kind: "index",
         slug: String::new(),
+        module: "",
         body: index_body(&labs),
     }];
     for lab in &labs {
@@ -46,6 +50,7 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
             description: lab.lab.summary.clone(),
             kind: "lab",
             slug: lab.slug().to_string(),
+            module: lab_module(lab),
             body: lab.article_html(),
         });
     }
@@ -55,6 +60,7 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
         description: "Page not found".into(),
         kind: "404",
         slug: String::new(),
+        module: "",
         body: "<h1>Page not found</h1>\n<p><a href=\"index.html\">Back to the labs</a></p>".into(),
     });
     let nav = nav(&labs);
@@ -65,6 +71,16 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
             .map_err(|e| format!("could not write {}: {e}", path.display()))?;
     }
     Ok(())
+}
+
+/// The lab module a lab page loads: the full one when the page has a figure kind or a widget
+/// that only the full module carries, else the lighter core module (see `MODULES`).
+fn lab_module(lab: &RenderedLab) -> &'static str {
+    let needs_full = lab.lab.workbench.is_some()
+        || lab.figures.iter().any(|f| {
+            matches!(f.kind, FigureKind::Pzmap | FigureKind::Rlocus | FigureKind::BallBeam)
+        });
+    if needs_full { super::LAB_MODULE_FULL } else { super::LAB_MODULE_CORE }
 }
 
 fn read(path: &Path) -> Result<String, String> {
@@ -109,6 +125,7 @@ fn fill(shell: &str, page: &Page, nav: &str) -> String {
         .replace("{{description}}", &escape(&page.description))
         .replace("{{kind}}", page.kind)
         .replace("{{slug}}", &escape(&page.slug))
+        .replace("{{module}}", page.module)
         .replace("{{nav}}", nav)
         .replace("{{version}}", env!("CARGO_PKG_VERSION"))
         .replace("{{body}}", &page.body)
@@ -140,6 +157,25 @@ mod tests {
         for (i, _) in shell.match_indices("<script") {
             assert!(shell[i..].starts_with("<script type=\"module\" src=\"main.js\">"));
         }
+    }
+
+    #[test]
+    fn each_lab_page_names_the_module_with_its_figure_kinds() {
+        let labs = render_labs(&crate::sh::root().join("labs")).unwrap();
+        let module = |slug: &str| lab_module(labs.iter().find(|l| l.slug() == slug).unwrap());
+        // The HexaMotor chapter has time and frequency responses only; the ball and beam has a
+        // root locus and the animation; the workbench has its box.
+        assert_eq!(module("hexamotor-velocity"), crate::web::LAB_MODULE_CORE);
+        assert_eq!(module("ball-beam"), crate::web::LAB_MODULE_FULL);
+        assert_eq!(module("workbench"), crate::web::LAB_MODULE_FULL);
+        let out = std::env::temp_dir().join(format!("xtask-module-test-{}", std::process::id()));
+        std::fs::create_dir_all(&out).unwrap();
+        render(&crate::sh::root(), &out).unwrap();
+        let page = std::fs::read_to_string(out.join("hexamotor-velocity.html")).unwrap();
+        assert!(page.contains("data-module=\"loopbook_web_core\""));
+        let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+        assert!(index.contains("data-module=\"\""));
+        std::fs::remove_dir_all(&out).unwrap();
     }
 
     #[test]

@@ -11,7 +11,8 @@ use crate::sh;
 /// `<name>.module.wasm` (the lab and bench modules come out of cargo under the same name).
 pub(super) fn build_wasm(name: &str, package: &str, features: &[&str]) -> Result<PathBuf, String> {
     crate::test::ensure_wasm_target()?;
-    let features = features.join(",");
+    let no_defaults = features.first() == Some(&"-");
+    let features = features.iter().filter(|f| **f != "-").copied().collect::<Vec<_>>().join(",");
     let mut args = vec![
         "build",
         "--locked",
@@ -23,6 +24,9 @@ pub(super) fn build_wasm(name: &str, package: &str, features: &[&str]) -> Result
         "--profile",
         WASM_PROFILE,
     ];
+    if no_defaults {
+        args.push("--no-default-features");
+    }
     if !features.is_empty() {
         args.extend_from_slice(&["--features", &features]);
     }
