@@ -17,11 +17,13 @@ const readMeasured = (file, done) =>
     (err) => done(null, null, null, 'the file reader could not be loaded: ' + err.message),
   );
 
-// A lab page names its module: the full one, or a lighter one when the page has no pole-zero
-// or root-locus plot, no ball-and-beam animation and no workbench (see crates/xtask/src/web).
-const module = /^[a-z_]+$/.test(document.body.dataset.module || '') ? document.body.dataset.module : 'loopbook_web';
+// A lab page names its module, built with the figure kinds that page has and no others (see
+// crates/xtask/src/web/site.rs).
+const module = document.body.dataset.module || '';
 
-if (page === 'lab') {
+if (page === 'lab' && !/^loopbook_lab[a-z_]*$/.test(module)) {
+  banner('This page could not start its interactive parts: it names no module to load.');
+} else if (page === 'lab') {
   import(`./pkg/${module}.js`)
     .then(async (m) => {
       await m.default();

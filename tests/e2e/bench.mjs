@@ -103,7 +103,9 @@ try {
   }
   await page.close();
 
-  for (const [name, file] of [['first lab page', lab], ['contents page', 'index.html']]) {
+  // Every lab page (each loads its own lab module), then the contents page.
+  const weighed = [...labPages().map((f) => ['lab page', f]), ['contents page', 'index.html']];
+  for (const [name, file] of weighed) {
     const w = await weight(browser, server.url + file, server.url);
     // KB = 1000 bytes, as in the goal; KiB beside it.
     const kb = (n) => `${(n / 1000).toFixed(1)} KB (${(n / 1024).toFixed(1)} KiB)`;

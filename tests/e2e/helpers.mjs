@@ -179,7 +179,8 @@ export async function waitForDraw(page, chart, before) {
 export async function evaluate(page, src, vars) {
   return page.evaluate(
     async ([src, vars]) => {
-      const m = await import('./pkg/loopbook_web.js');
+      // The module the page itself loaded (main.js), already initialised.
+      const m = await import(`./pkg/${document.body.dataset.module}.js`);
       return m.evaluate(src, JSON.stringify(vars));
     },
     [src, vars],

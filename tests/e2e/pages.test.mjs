@@ -17,6 +17,24 @@ for (const file of pages().filter((f) => f !== '404.html')) {
   });
 }
 
+for (const file of labPages()) {
+  test(`${file} downloads the one lab module it names`, async () => {
+    const page = await site.browser.context.newPage();
+    const modules = [];
+    page.on('request', (req) => {
+      const m = /pkg\/(loopbook_[a-z_]+)_bg\.wasm$/.exec(req.url());
+      if (m) modules.push(m[1]);
+    });
+    await page.goto(site.server.url + file);
+    await page.waitForSelector('body[data-ready="true"]', { timeout: 30000 });
+    const named = await page.getAttribute('body', 'data-module');
+    assert.deepEqual(modules, [named]);
+    // The HexaMotor chapter needs no pole-zero plot, root locus, animation or workbench.
+    if (file === 'hexamotor-velocity.html') assert.doesNotMatch(named, /pzmap|rlocus|ball_beam|workbench/);
+    await page.close();
+  });
+}
+
 test('the index lists every lab', async () => {
   const { page, problems } = await open(site.browser.context, site.server.url + 'index.html', site.server.url);
   const links = await page.$$eval('.lb-lab-list a', (as) => as.map((a) => a.getAttribute('href')));

@@ -11,12 +11,26 @@
 //! puts the output on the page; the native lab test computes every figure of every lab through
 //! this same code.
 
+// A module built with only some figure kinds (a page's own module) leaves the others' code
+// unused; the native build, with every kind, is where dead code is caught.
+#![cfg_attr(
+    not(all(
+        feature = "step",
+        feature = "sine",
+        feature = "freq-table",
+        feature = "bode",
+        feature = "closed-loop",
+        feature = "pzmap",
+        feature = "rlocus",
+        feature = "ball-beam"
+    )),
+    allow(dead_code, unused_imports, unused_variables)
+)]
 #![cfg_attr(
     test,
     allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
 )]
 
-#[cfg(feature = "beam")]
 pub mod beam;
 pub mod chart;
 pub mod facts;
@@ -27,7 +41,6 @@ pub mod loops;
 pub mod markers;
 pub mod model;
 pub mod palette;
-#[cfg(feature = "plane")]
 pub mod plane;
 pub mod sine;
 pub mod time;
@@ -152,9 +165,7 @@ pub struct Model {
     omega: Option<Num>,
     t_final: Option<Num>,
     ess_theory: Option<Expr>,
-    #[cfg_attr(not(feature = "beam"), allow(dead_code))]
     beam_length: Num,
-    #[cfg_attr(not(feature = "beam"), allow(dead_code))]
     ball_radius: Num,
     pub y: Signal,
     pub u: Signal,
@@ -221,18 +232,32 @@ impl Model {
     pub fn compute(&self, env: &Env, opts: &Opts) -> Result<Output, String> {
         let points = if opts.points == 0 { 2000 } else { opts.points };
         match self.spec.kind {
+            #[cfg(feature = "step")]
             FigureKind::Step => time::step_figure(self, env, opts, points),
+            #[cfg(feature = "sine")]
             FigureKind::Sine => sine::sine_figure(self, env, opts, points),
+            #[cfg(feature = "freq-table")]
             FigureKind::FreqTable => freq::table_figure(self, env, opts),
+            #[cfg(feature = "bode")]
             FigureKind::Bode => freq::bode_figure(self, env, opts, points),
+            #[cfg(feature = "closed-loop")]
             FigureKind::ClosedLoop => loops::closed_loop_figure(self, env, opts, points),
-            #[cfg(feature = "plane")]
+            #[cfg(feature = "pzmap")]
             FigureKind::Pzmap => plane::pzmap_figure(self, env, opts),
-            #[cfg(feature = "plane")]
+            #[cfg(feature = "rlocus")]
             FigureKind::Rlocus => plane::rlocus_figure(self, env, opts),
-            #[cfg(feature = "beam")]
+            #[cfg(feature = "ball-beam")]
             FigureKind::BallBeam => beam::ball_beam_figure(self, env, opts, points),
-            #[cfg(not(all(feature = "plane", feature = "beam")))]
+            #[cfg(not(all(
+                feature = "step",
+                feature = "sine",
+                feature = "freq-table",
+                feature = "bode",
+                feature = "closed-loop",
+                feature = "pzmap",
+                feature = "rlocus",
+                feature = "ball-beam"
+            )))]
             #[allow(unreachable_patterns)]
             kind => Err(format!(
                 "this page's module was built without `{}` figures: rebuild the site with `cargo xtask build`",

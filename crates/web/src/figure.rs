@@ -185,7 +185,7 @@ impl FigureWidget {
             controls.append_child(&l)?;
             csv_input = Some(f);
         }
-        let table = if model.spec.kind == FigureKind::FreqTable {
+        let table = if cfg!(feature = "freq-table") && model.spec.kind == FigureKind::FreqTable {
             let saved_rows = page.progress.borrow().rows.get(&id).cloned();
             opts.rows = saved_rows.unwrap_or_else(|| model.spec.frequencies.clone());
             let t = dom::el("div", "lb-freq-table")?;
@@ -194,7 +194,7 @@ impl FigureWidget {
         } else {
             None
         };
-        let anim = if cfg!(feature = "full") && model.spec.kind == FigureKind::BallBeam {
+        let anim = if cfg!(feature = "ball-beam") && model.spec.kind == FigureKind::BallBeam {
             let stage = dom::el("div", "lb-beam")?;
             let canvas = dom::el("canvas", "lb-beam-canvas")?
                 .dyn_into::<HtmlCanvasElement>()
@@ -398,7 +398,7 @@ impl FigureWidget {
     }
 
     /// Whether the figure follows the workbench box.
-    #[cfg_attr(not(feature = "full"), allow(dead_code))]
+    #[cfg_attr(not(feature = "workbench"), allow(dead_code))]
     pub fn editable(&self) -> bool {
         self.model.spec.editable
     }

@@ -23,7 +23,7 @@ pub mod plot;
 mod report;
 mod store;
 pub mod view;
-#[cfg(feature = "full")]
+#[cfg(feature = "workbench")]
 mod workbench;
 
 thread_local! {

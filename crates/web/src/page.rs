@@ -89,9 +89,9 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
         toolbar(&page)?;
     }
     if let Some(json) = article.get_attribute("data-workbench") {
-        #[cfg(feature = "full")]
+        #[cfg(feature = "workbench")]
         crate::workbench::mount(&page, &json)?;
-        #[cfg(not(feature = "full"))]
+        #[cfg(not(feature = "workbench"))]
         return Err(dom::Fail(format!(
             "this page's module was built without the workbench ({} bytes of settings unread): rebuild the site with `cargo xtask build`",
             json.len()

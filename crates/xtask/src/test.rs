@@ -50,6 +50,23 @@ pub fn run(_args: &[String]) -> Result<(), String> {
             "warnings",
         ],
     )?;
+    // The lighter lab module (no pole-zero/root-locus plots, animation or workbench).
+    sh::run(
+        "cargo",
+        &[
+            "clippy",
+            "--locked",
+            "-p",
+            "loopbook-web",
+            "--lib",
+            "--no-default-features",
+            "--target",
+            "wasm32-unknown-unknown",
+            "--",
+            "-D",
+            "warnings",
+        ],
+    )?;
     // The fuzz target lives in its own workspace (cargo fuzz needs that); keep it compiling.
     sh::run("cargo", &["check", "--manifest-path", "crates/protocol/fuzz/Cargo.toml"])?;
     web::test(&[])?;

@@ -74,30 +74,24 @@ pub fn build(args: &[String]) -> Result<PathBuf, String> {
     build_with(&opts)
 }
 
-/// The lab module with every figure kind and the workbench.
-pub(super) const LAB_MODULE_FULL: &str = "loopbook_web";
-/// The lab module without the pole-zero and root-locus plots, the ball-and-beam animation and
-/// the workbench, for the pages that have none of them (about 4 % lighter).
-pub(super) const LAB_MODULE_CORE: &str = "loopbook_web_core";
-
-/// The wasm modules of the site, as (name, package, features): the two lab modules (each lab
-/// page loads one, `site::lab_module`), the in-lab bench page's (feature `bench`), so that a
-/// lab page does not download the bench, and the import module that a lab page loads only
-/// when a student imports a file. An empty feature list means the package's defaults, `-`
-/// means none.
-const MODULES: &[(&str, &str, &[&str])] = &[
-    (LAB_MODULE_FULL, "loopbook-web", &[]),
-    (LAB_MODULE_CORE, "loopbook-web", &["-"]),
-    ("loopbook_bench", "loopbook-web", &["bench"]),
-    ("loopbook_import", "loopbook-import", &[]),
-];
+/// The wasm modules of the site besides the lab pages' own, as (name, package, features): the
+/// in-lab bench page's (feature `bench`), so that a lab page does not download the bench, and
+/// the import module that a lab page loads only when a student imports a file.
+const MODULES: &[(&str, &str, &[&str])] =
+    &[("loopbook_bench", "loopbook-web", &["bench"]), ("loopbook_import", "loopbook-import", &[])];
 
 pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
     let root = sh::root();
     let bindgen = ensure_wasm_bindgen()?;
     let mut built = Vec::new();
+    // One lab module per set of figure kinds the lab pages have (`site::lab_modules`), built
+    // without the web crate's defaults.
+    for (name, features) in site::lab_modules(&root)? {
+        let features: Vec<&str> = features.iter().map(String::as_str).collect();
+        built.push((name.clone(), build_wasm(&name, "loopbook-web", &features, false)?));
+    }
     for (name, package, features) in MODULES {
-        built.push((*name, build_wasm(name, package, features)?));
+        built.push((name.to_string(), build_wasm(name, package, features, true)?));
     }
     prepare_out_dir(&opts.out)?;
     let pkg = opts.out.join("pkg");
@@ -115,7 +109,7 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
             optimise_wasm(&bg)?;
         }
         let shipped = std::fs::read(&bg).map_err(|e| format!("could not read wasm: {e}"))?;
-        sizes.push((*name, raw, shipped.len(), gzip_len(&shipped)));
+        sizes.push((name.clone(), raw, shipped.len(), gzip_len(&shipped)));
     }
     copy_www(&root.join("www"), &opts.out)?;
     site::render(&root, &opts.out)?;

@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
-use loopbook_labs::render::html::escape;
 use loopbook_labs::FigureKind;
+use loopbook_labs::render::html::escape;
 use loopbook_labs::render::{RenderedLab, render_labs};
 
 /// One HTML page of the site.
@@ -17,7 +17,7 @@ struct Page {
     kind: &'static str,
     slug: String,
     /// The lab module the page loads (`data-module`), empty for pages without one.
-    module: &'static str,
+    module: String,
     body: String,
 }
 
@@ -37,7 +37,7 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
         description: "Interactive control-systems labs: read, drag, answer, export.".into(),
         kind: "index",
         slug: String::new(),
-        module: "",
+        module: String::new(),
         body: index_body(&labs),
     }];
     for lab in &labs {
@@ -60,7 +60,7 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
         description: "Page not found".into(),
         kind: "404",
         slug: String::new(),
-        module: "",
+        module: String::new(),
         body: "<h1>Page not found</h1>\n<p><a href=\"index.html\">Back to the labs</a></p>".into(),
     });
     let nav = nav(&labs);
@@ -73,14 +73,48 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// The lab module a lab page loads: the full one when the page has a figure kind or a widget
-/// that only the full module carries, else the lighter core module (see `MODULES`).
-fn lab_module(lab: &RenderedLab) -> &'static str {
-    let needs_full = lab.lab.workbench.is_some()
-        || lab.figures.iter().any(|f| {
-            matches!(f.kind, FigureKind::Pzmap | FigureKind::Rlocus | FigureKind::BallBeam)
-        });
-    if needs_full { super::LAB_MODULE_FULL } else { super::LAB_MODULE_CORE }
+/// The web crate's features a lab page needs: its figure kinds (the features are named as the
+/// kinds are in the lab format) and `workbench` on the workbench page, in a fixed order.
+fn lab_features(lab: &RenderedLab) -> Vec<String> {
+    let mut features: Vec<String> = FigureKind::ALL
+        .iter()
+        .filter(|k| lab.figures.iter().any(|f| f.kind == **k))
+        .map(|k| k.name().to_string())
+        .collect();
+    if lab.lab.workbench.is_some() {
+        features.push("workbench".into());
+    }
+    features
+}
+
+/// The name of the lab module with `features`: `loopbook_lab_` and the features, so that pages
+/// with the same figure kinds share one module (and the browser's cache).
+fn module_name(features: &[String]) -> String {
+    let mut name = String::from("loopbook_lab");
+    for f in features {
+        name.push('_');
+        name.push_str(&f.replace('-', "_"));
+    }
+    name
+}
+
+/// The lab module a lab page loads.
+fn lab_module(lab: &RenderedLab) -> String {
+    module_name(&lab_features(lab))
+}
+
+/// Every lab module the site needs, as (name, web-crate features), one per set of features.
+pub fn lab_modules(root: &Path) -> Result<Vec<(String, Vec<String>)>, String> {
+    let labs = render_labs(&root.join("labs")).map_err(|e| format!("lab content: {e}"))?;
+    let mut modules: Vec<(String, Vec<String>)> = Vec::new();
+    for lab in &labs {
+        let features = lab_features(lab);
+        let name = module_name(&features);
+        if !modules.iter().any(|(n, _)| *n == name) {
+            modules.push((name, features));
+        }
+    }
+    Ok(modules)
 }
 
 fn read(path: &Path) -> Result<String, String> {
@@ -125,7 +159,7 @@ fn fill(shell: &str, page: &Page, nav: &str) -> String {
         .replace("{{description}}", &escape(&page.description))
         .replace("{{kind}}", page.kind)
         .replace("{{slug}}", &escape(&page.slug))
-        .replace("{{module}}", page.module)
+        .replace("{{module}}", &page.module)
         .replace("{{nav}}", nav)
         .replace("{{version}}", env!("CARGO_PKG_VERSION"))
         .replace("{{body}}", &page.body)
@@ -163,16 +197,24 @@ mod tests {
     fn each_lab_page_names_the_module_with_its_figure_kinds() {
         let labs = render_labs(&crate::sh::root().join("labs")).unwrap();
         let module = |slug: &str| lab_module(labs.iter().find(|l| l.slug() == slug).unwrap());
-        // The HexaMotor chapter has time and frequency responses only; the ball and beam has a
-        // root locus and the animation; the workbench has its box.
-        assert_eq!(module("hexamotor-velocity"), crate::web::LAB_MODULE_CORE);
-        assert_eq!(module("ball-beam"), crate::web::LAB_MODULE_FULL);
-        assert_eq!(module("workbench"), crate::web::LAB_MODULE_FULL);
+        // The HexaMotor chapter has no pole-zero map, root locus or animation; the ball and beam
+        // has no Bode plot, sine or frequency table; the workbench has its box.
+        assert_eq!(
+            module("hexamotor-velocity"),
+            "loopbook_lab_step_sine_freq_table_bode_closed_loop"
+        );
+        assert_eq!(module("ball-beam"), "loopbook_lab_step_closed_loop_pzmap_rlocus_ball_beam");
+        assert_eq!(module("workbench"), "loopbook_lab_step_bode_pzmap_workbench");
+        let modules = lab_modules(&crate::sh::root()).unwrap();
+        assert_eq!(modules.len(), 3);
+        for (name, features) in &modules {
+            assert_eq!(*name, module_name(features));
+        }
         let out = std::env::temp_dir().join(format!("xtask-module-test-{}", std::process::id()));
         std::fs::create_dir_all(&out).unwrap();
         render(&crate::sh::root(), &out).unwrap();
         let page = std::fs::read_to_string(out.join("hexamotor-velocity.html")).unwrap();
-        assert!(page.contains("data-module=\"loopbook_web_core\""));
+        assert!(page.contains(&format!("data-module=\"{}\"", module("hexamotor-velocity"))));
         let index = std::fs::read_to_string(out.join("index.html")).unwrap();
         assert!(index.contains("data-module=\"\""));
         std::fs::remove_dir_all(&out).unwrap();

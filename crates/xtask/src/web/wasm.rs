@@ -9,10 +9,15 @@ use crate::sh;
 
 /// Compiles `package` for wasm32 with `features` and returns a copy of the `.wasm` file named
 /// `<name>.module.wasm` (the lab and bench modules come out of cargo under the same name).
-pub(super) fn build_wasm(name: &str, package: &str, features: &[&str]) -> Result<PathBuf, String> {
+/// `defaults` keeps the package's default features.
+pub(super) fn build_wasm(
+    name: &str,
+    package: &str,
+    features: &[&str],
+    defaults: bool,
+) -> Result<PathBuf, String> {
     crate::test::ensure_wasm_target()?;
-    let no_defaults = features.first() == Some(&"-");
-    let features = features.iter().filter(|f| **f != "-").copied().collect::<Vec<_>>().join(",");
+    let features = features.join(",");
     let mut args = vec![
         "build",
         "--locked",
@@ -24,7 +29,7 @@ pub(super) fn build_wasm(name: &str, package: &str, features: &[&str]) -> Result
         "--profile",
         WASM_PROFILE,
     ];
-    if no_defaults {
+    if !defaults {
         args.push("--no-default-features");
     }
     if !features.is_empty() {
