@@ -93,7 +93,13 @@ export async function open(context, url, base) {
     if (msg.type() === 'error') problems.push(`console.error: ${msg.text()}`);
   });
   page.on('pageerror', (err) => problems.push(`pageerror: ${err.message}`));
-  page.on('requestfailed', (req) => problems.push(`request failed: ${req.url()}`));
+  page.on('requestfailed', (req) => {
+    // Chromium cancels a page's favicon fetch when the page is left before it lands; that is
+    // the browser's choice, not a missing file (a missing file is an HTTP 404, caught below).
+    const cancelled = (req.failure()?.errorText || '').includes('ERR_ABORTED');
+    if (cancelled && req.url().endsWith('/favicon.svg')) return;
+    problems.push(`request failed: ${req.url()} (${req.failure()?.errorText || 'no reason given'})`);
+  });
   page.on('request', (req) => {
     const u = req.url();
     if (!u.startsWith(base) && !u.startsWith('data:') && !u.startsWith('blob:')) {

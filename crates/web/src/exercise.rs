@@ -11,8 +11,8 @@ use wasm_bindgen::JsCast;
 use web_sys::{Element, HtmlInputElement};
 
 use crate::dom::{self, Fail, Res};
-use crate::page::Page;
 use crate::plot::format::num;
+use crate::state::LabState;
 use crate::store::ExerciseProgress;
 use loopbook_figures::model::{Expr, Num, parse_answer};
 
@@ -69,7 +69,7 @@ pub fn check_design(
 /// An exercise on the page.
 pub struct ExerciseWidget {
     spec: ExerciseSpec,
-    page: Rc<Page>,
+    state: Rc<LabState>,
     root: Element,
     inputs: Vec<(String, HtmlInputElement)>,
     feedback: Element,
@@ -86,7 +86,7 @@ impl std::fmt::Debug for ExerciseWidget {
 }
 
 impl ExerciseWidget {
-    pub fn mount(page: &Rc<Page>, el: &Element) -> Res<Rc<RefCell<ExerciseWidget>>> {
+    pub fn mount(state: &Rc<LabState>, el: &Element) -> Res<Rc<RefCell<ExerciseWidget>>> {
         let json = el.get_attribute("data-spec").ok_or("the exercise has no data-spec")?;
         let spec: ExerciseSpec =
             crate::json::from_str(&json).map_err(|e| Fail(format!("exercise spec JSON: {e}")))?;
@@ -94,7 +94,7 @@ impl ExerciseWidget {
         let hint = el.query_selector(".lb-exercise-hint")?;
         let solution = el.query_selector(".lb-exercise-solution")?;
         let form = dom::el("div", "lb-answer")?;
-        let saved = page.progress.borrow().exercises.get(&spec.id).cloned().unwrap_or_default();
+        let saved = state.progress().exercises.get(&spec.id).cloned().unwrap_or_default();
         let mut inputs = Vec::new();
         let mut add_box = |name: &str, label: &str, unit: &str, value: &str| -> Res<()> {
             let l = dom::el("label", "lb-answer-field")?;
@@ -151,7 +151,7 @@ impl ExerciseWidget {
         }
         let this = Rc::new(RefCell::new(ExerciseWidget {
             spec,
-            page: page.clone(),
+            state: state.clone(),
             root: el.clone(),
             inputs,
             feedback,
@@ -187,10 +187,7 @@ impl ExerciseWidget {
         dom::on(&reveal, "click", move |_| {
             let w = t.borrow();
             let _ = w.show_solution();
-            let mut p = w.page.progress.borrow_mut();
-            p.exercises.entry(w.spec.id.clone()).or_default().revealed = true;
-            drop(p);
-            w.page.save();
+            w.state.update(|p| p.exercises.entry(w.spec.id.clone()).or_default().revealed = true);
         })?;
         Ok(this)
     }
@@ -217,7 +214,7 @@ impl ExerciseWidget {
     fn run_check(&mut self, count: bool) -> Res<()> {
         let texts: Vec<(String, String)> =
             self.inputs.iter().map(|(n, i)| (n.clone(), i.value())).collect();
-        let env = &self.page.values;
+        let env = &self.state.values;
         let verdict = if self.spec.is_design() {
             check_design(&self.spec, env, &texts)
         } else {
@@ -276,21 +273,22 @@ impl ExerciseWidget {
         if !self.root.has_attribute("data-revealed") {
             dom::set_hidden(&self.reveal, false)?;
         }
-        let mut p = self.page.progress.borrow_mut();
-        let e: &mut ExerciseProgress = p.exercises.entry(self.spec.id.clone()).or_default();
-        if self.spec.is_design() {
-            // `extend`, not `collect` (see `store::map_of`).
-            e.inputs.clear();
-            e.inputs.extend(texts);
-        } else {
-            e.answer = self.inputs.first().map(|(_, i)| i.value()).unwrap_or_default();
-        }
-        if count {
-            e.attempts = e.attempts.saturating_add(1);
-        }
-        e.correct = correct;
-        drop(p);
-        self.page.save();
+        let answer = self.inputs.first().map(|(_, i)| i.value()).unwrap_or_default();
+        let design = self.spec.is_design();
+        self.state.update(|p| {
+            let e: &mut ExerciseProgress = p.exercises.entry(self.spec.id.clone()).or_default();
+            if design {
+                // `extend`, not `collect` (see `store::map_of`).
+                e.inputs.clear();
+                e.inputs.extend(texts);
+            } else {
+                e.answer = answer;
+            }
+            if count {
+                e.attempts = e.attempts.saturating_add(1);
+            }
+            e.correct = correct;
+        });
         Ok(())
     }
 

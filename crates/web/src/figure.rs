@@ -15,9 +15,9 @@ use wasm_bindgen::JsCast;
 use web_sys::{Element, HtmlCanvasElement, HtmlInputElement};
 
 use crate::dom::{self, Fail, Res};
-use crate::page::Page;
 use crate::plot::backend::CanvasMeasure;
 use crate::plot::format::num;
+use crate::state::LabState;
 use crate::view::{ChartView, ViewRef};
 use loopbook_figures::{Animation, Model, Opts, Output};
 
@@ -70,7 +70,7 @@ struct AnimCtl {
 /// A figure widget.
 pub struct FigureWidget {
     model: Model,
-    page: Rc<Page>,
+    state: Rc<LabState>,
     root: Element,
     sliders: Vec<SliderCtl>,
     charts: Element,
@@ -102,7 +102,7 @@ fn labelled(text: &str, class: &str) -> Res<Element> {
 
 impl FigureWidget {
     /// Builds the figure inside its `<figure>` placeholder.
-    pub fn mount(page: &Rc<Page>, el: &Element) -> Res<FigureRef> {
+    pub fn mount(state: &Rc<LabState>, el: &Element) -> Res<FigureRef> {
         let json = el.get_attribute("data-spec").ok_or("the figure has no data-spec")?;
         let spec: FigureSpec =
             crate::json::from_str(&json).map_err(|e| Fail(format!("figure spec JSON: {e}")))?;
@@ -119,15 +119,15 @@ impl FigureWidget {
         let controls = dom::el("div", "lb-controls")?;
         body.append_child(&controls)?;
         let id = model.spec.id.clone();
-        let saved = page.progress.borrow().sliders.get(&id).cloned().unwrap_or_default();
-        let mut env: Env = page.values.clone();
+        let saved = state.progress().sliders.get(&id).cloned().unwrap_or_default();
+        let mut env: Env = state.values.clone();
         let mut sliders = Vec::new();
         for s in &model.spec.sliders {
             let default = match &s.default {
                 Some(d) => {
                     loopbook_figures::model::Num::new(d).and_then(|n| n.get(&env)).map_err(Fail)?
                 }
-                None => page.values.get(&s.name).copied().unwrap_or(s.min),
+                None => state.values.get(&s.name).copied().unwrap_or(s.min),
             };
             let v = saved.get(&s.name).copied().unwrap_or(default);
             let wrap = labelled(if s.label.is_empty() { &s.name } else { &s.label }, "lb-slider")?;
@@ -186,7 +186,7 @@ impl FigureWidget {
             csv_input = Some(f);
         }
         let table = if cfg!(feature = "freq-table") && model.spec.kind == FigureKind::FreqTable {
-            let saved_rows = page.progress.borrow().rows.get(&id).cloned();
+            let saved_rows = state.progress().rows.get(&id).cloned();
             opts.rows = saved_rows.unwrap_or_else(|| model.spec.frequencies.clone());
             let t = dom::el("div", "lb-freq-table")?;
             body.append_child(&t)?;
@@ -258,7 +258,7 @@ impl FigureWidget {
         body.append_child(&error)?;
         let this = Rc::new(RefCell::new(FigureWidget {
             model,
-            page: page.clone(),
+            state: state.clone(),
             root: el.clone(),
             sliders,
             charts,
@@ -383,8 +383,10 @@ impl FigureWidget {
     fn save_sliders(&self) {
         let values =
             crate::store::map_of(self.sliders.iter().map(|s| (s.spec.name.clone(), s.value)));
-        self.page.progress.borrow_mut().sliders.insert(self.model.spec.id.clone(), values);
-        self.page.save();
+        let id = self.model.spec.id.clone();
+        self.state.update(|p| {
+            p.sliders.insert(id, values);
+        });
     }
 
     /// The figure's id (without `fig-`).
@@ -438,7 +440,7 @@ impl FigureWidget {
     }
 
     fn env(&self) -> Env {
-        let mut env = self.page.values.clone();
+        let mut env = self.state.values.clone();
         for s in &self.sliders {
             env.insert(s.spec.name.clone(), s.value);
         }
@@ -465,7 +467,7 @@ impl FigureWidget {
             let w = this.borrow();
             let mut opts = w.opts.clone();
             if w.model.spec.editable {
-                opts.plant = w.page.workbench.borrow().clone();
+                opts.plant = w.state.workbench();
             }
             w.model.compute(&w.env(), &opts)
         };
@@ -632,12 +634,10 @@ impl FigureWidget {
     }
 
     fn save_rows(&self) {
-        self.page
-            .progress
-            .borrow_mut()
-            .rows
-            .insert(self.model.spec.id.clone(), self.opts.rows.clone());
-        self.page.save();
+        let (id, rows) = (self.model.spec.id.clone(), self.opts.rows.clone());
+        self.state.update(|p| {
+            p.rows.insert(id, rows);
+        });
     }
 }
 

@@ -21,6 +21,7 @@ mod page;
 mod panic;
 pub mod plot;
 mod report;
+mod state;
 mod store;
 pub mod view;
 #[cfg(feature = "workbench")]

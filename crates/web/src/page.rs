@@ -5,41 +5,27 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use loopbook_labs::Param;
-use sim_core::expr::Env;
 use web_sys::Element;
 
 use crate::dom::{self, Res};
 use crate::exercise::ExerciseWidget;
-use crate::figure::FigureWidget;
+use crate::figure::{FigureRef, FigureWidget};
+use crate::state::LabState;
 use crate::store::{self, LabProgress};
-use loopbook_figures::model::Expr;
 
-/// Everything the widgets of one lab page share.
+/// A lab page: the state its widgets share and the widgets themselves. Only the page holds
+/// the widget list (for the resize redraw, the export and the report); each widget holds the
+/// `LabState` alone.
 pub struct Page {
-    pub slug: String,
-    pub title: String,
-    pub params: Vec<Param>,
-    /// The parameter values in use: the defaults, or the student's variant.
-    pub values: Env,
-    pub student: String,
-    pub progress: RefCell<LabProgress>,
-    pub figures: RefCell<Vec<Rc<RefCell<FigureWidget>>>>,
+    pub state: Rc<LabState>,
+    pub figures: Rc<RefCell<Vec<FigureRef>>>,
     pub exercises: RefCell<Vec<Rc<RefCell<ExerciseWidget>>>>,
-    /// The workbench's current system, when the page has the box.
-    pub workbench: RefCell<Option<Expr>>,
     pub article: Element,
 }
 
 impl std::fmt::Debug for Page {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Page").field("slug", &self.slug).field("student", &self.student).finish()
-    }
-}
-
-impl Page {
-    /// Writes the progress to localStorage.
-    pub fn save(&self) {
-        store::save(&self.slug, &self.progress.borrow());
+        f.debug_struct("Page").field("state", &self.state).finish()
     }
 }
 
@@ -57,40 +43,39 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
         .get_attribute("data-params")
         .and_then(|j| crate::json::from_str(&j).ok())
         .unwrap_or_default();
-    let student = store::student_id();
-    let values: Env = loopbook_labs::variant::param_values(
-        &params,
-        (!student.is_empty()).then_some(student.as_str()),
-    );
-    article.set_attribute("data-values", &crate::json::to_string(&values, false))?;
-    article.set_attribute("data-student", &student)?;
+    let title = doc.title();
+    let state = Rc::new(LabState::new(
+        slug.clone(),
+        title,
+        params,
+        store::student_id(),
+        store::load(&slug),
+        Box::new(|slug: &str, progress: &LabProgress| store::save(slug, progress)),
+    ));
+    article.set_attribute("data-values", &crate::json::to_string(&state.values, false))?;
+    article.set_attribute("data-student", &state.student)?;
     for span in dom::query_all(&article, ".lb-param[data-param]")? {
-        if let Some(v) = span.get_attribute("data-param").and_then(|n| values.get(&n).copied()) {
+        if let Some(v) =
+            span.get_attribute("data-param").and_then(|n| state.values.get(&n).copied())
+        {
             span.set_text_content(Some(&show_value(v)));
         }
     }
-    let title = doc.title();
     let page = Rc::new(Page {
-        progress: RefCell::new(store::load(&slug)),
-        slug,
-        title,
-        params,
-        values,
-        student,
-        figures: RefCell::new(Vec::new()),
+        state,
+        figures: Rc::new(RefCell::new(Vec::new())),
         exercises: RefCell::new(Vec::new()),
-        workbench: RefCell::new(None),
         article: article.clone(),
     });
     // The student ID, export and reset bar belongs to pages with something to answer or with
     // per-student numbers; the workbench has neither.
     let exercises = dom::query_all(&article, "section.lb-exercise")?;
-    if !exercises.is_empty() || page.params.iter().any(|p| p.variant.is_some()) {
+    if !exercises.is_empty() || page.state.has_variants() {
         toolbar(&page)?;
     }
     if let Some(json) = article.get_attribute("data-workbench") {
         #[cfg(feature = "workbench")]
-        crate::workbench::mount(&page, &json)?;
+        crate::workbench::mount(&page.state, &page.article, &page.figures, &json)?;
         #[cfg(not(feature = "workbench"))]
         return Err(dom::Fail(format!(
             "this page's module was built without the workbench ({} bytes of settings unread): rebuild the site with `cargo xtask build`",
@@ -98,7 +83,7 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
         )));
     }
     for el in dom::query_all(&article, "figure.lb-figure")? {
-        match FigureWidget::mount(&page, &el) {
+        match FigureWidget::mount(&page.state, &el) {
             Ok(w) => page.figures.borrow_mut().push(w),
             Err(e) => {
                 let msg = dom::text_el(
@@ -111,7 +96,7 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
         }
     }
     for el in exercises {
-        match ExerciseWidget::mount(&page, &el) {
+        match ExerciseWidget::mount(&page.state, &el) {
             Ok(w) => page.exercises.borrow_mut().push(w),
             Err(e) => {
                 let msg = dom::text_el(
@@ -154,18 +139,17 @@ fn toolbar(page: &Rc<Page>) -> Res<()> {
     input.set_type("text");
     input.set_attribute("autocomplete", "off")?;
     input.set_attribute("placeholder", "optional")?;
-    input.set_value(&page.student);
+    input.set_value(&page.state.student);
     label.append_child(&input)?;
     bar.append_child(&label)?;
     let apply = dom::button("Use my numbers", "lb-btn lb-student-apply")?;
     bar.append_child(&apply)?;
-    let has_variants = page.params.iter().any(|p| p.variant.is_some());
-    let status = if !has_variants {
+    let status = if !page.state.has_variants() {
         "This lab uses the same numbers for everyone.".to_string()
-    } else if page.student.is_empty() {
+    } else if page.state.student.is_empty() {
         "Default numbers. Type your student ID to get your own.".to_string()
     } else {
-        format!("Numbers for student ID {}.", page.student)
+        format!("Numbers for student ID {}.", page.state.student)
     };
     bar.append_child(dom::text_el("span", "lb-student-status", &status)?.as_ref())?;
     let export = dom::button("Export my answers", "lb-btn lb-export")?;
@@ -208,7 +192,7 @@ fn toolbar(page: &Rc<Page>) -> Res<()> {
             .and_then(|w| Ok(w.confirm_with_message("Clear every answer you saved on this lab?")?))
             .unwrap_or(false);
         if ok {
-            store::clear(&p.slug);
+            store::clear(&p.state.slug);
             if let Ok(w) = dom::window() {
                 let _ = w.location().reload();
             }

@@ -67,7 +67,7 @@ crate::json::json_object!(Answers {
 });
 
 fn answers(page: &Page) -> Answers {
-    let progress = page.progress.borrow();
+    let progress = page.state.progress();
     let exercises = page
         .exercises
         .borrow()
@@ -104,17 +104,17 @@ fn answers(page: &Page) -> Answers {
         .collect();
     Answers {
         format: "loopbook-answers/1",
-        lab: page.slug.clone(),
+        lab: page.state.slug.clone(),
         title: page
             .article
             .query_selector("h1")
             .ok()
             .flatten()
             .and_then(|h| h.text_content())
-            .unwrap_or_else(|| page.title.clone()),
-        student_id: page.student.clone(),
+            .unwrap_or_else(|| page.state.title.clone()),
+        student_id: page.state.student.clone(),
         exported_at: String::from(js_sys::Date::new_0().to_iso_string()),
-        params: page.values.clone(),
+        params: page.state.values.clone(),
         exercises,
         figures,
     }
@@ -125,7 +125,7 @@ pub fn export(page: &Rc<Page>) -> Res<()> {
     let a = answers(page);
     let json = crate::json::to_string(&a, true);
     dom::download_bytes(
-        &format!("{}-answers.json", page.slug),
+        &format!("{}-answers.json", page.state.slug),
         "application/json",
         json.as_bytes(),
     )?;

@@ -3,21 +3,28 @@
 //! An expression the language cannot read shows the message with a caret under the column and
 //! leaves the figures on the last system that worked.
 
+use std::cell::RefCell;
 use std::rc::Rc;
 
 use loopbook_figures::facts::facts;
 use loopbook_labs::Workbench;
+use web_sys::Element;
 
 use crate::dom::{self, Fail, Res};
-use crate::figure::FigureWidget;
-use crate::page::Page;
+use crate::figure::{FigureRef, FigureWidget};
+use crate::state::LabState;
 use loopbook_figures::model::Expr;
 
 /// Adds the box to the page and sets its starting system.
-pub fn mount(page: &Rc<Page>, json: &str) -> Res<()> {
+pub fn mount(
+    state: &Rc<LabState>,
+    article: &Element,
+    figures: &Rc<RefCell<Vec<FigureRef>>>,
+    json: &str,
+) -> Res<()> {
     let wb: Workbench =
         crate::json::from_str(json).map_err(|e| Fail(format!("workbench settings: {e}")))?;
-    let saved = page.progress.borrow().workbench.clone();
+    let saved = state.progress().workbench.clone();
     let start = if saved.trim().is_empty() { wb.expression.clone() } else { saved };
     let section = dom::el("section", "lb-workbench")?;
     let label = dom::el("label", "lb-wb-label")?;
@@ -43,19 +50,20 @@ pub fn mount(page: &Rc<Page>, json: &str) -> Res<()> {
     let facts_el = dom::el("dl", "lb-wb-facts")?;
     section.append_child(&facts_el)?;
     // Under the page's title (and the toolbar, when the page has one).
-    let above = match dom::query_all(&page.article, ".lb-toolbar")?.into_iter().next() {
+    let above = match dom::query_all(article, ".lb-toolbar")?.into_iter().next() {
         Some(bar) => Some(bar),
-        None => dom::query_all(&page.article, "header.lb-lab-header")?.into_iter().next(),
+        None => dom::query_all(article, "header.lb-lab-header")?.into_iter().next(),
     };
     match above {
         Some(h) => h.after_with_node_1(&section)?,
-        None => page.article.prepend_with_node_1(&section)?,
+        None => article.prepend_with_node_1(&section)?,
     }
     let apply = {
-        let page = page.clone();
+        let state = state.clone();
+        let figures = figures.clone();
         let error = error.clone();
         move |src: &str| -> Res<()> {
-            let parsed = Expr::parse(src).and_then(|e| e.system(&page.values).map(|g| (e, g)));
+            let parsed = Expr::parse(src).and_then(|e| e.system(&state.values).map(|g| (e, g)));
             match parsed {
                 Ok((expr, g)) => {
                     error.set_text_content(None);
@@ -65,11 +73,8 @@ pub fn mount(page: &Rc<Page>, json: &str) -> Res<()> {
                         facts_el.append_child(dom::text_el("dt", "", &k)?.as_ref())?;
                         facts_el.append_child(dom::text_el("dd", "", &v)?.as_ref())?;
                     }
-                    *page.workbench.borrow_mut() = Some(expr);
-                    page.progress.borrow_mut().workbench = src.to_string();
-                    page.save();
-                    let figures: Vec<_> = page
-                        .figures
+                    state.set_workbench(expr, src);
+                    let figures: Vec<_> = figures
                         .borrow()
                         .iter()
                         .filter(|f| f.borrow().editable())
@@ -90,7 +95,7 @@ pub fn mount(page: &Rc<Page>, json: &str) -> Res<()> {
     let apply = Rc::new(apply);
     // Set the starting system before the figures are built, so they draw it first.
     let first = apply(&start);
-    if first.is_err() || page.workbench.borrow().is_none() {
+    if first.is_err() || state.workbench().is_none() {
         area.set_value(&wb.expression);
         let _ = apply(&wb.expression);
     }
