@@ -1,7 +1,7 @@
 //! Exercise blocks: a numeric answer checked against an expression, or a design checked by
 //! conditions.
 
-use crate::{Scalar, SpecError, Tolerance, is_block_id, is_identifier};
+use crate::{Scalar, SpecError, Tolerance, is_block_id};
 use serde::{Deserialize, Serialize};
 
 /// An exercise block.
@@ -179,8 +179,8 @@ impl ExerciseSpec {
         }
         // A few inputs: a quadratic check for repeats, no set (see `FigureSpec::validate`).
         for (k, i) in self.inputs.iter().enumerate() {
-            if !is_identifier(&i.name) {
-                return err(format!("input name `{}` is not an identifier", i.name));
+            if let Some(problem) = crate::name_problem("input", &i.name) {
+                return err(problem);
             }
             if self.inputs.iter().take(k).any(|o| o.name == i.name) {
                 return err(format!("input `{}` is declared twice", i.name));

@@ -1,6 +1,6 @@
 //! Figure blocks: a kind from a fixed vocabulary, the model as expressions, sliders, markers.
 
-use crate::{Scalar, SpecError, is_block_id, is_identifier};
+use crate::{Scalar, SpecError, is_block_id};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -503,9 +503,9 @@ impl FigureSpec {
             _ => {}
         }
         if let Some(g) = &self.gain
-            && !is_identifier(g)
+            && let Some(problem) = crate::name_problem("gain", g)
         {
-            return err(format!("`gain = \"{g}\"` must be a variable name"));
+            return err(problem);
         }
         for (name, range) in [("w_range", self.w_range), ("gain_range", self.gain_range)] {
             if let Some([lo, hi]) = range {
@@ -524,8 +524,8 @@ impl FigureSpec {
         // A figure has a few sliders: the quadratic check for repeats is cheaper here than a
         // set, whose B-tree code the page's wasm module would have to carry.
         for (k, s) in self.sliders.iter().enumerate() {
-            if !is_identifier(&s.name) {
-                return err(format!("slider name `{}` is not an identifier", s.name));
+            if let Some(problem) = crate::name_problem("slider", &s.name) {
+                return err(problem);
             }
             if self.sliders.iter().take(k).any(|o| o.name == s.name) {
                 return err(format!("slider `{}` is declared twice", s.name));
@@ -601,6 +601,22 @@ mod tests {
             s.default = Some(Scalar::Number(9.0));
         }
         assert!(f.validate().unwrap_err().0.contains("outside"));
+    }
+
+    #[test]
+    fn sliders_named_as_the_language_names_are_rejected() {
+        // A slider `s` or `pi` would be read as the Laplace variable or as π, its value ignored.
+        for name in ["s", "pi"] {
+            let mut f = step();
+            if let Some(sl) = f.sliders.first_mut() {
+                sl.name = name.into();
+            }
+            let e = f.validate().unwrap_err().0;
+            assert!(e.contains(&format!("slider name `{name}`: `{name}` is")), "{e}");
+        }
+        let mut f = step();
+        f.sliders.clear();
+        assert!(f.validate().is_ok());
     }
 
     #[test]

@@ -59,6 +59,18 @@ pub fn is_identifier(name: &str) -> bool {
     chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
+/// Why `name` cannot name a parameter, slider, gain or answer input, if it cannot: not an
+/// identifier, or a name the expression language keeps (`s`, `pi`), which an expression would
+/// read as the Laplace variable or π, silently ignoring the value. `what` says which it names.
+pub fn name_problem(what: &str, name: &str) -> Option<String> {
+    if !is_identifier(name) {
+        return Some(format!(
+            "{what} name `{name}` is not an identifier: use a letter followed by letters, digits or `_`"
+        ));
+    }
+    sim_core::expr::reserved(name).map(|why| format!("{what} name `{name}`: {why}"))
+}
+
 /// Whether `id` is a valid figure or exercise id: lowercase ASCII letters, digits and `-`,
 /// starting with a letter. Ids become HTML ids (`fig-<id>`, `ex-<id>`) and localStorage keys.
 pub fn is_block_id(id: &str) -> bool {
@@ -81,6 +93,12 @@ mod tests {
         assert!(!is_identifier("2tau"));
         assert!(!is_identifier(""));
         assert!(!is_identifier("a-b"));
+        assert!(name_problem("slider", "Kp").is_none());
+        for bad in ["s", "pi", "2tau", ""] {
+            let msg = name_problem("slider", bad).unwrap_or_default();
+            assert!(msg.starts_with(&format!("slider name `{bad}`")), "{msg}");
+        }
+        assert!(name_problem("parameter", "s").unwrap_or_default().contains("Laplace"));
         assert!(is_block_id("step-first-order"));
         assert!(!is_block_id("Step"));
         assert!(!is_block_id("-x"));

@@ -1,6 +1,6 @@
 //! The lab manifest (`lab.toml`) and its parameters.
 
-use crate::{SpecError, is_identifier};
+use crate::SpecError;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -66,12 +66,8 @@ pub struct Workbench {
 impl Param {
     /// Checks the parameter on its own.
     pub fn validate(&self) -> Result<(), SpecError> {
-        if !is_identifier(&self.name) {
-            return Err(SpecError::new(format!(
-                "parameter name `{}` is not an identifier: use a letter followed by letters, \
-                 digits or `_`",
-                self.name
-            )));
+        if let Some(problem) = crate::name_problem("parameter", &self.name) {
+            return Err(SpecError::new(problem));
         }
         if !self.default.is_finite() {
             return Err(SpecError::new(format!(
