@@ -295,7 +295,7 @@ TEST(device_range_checks) {
   h.set_mode(3, kSignalConstant, 0.0f);
   CHECK_EQ(h.nack_reason(), kBadEnum);
   CHECK_EQ(h.nack_field(), kFieldLoop);
-  h.set_mode(kLoopOpen, 5, 0.0f);
+  h.set_mode(kLoopOpen, kSignalCount, 0.0f);  // 6, the first undefined code (5 is the ramp)
   CHECK_EQ(h.nack_reason(), kBadEnum);
   CHECK_EQ(h.nack_field(), kFieldSignal);
   h.set_mode(kLoopOpen, kSignalSine, 1.0f, NAN, 0.0f);
@@ -480,7 +480,7 @@ TEST(device_text_mode) {
   h.run_until(1000);
   h.feed({'h', '\r', '\n'});
   h.pump();
-  CHECK(h.text.find("loopbook protocol=1 firmware=0.1.0 board=test cpr=979.62 supply=12.00\r\n") != std::string::npos);
+  CHECK(h.text.find("loopbook protocol=1 firmware=0.2.0 board=test cpr=979.62 supply=12.00\r\n") != std::string::npos);
   h.feed({'s', '\n'});
   h.pump();
   CHECK(h.text.find("armed=0 loop=0 signal=0 wd=0 crc=0") != std::string::npos);
@@ -559,4 +559,37 @@ TEST(device_rate_change) {
   h.send(kHello);
   h.pump();
   CHECK_EQ(read_device_hello(h.last(kDeviceHello)->body.data()).rate_hz, 500);
+}
+
+TEST(device_ramp_finds_the_dead_zone) {
+  // The dead-zone experiment on the test rig's motor (stiction 0.32 V, no PWM quantisation): a
+  // slow open-loop ramp, 0.05 V/s from 0 V after 0.5 s, up to 0.4 V. The rotor breaks away at
+  // the first tick whose voltage exceeds the stiction; the samples show it when the count first
+  // moves.
+  Host h;
+  t::Motor motor;
+  h.run_until(1000);
+  h.set_rate(200, 2, 1);
+  h.arm(21);
+  h.set_mode(kLoopOpen, kSignalRamp, 0.0f, 0.05f, 0.5f, 0.4f);
+  CHECK(h.acked());
+  CHECK_EQ(h.status().signal, kSignalRamp);
+  for (uint32_t t = 100000; t <= 9000000; t += 100000) {
+    h.run_until(t, 50, &motor);
+    h.heartbeat(21);
+  }
+  const std::vector<SampleMsg> s = h.samples();
+  size_t k = 1;
+  while (k < s.size() && s[k].count == s[0].count) ++k;
+  if (!CHECK(k < s.size())) return;
+  const float v_break = s[k - 1].v_applied;
+  std::printf("  ramp: the count first moves at %.4f V (stiction 0.32 V)\n", v_break);
+  // Past the stiction, by what the ramp adds while a creeping rotor turns its first count (about
+  // 0.1 s from breakaway, 0.005 V).
+  CHECK(v_break > 0.32f);
+  CHECK(v_break < 0.33f);
+  // The setpoint is the ramp, and it holds its end.
+  CHECK_EQ(s.back().setpoint, 0.4f);
+  CHECK_EQ(s.back().v_applied, 0.4f);
+  CHECK(motor.w > 0.0);
 }

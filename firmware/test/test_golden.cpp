@@ -144,6 +144,12 @@ TEST(golden_frames_values) {
     CHECK(m.loop == kLoopVelocity && m.signal == kSignalSquare);
     CHECK(m.p[0] == 15.0f && m.p[1] == 4.0f && m.p[2] == 2.0f && m.p[3] == 1.0f);
   }
+  b = body_of("cmd_mode_open_loop_ramp", &type);
+  if (CHECK(type == kSetMode && b.size() == kLenSetMode)) {
+    const SetModeMsg m = read_set_mode(b.data());
+    CHECK(m.loop == kLoopOpen && m.signal == kSignalRamp);
+    CHECK(m.p[0] == 0.0f && m.p[1] == -0.05f && m.p[2] == 1.0f && m.p[3] == -1.0f);
+  }
   b = body_of("cmd_set_params", &type);
   if (CHECK(type == kSetParams && b.size() == kLenSetParams)) {
     const SetParamsMsg p = read_set_params(b.data());

@@ -76,6 +76,48 @@ TEST(signal_chirp) {
   CHECK(worst < 2e-2);  // float phase over 300 cycles
 }
 
+TEST(signal_ramp) {
+  // The dead-zone ramp: start for t < t_start, then start + rate (t - t_start) until end, then end.
+  auto want = [](double start, double rate, double t0, double end, double t) {
+    double r = start + rate * std::fmax(t - t0, 0.0);
+    return rate > 0 ? std::fmin(r, end) : std::fmax(r, end);
+  };
+  SignalGenerator g;
+  g.start(spec(proto::kSignalRamp, 0.0f, 0.05f, 1.0f, 1.0f), 5000);  // 0 -> 1 V over 20 s from 1 s
+  double worst = 0;
+  for (int k = 0; k < 6000; ++k) {  // 30 s: the hold, the ramp and the end
+    const double t = k * 0.005;
+    const float r = g.next();
+    worst = std::fmax(worst, std::fabs(r - want(0.0, 0.05, 1.0, 1.0, t)));
+    if (t <= 1.0) CHECK_EQ(r, 0.0f);
+    if (t >= 21.0) CHECK_EQ(r, 1.0f);  // the end exactly, never past it
+  }
+  std::printf("  ramp up: worst error %.2e V\n", worst);
+  CHECK(worst < 1e-6);
+  // Down, from a level, with a start time and a rate that are not multiples of Ts.
+  g.start(spec(proto::kSignalRamp, 0.5f, -0.37f, 0.0123f, -1.0f), 1000);
+  worst = 0;
+  float last = 1.0f;
+  for (int k = 0; k < 6000; ++k) {
+    const long t_us = k * 1000L;
+    const float r = g.next();
+    worst = std::fmax(worst, std::fabs(r - want(0.5, -0.37, 0.0123, -1.0, t_us * 1e-6)));
+    CHECK(r <= last);  // monotonic
+    last = r;
+  }
+  std::printf("  ramp down: worst error %.2e V\n", worst);
+  CHECK(worst < 1e-6);
+  CHECK_EQ(last, -1.0f);
+  // Hours of holding before the ramp lose nothing: t - t_start is counted in integer us.
+  g.start(spec(proto::kSignalRamp, 1.0f, 2.0f, 7200.0f, 3.0f), 5000);
+  for (long k = 0; k <= 1440000; ++k) CHECK_EQ(g.next(), 1.0f);  // 2 h, t = 7200 s included
+  CHECK_EQ(g.next(), 1.0f + 2.0f * 0.005f);
+  CHECK_EQ(g.next(), 1.0f + 2.0f * 0.010f);
+  // A ramp that starts at its end is a constant.
+  g.start(spec(proto::kSignalRamp, -2.0f, 1.0f, 0.0f, -2.0f), 5000);
+  for (int k = 0; k < 10; ++k) CHECK_EQ(g.next(), -2.0f);
+}
+
 TEST(signal_checks) {
   // Section 6: finite, ranges, peak against the bound, Nyquist; with the field of the culprit.
   Verdict v = signal_check(spec(proto::kSignalConstant, 12.5f), 12.0f, 200);
@@ -106,6 +148,35 @@ TEST(signal_checks) {
   CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP2);
   v = signal_check(spec(proto::kSignalChirp, 1.0f, 1.0f, 99.0f, 0.0f), 12.0f, 200);
   CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP3);
+  // Ramp: all four used; rate != 0, t_start >= 0, end in the ramp's direction; both levels within
+  // the bound (blaming the larger); at most the bound per tick.
+  v = signal_check(spec(proto::kSignalRamp, 0.0f, 0.05f, 1.0f, 1.0f), 12.0f, 200);
+  CHECK_EQ(v.reason, 0);
+  v = signal_check(spec(proto::kSignalRamp, 0.5f, -0.05f, 0.0f, -1.0f), 12.0f, 200);
+  CHECK_EQ(v.reason, 0);
+  CHECK_EQ(signal_peak(spec(proto::kSignalRamp, 0.5f, -0.05f, 0.0f, -1.0f)), 1.0f);
+  v = signal_check(spec(proto::kSignalRamp, 0.0f, 0.05f, 1.0f, NAN), 12.0f, 200);
+  CHECK(v.reason == proto::kNotFinite && v.field == proto::kFieldP3);
+  v = signal_check(spec(proto::kSignalRamp, 0.0f, 0.0f, 1.0f, 1.0f), 12.0f, 200);
+  CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP1);
+  v = signal_check(spec(proto::kSignalRamp, 0.0f, -0.0f, 1.0f, 1.0f), 12.0f, 200);
+  CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP1);
+  v = signal_check(spec(proto::kSignalRamp, 0.0f, 0.05f, -0.1f, 1.0f), 12.0f, 200);
+  CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP2);
+  v = signal_check(spec(proto::kSignalRamp, 0.0f, 0.05f, 1.0f, -1.0f), 12.0f, 200);  // end behind
+  CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP3);
+  v = signal_check(spec(proto::kSignalRamp, 0.5f, -0.05f, 0.0f, 1.0f), 12.0f, 200);
+  CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP3);
+  v = signal_check(spec(proto::kSignalRamp, -3.4e38f, 1.0f, 0.0f, 3.4e38f), 12.0f, 200);  // no overflow
+  CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP0);
+  v = signal_check(spec(proto::kSignalRamp, 0.0f, 0.05f, 1.0f, 12.5f), 12.0f, 200);
+  CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP3);
+  v = signal_check(spec(proto::kSignalRamp, 13.0f, -0.05f, 0.0f, -1.0f), 12.0f, 200);
+  CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP0);
+  v = signal_check(spec(proto::kSignalRamp, 0.0f, 2400.0f, 1.0f, 1.0f), 12.0f, 200);  // 12 V per tick
+  CHECK_EQ(v.reason, 0);
+  v = signal_check(spec(proto::kSignalRamp, 0.5f, -2401.0f, 0.0f, -1.0f), 12.0f, 200);
+  CHECK(v.reason == proto::kOutOfRange && v.field == proto::kFieldP1);
 }
 
 TEST(velocity_estimator) {

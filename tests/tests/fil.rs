@@ -731,7 +731,7 @@ fn firmware_in_the_loop() {
     say!("fil: text mode `h` answers: {line}");
     assert!(
         text.contains(
-            "loopbook protocol=1 firmware=0.1.0 board=uno-hbridge cpr=979.62 supply=12.00\r\n"
+            "loopbook protocol=1 firmware=0.2.0 board=uno-hbridge cpr=979.62 supply=12.00\r\n"
         ),
         "{text:?}"
     );

@@ -2,6 +2,7 @@
 
 use crate::EncodeError;
 use crate::codes;
+use crate::event::{FirmwareVersion, NackReason};
 use crate::message::{BodyError, Message, sealed};
 use crate::wire::{Reader, Writer};
 
@@ -81,9 +82,15 @@ pub enum SignalKind {
     Square,
     /// A linear chirp.
     Chirp,
+    /// A ramp from a level to another at a constant rate (since firmware 0.2.0).
+    Ramp,
 }
 
 impl SignalKind {
+    /// Every kind, in the order of their codes.
+    pub const ALL: [Self; 6] =
+        [Self::Constant, Self::Step, Self::Sine, Self::Square, Self::Chirp, Self::Ramp];
+
     /// The wire code.
     pub const fn code(self) -> u8 {
         match self {
@@ -92,6 +99,7 @@ impl SignalKind {
             Self::Sine => 2,
             Self::Square => 3,
             Self::Chirp => 4,
+            Self::Ramp => 5,
         }
     }
 
@@ -103,7 +111,24 @@ impl SignalKind {
             2 => Some(Self::Sine),
             3 => Some(Self::Square),
             4 => Some(Self::Chirp),
+            5 => Some(Self::Ramp),
             _ => None,
+        }
+    }
+
+    /// The first Loopbook firmware that generates this signal (`docs/protocol.md` section 4.1).
+    /// An older firmware still speaks protocol 1 but answers a `SetMode` with this signal with
+    /// `Nack(BadEnum)` on the signal field: compare with [`DeviceHello::firmware`] (see
+    /// [`DeviceHello::supports_signal`]) to ask the student to update the firmware instead.
+    ///
+    /// [`DeviceHello::firmware`]: crate::DeviceHello::firmware
+    /// [`DeviceHello::supports_signal`]: crate::DeviceHello::supports_signal
+    pub const fn since_firmware(self) -> FirmwareVersion {
+        match self {
+            Self::Constant | Self::Step | Self::Sine | Self::Square | Self::Chirp => {
+                FirmwareVersion::new(0, 1, 0)
+            }
+            Self::Ramp => FirmwareVersion::new(0, 2, 0),
         }
     }
 }
@@ -157,6 +182,20 @@ pub enum Signal {
         /// Duration of the sweep, s.
         duration_s: f32,
     },
+    /// `r = start` for `t < t_start_s`, then `start + rate_per_s·(t − t_start_s)` until it
+    /// reaches `end`, then `end`: `r(t) = start + rate_per_s·clamp(t − t_start_s, 0,
+    /// (end − start)/rate_per_s)`. `rate_per_s` is in the loop's unit per second and may be
+    /// negative; `end` must lie in its direction from `start`.
+    Ramp {
+        /// Level before and at the start of the ramp.
+        start: f32,
+        /// Slope, unit of the loop per s (≠ 0; negative ramps down).
+        rate_per_s: f32,
+        /// Time the ramp starts, s (the signal holds `start` before).
+        t_start_s: f32,
+        /// Level where the ramp stops and holds.
+        end: f32,
+    },
 }
 
 impl Signal {
@@ -168,6 +207,7 @@ impl Signal {
             Self::Sine { .. } => SignalKind::Sine,
             Self::Square { .. } => SignalKind::Square,
             Self::Chirp { .. } => SignalKind::Chirp,
+            Self::Ramp { .. } => SignalKind::Ramp,
         }
     }
 
@@ -183,6 +223,7 @@ impl Signal {
             Self::Chirp { amplitude, f0_hz, f1_hz, duration_s } => {
                 [amplitude, f0_hz, f1_hz, duration_s]
             }
+            Self::Ramp { start, rate_per_s, t_start_s, end } => [start, rate_per_s, t_start_s, end],
         }
     }
 
@@ -199,6 +240,7 @@ impl Signal {
             SignalKind::Chirp => {
                 Self::Chirp { amplitude: p0, f0_hz: p1, f1_hz: p2, duration_s: p3 }
             }
+            SignalKind::Ramp => Self::Ramp { start: p0, rate_per_s: p1, t_start_s: p2, end: p3 },
         }
     }
 
@@ -207,7 +249,7 @@ impl Signal {
         match self {
             Self::Constant { .. } => 1,
             Self::Step { .. } | Self::Sine { .. } => 3,
-            Self::Square { .. } | Self::Chirp { .. } => 4,
+            Self::Square { .. } | Self::Chirp { .. } | Self::Ramp { .. } => 4,
         }
     }
 
@@ -218,6 +260,114 @@ impl Signal {
             Self::Step { initial, final_value, .. } => initial.abs().max(final_value.abs()),
             Self::Sine { amplitude, offset, .. } => offset.abs() + amplitude.abs(),
             Self::Square { amplitude, .. } | Self::Chirp { amplitude, .. } => amplitude.abs(),
+            Self::Ramp { start, end, .. } => start.abs().max(end.abs()),
+        }
+    }
+
+    /// The device's checks of section 6, steps 1–3, for this signal in a loop whose reference
+    /// bound is `bound` (`v_limit` open-loop, `vel_ref_max_rad_s` or `pos_ref_max_rad`) at loop
+    /// rate `rate_hz`: the used parameters are finite, in the ranges of section 5.2, the peak of
+    /// `r(t)` is within `bound`, sines and chirps are below the Nyquist frequency and a ramp
+    /// moves at most `bound` per tick. The firmware and the virtual device refuse with exactly
+    /// this; a page can check before it sends.
+    ///
+    /// # Errors
+    /// The `Nack` the device answers: its reason and the `SetMode` field to blame (`p0` is
+    /// field [`codes::set_mode_field::P0`]).
+    ///
+    /// ```
+    /// use loopbook_protocol::{NackReason, Signal, codes::set_mode_field};
+    /// let ramp = Signal::Ramp { start: 0.0, rate_per_s: 0.05, t_start_s: 1.0, end: 1.0 };
+    /// assert_eq!(ramp.check(12.0, 200), Ok(()));
+    /// let flat = Signal::Ramp { start: 0.0, rate_per_s: 0.0, t_start_s: 1.0, end: 1.0 };
+    /// assert_eq!(flat.check(12.0, 200), Err((NackReason::OutOfRange, set_mode_field::P1)));
+    /// ```
+    #[allow(
+        clippy::neg_cmp_op_on_partial_ord,
+        reason = "`!(x <= bound)` is the NaN-safe range check: a NaN must fail it"
+    )]
+    pub fn check(&self, bound: f32, rate_hz: u16) -> Result<(), (NackReason, u8)> {
+        let p = self.params();
+        let field = |i: u8| codes::set_mode_field::P0.saturating_add(i);
+        // Step 1: every parameter that is used is finite.
+        for (i, v) in (0_u8..).zip(p.iter()).take(self.param_count()) {
+            if !v.is_finite() {
+                return Err((NackReason::NotFinite, field(i)));
+            }
+        }
+        let out = |i: u8| Err((NackReason::OutOfRange, field(i)));
+        // Step 2: the ranges of section 5.2.
+        match *self {
+            Self::Constant { .. } => {}
+            Self::Step { t_step_s, .. } => {
+                if t_step_s < 0.0 {
+                    return out(2);
+                }
+            }
+            Self::Sine { w_rad_s, .. } => {
+                if w_rad_s < 0.0 {
+                    return out(1);
+                }
+            }
+            Self::Square { period_s, width_s, delay_s, .. } => {
+                if period_s <= 0.0 {
+                    return out(1);
+                }
+                if width_s < 0.0 || width_s > period_s {
+                    return out(2);
+                }
+                if delay_s < 0.0 {
+                    return out(3);
+                }
+            }
+            Self::Chirp { f0_hz, f1_hz, duration_s, .. } => {
+                if f0_hz < 0.0 {
+                    return out(1);
+                }
+                if f1_hz < 0.0 {
+                    return out(2);
+                }
+                if duration_s <= 0.0 {
+                    return out(3);
+                }
+            }
+            Self::Ramp { start, rate_per_s, t_start_s, end } => {
+                if rate_per_s == 0.0 {
+                    return out(1);
+                }
+                if t_start_s < 0.0 {
+                    return out(2);
+                }
+                // `end` lies in the ramp's direction (compared, not subtracted: no overflow).
+                if (rate_per_s > 0.0 && end < start) || (rate_per_s < 0.0 && end > start) {
+                    return out(3);
+                }
+            }
+        }
+        // Step 3: the peak against the loop's bound (blaming the parameter that makes it too
+        // large), then the signal's speed against the loop rate.
+        if !(self.peak() <= bound) {
+            let blame = match *self {
+                Self::Step { initial, final_value, .. } if final_value.abs() > initial.abs() => 1,
+                Self::Sine { offset, .. } if offset.abs() > bound => 2,
+                Self::Ramp { start, end, .. } if end.abs() > start.abs() => 3,
+                _ => 0,
+            };
+            return out(blame);
+        }
+        let rate = f64::from(rate_hz);
+        match *self {
+            Self::Sine { w_rad_s, .. } if !(f64::from(w_rad_s) < core::f64::consts::PI * rate) => {
+                out(1)
+            }
+            Self::Chirp { f0_hz, .. } if !(f64::from(f0_hz) < 0.5 * rate) => out(1),
+            Self::Chirp { f1_hz, .. } if !(f64::from(f1_hz) < 0.5 * rate) => out(2),
+            // Faster than the whole bound in one tick is a step, not a ramp (in f32, as the
+            // firmware computes it).
+            Self::Ramp { rate_per_s, .. } if !(rate_per_s.abs() <= bound * f32::from(rate_hz)) => {
+                out(1)
+            }
+            _ => Ok(()),
         }
     }
 }

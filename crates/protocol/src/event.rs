@@ -100,7 +100,8 @@ impl RateSet {
     }
 }
 
-/// Firmware version, semantic (independent of the protocol version).
+/// Firmware version, semantic (independent of the protocol version). Ordered as versions are:
+/// major, then minor, then patch. Displayed as `major.minor.patch`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
 pub struct FirmwareVersion {
     /// Major.
@@ -109,6 +110,19 @@ pub struct FirmwareVersion {
     pub minor: u8,
     /// Patch.
     pub patch: u8,
+}
+
+impl FirmwareVersion {
+    /// The version `major.minor.patch`.
+    pub const fn new(major: u8, minor: u8, patch: u8) -> Self {
+        Self { major, minor, patch }
+    }
+}
+
+impl core::fmt::Display for FirmwareVersion {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{}.{}.{}", self.major, self.minor, self.patch)
+    }
 }
 
 /// `DeviceHello`: who the device is and what it accepts.
@@ -146,6 +160,36 @@ pub struct DeviceHello {
     pub rate_hz: u16,
     /// Current heartbeat timeout, ms.
     pub heartbeat_timeout_ms: u16,
+}
+
+impl DeviceHello {
+    /// Whether this device's firmware generates `kind`: its version is at least
+    /// [`SignalKind::since_firmware`]. Signals were added within protocol 1
+    /// (`docs/protocol.md` section 4.1), so the protocol version cannot tell; an older firmware
+    /// answers `Nack(BadEnum)` on the signal field, and a page that checks first can say
+    /// which firmware to flash instead.
+    ///
+    /// ```
+    /// use loopbook_protocol::{FirmwareVersion, SignalKind};
+    /// # let mut hello = loopbook_protocol::DeviceHello {
+    /// #     protocol: 1, board: loopbook_protocol::Board::Uno,
+    /// #     firmware: FirmwareVersion::new(0, 1, 0), max_batch: 12,
+    /// #     rates: loopbook_protocol::RateSet(0x3F), counts_per_rev: 979.62, supply_v: 12.0,
+    /// #     v_max: 12.0, kp_max: 50.0, ki_max: 500.0, kd_max: 5.0, vel_ref_max_rad_s: 40.0,
+    /// #     pos_ref_max_rad: 100.0, baud: 115_200, rate_hz: 200, heartbeat_timeout_ms: 500 };
+    /// // A board flashed with firmware 0.1.0 has no ramp.
+    /// assert!(!hello.supports_signal(SignalKind::Ramp));
+    /// let need = SignalKind::Ramp.since_firmware();
+    /// assert_eq!(
+    ///     format!("update the firmware from {} to {need} or later", hello.firmware),
+    ///     "update the firmware from 0.1.0 to 0.2.0 or later"
+    /// );
+    /// hello.firmware = FirmwareVersion::new(0, 2, 0);
+    /// assert!(hello.supports_signal(SignalKind::Ramp));
+    /// ```
+    pub fn supports_signal(&self, kind: SignalKind) -> bool {
+        self.firmware >= kind.since_firmware()
+    }
 }
 
 /// One loop tick as streamed by the device.

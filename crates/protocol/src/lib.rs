@@ -24,8 +24,9 @@
 //!
 //! The codec is structural: it checks framing, CRC, version, type, length and enum codes. The
 //! device's semantic checks (finite values, ranges, state) are in the firmware; the host can
-//! pre-check with [`Command::non_finite_field`], [`Signal::peak`] and
-//! [`RateConfig::fits_link`].
+//! pre-check with [`Signal::check`] (the device's checks of a signal, with the `Nack` it would
+//! answer), [`Command::non_finite_field`], [`Signal::peak`] and [`RateConfig::fits_link`], and
+//! ask [`DeviceHello::supports_signal`] whether the firmware is new enough for a signal.
 //!
 //! ```
 //! use loopbook_protocol::{Command, Decoder, Event, Ack, encode, codes, MAX_WIRE};

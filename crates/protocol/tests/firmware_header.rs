@@ -74,3 +74,39 @@ fn message_codes_match_the_firmware() {
         assert_eq!(value(&h, name), u64::from(rust), "{name}");
     }
 }
+
+#[test]
+fn signal_codes_match_the_firmware() {
+    use loopbook_protocol::SignalKind;
+    let h = header();
+    for (name, kind) in [
+        ("kSignalConstant", SignalKind::Constant),
+        ("kSignalStep", SignalKind::Step),
+        ("kSignalSine", SignalKind::Sine),
+        ("kSignalSquare", SignalKind::Square),
+        ("kSignalChirp", SignalKind::Chirp),
+        ("kSignalRamp", SignalKind::Ramp),
+    ] {
+        assert_eq!(value(&h, name), u64::from(kind.code()), "{name}");
+    }
+    // The firmware knows exactly the signals this crate does.
+    assert_eq!(value(&h, "kSignalCount"), SignalKind::ALL.len() as u64);
+}
+
+#[test]
+fn the_firmware_version_is_new_enough_for_every_signal() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../firmware/loopbook/src/core/version.h");
+    let text = std::fs::read_to_string(path).unwrap();
+    let part = |name: &str| -> u8 {
+        let line = text.lines().find(|l| l.starts_with(&format!("#define {name} "))).unwrap();
+        line.split_whitespace().nth(2).unwrap().parse().unwrap()
+    };
+    let fw = loopbook_protocol::FirmwareVersion::new(
+        part("LOOPBOOK_FW_MAJOR"),
+        part("LOOPBOOK_FW_MINOR"),
+        part("LOOPBOOK_FW_PATCH"),
+    );
+    for kind in loopbook_protocol::SignalKind::ALL {
+        assert!(kind.since_firmware() <= fw, "{kind:?} needs {} > {fw}", kind.since_firmware());
+    }
+}

@@ -11,8 +11,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use loopbook_protocol::{
-    Command, Decoder, FrameError, Header, MAX_ENCODED, MAX_WIRE, Message, codes, crc16, encode,
-    encode_raw,
+    Command, Decoder, FrameError, Header, MAX_ENCODED, MAX_WIRE, Message, SignalKind, codes, crc16,
+    encode, encode_raw,
 };
 
 fn dir() -> PathBuf {
@@ -79,7 +79,8 @@ fn malformed() -> Vec<(&'static str, &'static str, Vec<u8>)> {
     oversize.push(0);
     let mut mode_bad_loop = vec![3_u8, 0];
     mode_bad_loop.extend([0; 16]);
-    let mut mode_bad_signal = vec![0_u8, 5];
+    // The first signal code that protocol 1 does not define.
+    let mut mode_bad_signal = vec![0_u8, u8::try_from(SignalKind::ALL.len()).unwrap()];
     mode_bad_signal.extend([0; 16]);
     vec![
         ("bad_crc", "crc", bad_crc),

@@ -187,7 +187,8 @@ fn structural_errors_carry_the_header_and_the_nack() {
             0,
         ),
         (
-            raw(1, codes::SET_MODE, 11, &[0, 5, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]),
+            // 6: the first signal code protocol 1 leaves undefined (5 is the ramp).
+            raw(1, codes::SET_MODE, 11, &[0, 6, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]),
             NackReason::BadEnum,
             1,
         ),

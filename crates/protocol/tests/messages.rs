@@ -6,8 +6,8 @@
 mod common;
 
 use loopbook_protocol::{
-    Command, Event, MAX_WIRE, Message, NackReason, RateConfig, RateSet, SampleBatch, Signal, codes,
-    crc16, decode_frame, encode, encode_vec,
+    Command, Event, FirmwareVersion, MAX_WIRE, Message, NackReason, RateConfig, RateSet,
+    SampleBatch, Signal, SignalKind, codes, crc16, decode_frame, encode, encode_vec,
 };
 
 /// COBS-decodes a wire frame back to `header ‖ body ‖ crc`, to look at the layout.
@@ -229,4 +229,87 @@ fn helpers_follow_the_spec() {
     // Peaks (section 6).
     assert_eq!(Signal::Sine { amplitude: -2.0, w_rad_s: 1.0, offset: 6.0 }.peak(), 8.0);
     assert_eq!(Signal::Step { initial: 2.0, final_value: -9.0, t_step_s: 1.0 }.peak(), 9.0);
+}
+
+#[test]
+fn signal_kinds_are_one_table() {
+    // `ALL` lists every code in order, and nothing past it decodes: a new kind cannot be half
+    // added.
+    for (i, kind) in SignalKind::ALL.iter().enumerate() {
+        assert_eq!(usize::from(kind.code()), i);
+        assert_eq!(SignalKind::from_code(kind.code()), Some(*kind));
+        let p = [1.0, 2.0, 3.0, 4.0];
+        let s = Signal::from_params(*kind, p);
+        assert_eq!(s.kind(), *kind);
+        assert_eq!(s.params()[..s.param_count()], p[..s.param_count()]);
+    }
+    for code in SignalKind::ALL.len()..=255 {
+        assert_eq!(SignalKind::from_code(u8::try_from(code).unwrap()), None, "{code}");
+    }
+    // The ramp is the only signal newer than the first firmware.
+    let first = FirmwareVersion::new(0, 1, 0);
+    for kind in SignalKind::ALL {
+        assert_eq!(kind.since_firmware() > first, kind == SignalKind::Ramp, "{kind:?}");
+    }
+    assert_eq!(SignalKind::Ramp.since_firmware().to_string(), "0.2.0");
+    assert!(FirmwareVersion::new(0, 10, 0) > FirmwareVersion::new(0, 9, 9));
+    assert!(FirmwareVersion::new(1, 0, 0) > FirmwareVersion::new(0, 255, 255));
+}
+
+#[test]
+fn a_ramp_is_checked_as_section_6_says() {
+    use NackReason::{NotFinite, OutOfRange};
+    use codes::set_mode_field::{P0, P1, P2, P3};
+    let ramp =
+        |start, rate_per_s, t_start_s, end| Signal::Ramp { start, rate_per_s, t_start_s, end };
+    let check = |s: Signal| s.check(12.0, 200);
+    assert_eq!(check(ramp(0.0, 0.05, 1.0, 1.0)), Ok(()));
+    assert_eq!(check(ramp(0.5, -0.05, 0.0, -1.0)), Ok(()));
+    assert_eq!(ramp(0.5, -0.05, 0.0, -1.0).peak(), 1.0);
+    // A ramp that has already arrived is a constant, and allowed.
+    assert_eq!(check(ramp(0.0, 0.05, 1.0, 0.0)), Ok(()));
+    // Step 1: all four parameters are used.
+    assert_eq!(check(ramp(0.0, 0.05, 1.0, f32::NAN)), Err((NotFinite, P3)));
+    assert_eq!(check(ramp(0.0, 0.05, f32::INFINITY, 1.0)), Err((NotFinite, P2)));
+    // Step 2: a slope, a start time that has not passed, an end in the ramp's direction.
+    assert_eq!(check(ramp(0.0, 0.0, 1.0, 1.0)), Err((OutOfRange, P1)));
+    assert_eq!(check(ramp(0.0, -0.0, 1.0, 1.0)), Err((OutOfRange, P1)));
+    assert_eq!(check(ramp(0.0, 0.05, -0.1, 1.0)), Err((OutOfRange, P2)));
+    assert_eq!(check(ramp(0.0, 0.05, 1.0, -1.0)), Err((OutOfRange, P3)));
+    assert_eq!(check(ramp(0.5, -0.05, 0.0, 1.0)), Err((OutOfRange, P3)));
+    // No overflow in that comparison.
+    assert_eq!(check(ramp(-f32::MAX, 1.0, 0.0, f32::MAX)), Err((OutOfRange, P0)));
+    // Step 3: both levels within the loop's bound, blaming the larger one.
+    assert_eq!(check(ramp(0.0, 0.05, 1.0, 12.5)), Err((OutOfRange, P3)));
+    assert_eq!(check(ramp(13.0, -0.05, 0.0, -1.0)), Err((OutOfRange, P0)));
+    assert_eq!(check(ramp(0.0, 0.05, 1.0, 12.0)), Ok(()));
+    // ... and at most the bound per tick (12 V at 200 Hz: 2400 V/s); faster is a step.
+    assert_eq!(check(ramp(0.0, 2400.0, 1.0, 1.0)), Ok(()));
+    assert_eq!(check(ramp(0.5, -2401.0, 0.0, -1.0)), Err((OutOfRange, P1)));
+    assert_eq!(ramp(0.0, 2401.0, 1.0, 1.0).check(12.0, 1000), Ok(()));
+    // A NaN bound refuses everything (blaming the larger level, as for a bound too low).
+    assert_eq!(ramp(0.0, 0.05, 1.0, 1.0).check(f32::NAN, 200), Err((OutOfRange, P3)));
+}
+
+#[test]
+fn checks_name_the_offending_field() {
+    let nan = Signal::Step { initial: 0.0, final_value: f32::NAN, t_step_s: 1.0 };
+    assert_eq!(nan.check(12.0, 200), Err((NackReason::NotFinite, 3)));
+    let high = Signal::Step { initial: 0.0, final_value: 13.0, t_step_s: 1.0 };
+    assert_eq!(high.check(12.0, 200), Err((NackReason::OutOfRange, 3)));
+    let early = Signal::Step { initial: 0.0, final_value: 7.0, t_step_s: -1.0 };
+    assert_eq!(early.check(12.0, 200), Err((NackReason::OutOfRange, 4)));
+    let fast = Signal::Sine { amplitude: 1.0, w_rad_s: 700.0, offset: 0.0 };
+    assert_eq!(fast.check(12.0, 200), Err((NackReason::OutOfRange, 3)));
+    let wide = Signal::Square { amplitude: 1.0, period_s: 1.0, width_s: 2.0, delay_s: 0.0 };
+    assert_eq!(wide.check(12.0, 200), Err((NackReason::OutOfRange, 4)));
+    let flat = Signal::Square { amplitude: 1.0, period_s: 0.0, width_s: 0.0, delay_s: 0.0 };
+    assert_eq!(flat.check(12.0, 200), Err((NackReason::OutOfRange, 3)));
+    let off = Signal::Sine { amplitude: 1.0, w_rad_s: 1.0, offset: 20.0 };
+    assert_eq!(off.check(12.0, 200), Err((NackReason::OutOfRange, 4)));
+    let aliased = Signal::Chirp { amplitude: 1.0, f0_hz: 1.0, f1_hz: 100.0, duration_s: 10.0 };
+    assert_eq!(aliased.check(12.0, 200), Err((NackReason::OutOfRange, 4)));
+    // Unused parameters are not checked.
+    let c = Signal::from_params(SignalKind::Constant, [3.0, f32::NAN, f32::INFINITY, 0.0]);
+    assert_eq!(c.check(12.0, 200), Ok(()));
 }

@@ -20,7 +20,7 @@ fn loop_kind() -> impl Strategy<Value = LoopKind> {
 }
 
 fn signal_kind() -> impl Strategy<Value = SignalKind> {
-    (0_u8..5).prop_map(|c| SignalKind::from_code(c).unwrap())
+    proptest::sample::select(SignalKind::ALL.to_vec())
 }
 
 fn command() -> impl Strategy<Value = Command> {

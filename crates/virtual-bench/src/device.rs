@@ -11,7 +11,7 @@ use loopbook_protocol::{
 };
 use sim_core::control::{Pid, PidConfig};
 
-use crate::signal::{self, Generator};
+use crate::signal::Generator;
 
 /// What the simulated rig announces in its `DeviceHello` and enforces.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -122,9 +122,11 @@ fn idle_mode() -> Mode {
     Mode { loop_kind: LoopKind::OpenLoop, signal: Signal::Constant { level: 0.0 } }
 }
 
-fn version_part(s: &str) -> u8 {
-    s.parse().unwrap_or(0)
-}
+/// The firmware whose behaviour the virtual device follows, and which it announces in its
+/// `DeviceHello`: a page asks the same questions of it as of a real board
+/// ([`DeviceHello::supports_signal`](loopbook_protocol::DeviceHello::supports_signal)).
+/// `tests/bench.rs` checks it against `firmware/loopbook/src/core/version.h`.
+pub const FIRMWARE: FirmwareVersion = FirmwareVersion::new(0, 2, 0);
 
 impl VirtualDevice {
     /// Boots: disarmed, 0 V, boot defaults of section 5.3, and the `DeviceHello` queued.
@@ -344,7 +346,7 @@ impl VirtualDevice {
             LoopKind::Velocity => self.cfg.vel_ref_max_rad_s,
             LoopKind::Position => self.cfg.pos_ref_max_rad,
         };
-        if let Err((reason, field)) = signal::check(&mode.signal, bound, self.rate_hz) {
+        if let Err((reason, field)) = mode.signal.check(bound, self.rate_hz) {
             self.send_nack(codes::SET_MODE, seq, reason, field);
             return;
         }
@@ -648,11 +650,7 @@ impl VirtualDevice {
         let hello = DeviceHello {
             protocol: codes::PROTOCOL_VERSION,
             board: Board::Simulated,
-            firmware: FirmwareVersion {
-                major: version_part(env!("CARGO_PKG_VERSION_MAJOR")),
-                minor: version_part(env!("CARGO_PKG_VERSION_MINOR")),
-                patch: version_part(env!("CARGO_PKG_VERSION_PATCH")),
-            },
+            firmware: FIRMWARE,
             max_batch: c.max_batch,
             rates: c.rates,
             counts_per_rev: c.counts_per_rev,

@@ -54,7 +54,7 @@ pub mod hexamotor;
 mod motor;
 pub mod signal;
 
-pub use device::{DeviceConfig, STALL_WINDOW_US, VirtualDevice};
+pub use device::{DeviceConfig, FIRMWARE, STALL_WINDOW_US, VirtualDevice};
 pub use motor::{DcMotor, MotorParams};
 
 /// Longest interval over which the motor is integrated in one piece, µs. The integration is

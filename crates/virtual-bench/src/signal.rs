@@ -1,9 +1,9 @@
-//! Reference signals `r(t)` of `docs/protocol.md` section 5.2, and the device's checks of
-//! section 6 on them.
+//! Reference signals `r(t)` of `docs/protocol.md` section 5.2. The device's checks of section 6
+//! on them are `loopbook_protocol::Signal::check`, shared with the page.
 
-use core::f64::consts::{PI, TAU as TWO_PI};
+use core::f64::consts::TAU as TWO_PI;
 
-use loopbook_protocol::{NackReason, Signal, codes};
+use loopbook_protocol::Signal;
 
 /// The generator of the current mode: `r` at tick `k` after the mode was accepted is
 /// `r(k·Ts)`.
@@ -66,73 +66,11 @@ pub fn value(signal: &Signal, t: f64) -> f64 {
                 0.0
             }
         }
-    }
-}
-
-/// The checks of section 6, steps 1–3, for a signal in a loop whose reference bound is `bound`
-/// at loop rate `rate_hz`. `Err((reason, field))` names the first failure; `p0` is field 2.
-pub fn check(signal: &Signal, bound: f32, rate_hz: u16) -> Result<(), (NackReason, u8)> {
-    let p = signal.params();
-    let field = |i: usize| codes::set_mode_field::P0 + u8::try_from(i).unwrap_or(0);
-    // Step 1: every parameter that is used is finite.
-    for (i, v) in p.iter().enumerate().take(signal.param_count()) {
-        if !v.is_finite() {
-            return Err((NackReason::NotFinite, field(i)));
+        Signal::Ramp { start, rate_per_s, t_start_s, end } => {
+            let (start, rate, end) = (f64::from(start), f64::from(rate_per_s), f64::from(end));
+            let r = start + rate * (t - f64::from(t_start_s)).max(0.0);
+            if rate > 0.0 { r.min(end) } else { r.max(end) }
         }
-    }
-    let out = |i: usize| Err((NackReason::OutOfRange, field(i)));
-    // Step 2: the ranges of section 5.2.
-    match *signal {
-        Signal::Constant { .. } => {}
-        Signal::Step { t_step_s, .. } => {
-            if t_step_s < 0.0 {
-                return out(2);
-            }
-        }
-        Signal::Sine { w_rad_s, .. } => {
-            if w_rad_s < 0.0 {
-                return out(1);
-            }
-        }
-        Signal::Square { period_s, width_s, delay_s, .. } => {
-            if !(period_s > 0.0) {
-                return out(1);
-            }
-            if width_s < 0.0 || width_s > period_s {
-                return out(2);
-            }
-            if delay_s < 0.0 {
-                return out(3);
-            }
-        }
-        Signal::Chirp { f0_hz, f1_hz, duration_s, .. } => {
-            if f0_hz < 0.0 {
-                return out(1);
-            }
-            if f1_hz < 0.0 {
-                return out(2);
-            }
-            if !(duration_s > 0.0) {
-                return out(3);
-            }
-        }
-    }
-    // Step 3: the peak against the loop's bound (blaming the parameter that makes it too
-    // large), then the Nyquist frequency.
-    if !(signal.peak() <= bound) {
-        let blame = match *signal {
-            Signal::Step { initial, final_value, .. } if final_value.abs() > initial.abs() => 1,
-            Signal::Sine { offset, .. } if offset.abs() > bound => 2,
-            _ => 0,
-        };
-        return out(blame);
-    }
-    let rate = f64::from(rate_hz);
-    match *signal {
-        Signal::Sine { w_rad_s, .. } if !(f64::from(w_rad_s) < PI * rate) => out(1),
-        Signal::Chirp { f0_hz, .. } if !(f64::from(f0_hz) < 0.5 * rate) => out(1),
-        Signal::Chirp { f1_hz, .. } if !(f64::from(f1_hz) < 0.5 * rate) => out(2),
-        _ => Ok(()),
     }
 }
 
@@ -177,24 +115,19 @@ mod tests {
     }
 
     #[test]
-    fn checks_name_the_offending_field() {
-        let nan = Signal::Step { initial: 0.0, final_value: f32::NAN, t_step_s: 1.0 };
-        assert_eq!(check(&nan, 12.0, 200), Err((NackReason::NotFinite, 3)));
-        let high = Signal::Step { initial: 0.0, final_value: 13.0, t_step_s: 1.0 };
-        assert_eq!(check(&high, 12.0, 200), Err((NackReason::OutOfRange, 3)));
-        let early = Signal::Step { initial: 0.0, final_value: 7.0, t_step_s: -1.0 };
-        assert_eq!(check(&early, 12.0, 200), Err((NackReason::OutOfRange, 4)));
-        let fast = Signal::Sine { amplitude: 1.0, w_rad_s: 700.0, offset: 0.0 };
-        assert_eq!(check(&fast, 12.0, 200), Err((NackReason::OutOfRange, 3)));
-        let wide = Signal::Square { amplitude: 1.0, period_s: 1.0, width_s: 2.0, delay_s: 0.0 };
-        assert_eq!(check(&wide, 12.0, 200), Err((NackReason::OutOfRange, 4)));
-        let off = Signal::Sine { amplitude: 1.0, w_rad_s: 1.0, offset: 20.0 };
-        assert_eq!(check(&off, 12.0, 200), Err((NackReason::OutOfRange, 4)));
-        // Unused parameters are not checked.
-        let c = Signal::from_params(
-            loopbook_protocol::SignalKind::Constant,
-            [3.0, f32::NAN, f32::INFINITY, 0.0],
-        );
-        assert_eq!(check(&c, 12.0, 200), Ok(()));
+    fn ramp_holds_moves_and_holds() {
+        // The dead-zone ramp: 0 V until 1 s, then 0.05 V/s, holding 1 V from 21 s on.
+        let s = Signal::Ramp { start: 0.0, rate_per_s: 0.05, t_start_s: 1.0, end: 1.0 };
+        let mut g = Generator::new(s, 0.005);
+        let r: Vec<f64> = (0..6000).map(|_| g.sample()).collect();
+        assert_eq!(r[200], 0.0);
+        assert!((r[400] - 0.05).abs() < 1e-9);
+        assert_eq!(r[4200], 1.0);
+        assert_eq!(r[5999], 1.0);
+        assert!(r.windows(2).all(|w| w[1] >= w[0]));
+        // Downwards from a level, at once.
+        let d = Signal::Ramp { start: 0.5, rate_per_s: -0.25, t_start_s: 0.0, end: -1.0 };
+        assert!((value(&d, 2.0) - 0.0).abs() < 1e-9);
+        assert_eq!(value(&d, 7.0), -1.0);
     }
 }

@@ -584,3 +584,52 @@ fn the_rig_numbers_agree_with_the_firmware_config() {
         assert_eq!(define(name), rust, "{name}");
     }
 }
+
+#[test]
+fn the_virtual_device_announces_the_firmware_it_follows() {
+    // firmware/loopbook/src/core/version.h is the firmware's version; the virtual device follows
+    // that firmware and says so, so a page asks it the same questions as a real board.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../firmware/loopbook/src/core/version.h");
+    let text = std::fs::read_to_string(path).unwrap();
+    let part = |name: &str| -> u8 {
+        let line = text.lines().find(|l| l.starts_with(&format!("#define {name} "))).unwrap();
+        line.split_whitespace().nth(2).unwrap().parse().unwrap()
+    };
+    let fw = loopbook_protocol::FirmwareVersion::new(
+        part("LOOPBOOK_FW_MAJOR"),
+        part("LOOPBOOK_FW_MINOR"),
+        part("LOOPBOOK_FW_PATCH"),
+    );
+    assert_eq!(loopbook_virtual_bench::FIRMWARE, fw);
+    let h = Host::hexamotor();
+    let Event::Hello(hello) = h.events[0].1 else { panic!("{:?}", h.events[0]) };
+    assert_eq!(hello.firmware, fw);
+    assert!(loopbook_protocol::SignalKind::ALL.iter().all(|k| hello.supports_signal(*k)));
+}
+
+#[test]
+fn a_ramp_is_generated_and_checked_like_the_firmware() {
+    let mut h = Host::hexamotor();
+    h.stream();
+    h.arm();
+    let ramp = |start, rate_per_s, t_start_s, end| {
+        open_loop(Signal::Ramp { start, rate_per_s, t_start_s, end })
+    };
+    assert_eq!(h.nack_of(ramp(0.0, 0.0, 0.5, 1.0)), (NackReason::OutOfRange, 3));
+    assert_eq!(h.nack_of(ramp(0.0, 1.0, 0.5, -1.0)), (NackReason::OutOfRange, 5));
+    assert_eq!(h.nack_of(ramp(0.0, 1.0, 0.5, 12.5)), (NackReason::OutOfRange, 5));
+    // Down from 2 V after 0.5 s at 4 V/s to -6 V: the setpoints are the formula, tick by tick.
+    let from = h.samples().len();
+    h.ack(ramp(2.0, -4.0, 0.5, -6.0));
+    h.run_until(h.bench.now_us() + 3_000_000);
+    let s = &h.samples()[from..];
+    let t0 = s[0].t_us;
+    for x in s {
+        let t = f64::from(x.t_us - t0) * 1e-6;
+        let want = (2.0 - 4.0 * (t - 0.5).max(0.0)).max(-6.0);
+        // The first sample may be the tick before the Ack; each is within one tick of time.
+        assert!((f64::from(x.setpoint) - want).abs() <= 4.0 * 0.005 + 1e-6, "{t}: {x:?}");
+    }
+    assert_eq!(s.last().unwrap().setpoint, -6.0);
+    assert!(h.bench.motor().speed_rad_s() < -10.0);
+}

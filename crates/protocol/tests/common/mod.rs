@@ -57,6 +57,14 @@ pub fn commands() -> Vec<(&'static str, Command)> {
             }),
         ),
         (
+            // The dead-zone experiment: hold 0 V for 1 s, then ramp down slowly to -1 V.
+            "cmd_mode_open_loop_ramp",
+            Command::SetMode(Mode {
+                loop_kind: LoopKind::OpenLoop,
+                signal: Signal::Ramp { start: 0.0, rate_per_s: -0.05, t_start_s: 1.0, end: -1.0 },
+            }),
+        ),
+        (
             "cmd_mode_position_step",
             Command::SetMode(Mode {
                 loop_kind: LoopKind::Position,

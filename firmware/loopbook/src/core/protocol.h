@@ -68,7 +68,8 @@ enum Signal : uint8_t {
   kSignalSine = 2,
   kSignalSquare = 3,
   kSignalChirp = 4,
-  kSignalCount = 5
+  kSignalRamp = 5,  // since firmware 0.2.0 (docs/protocol.md section 4.1)
+  kSignalCount = 6
 };
 // `board` (DeviceHello).
 enum BoardCode : uint8_t {

@@ -39,6 +39,10 @@ float signal_peak(const SignalSpec& s) {
     }
     case proto::kSignalSine:
       return abs_f(s.p[2]) + abs_f(s.p[0]);
+    case proto::kSignalRamp: {  // monotonic from start to end
+      const float a = abs_f(s.p[0]), b = abs_f(s.p[3]);
+      return a > b ? a : b;
+    }
     default:  // square, chirp
       return abs_f(s.p[0]);
   }
@@ -74,6 +78,14 @@ Verdict signal_check(const SignalSpec& s, float bound, uint16_t rate_hz) {
       if (s.p[2] < 0.0f) return verdict(proto::kOutOfRange, 2);
       if (!(s.p[3] > 0.0f)) return verdict(proto::kOutOfRange, 3);
       break;
+    case proto::kSignalRamp:
+      if (s.p[1] == 0.0f) return verdict(proto::kOutOfRange, 1);
+      if (s.p[2] < 0.0f) return verdict(proto::kOutOfRange, 2);
+      // The end lies in the ramp's direction (compared, not subtracted: no overflow).
+      if ((s.p[1] > 0.0f && s.p[3] < s.p[0]) || (s.p[1] < 0.0f && s.p[3] > s.p[0])) {
+        return verdict(proto::kOutOfRange, 3);
+      }
+      break;
     default:
       break;
   }
@@ -83,6 +95,7 @@ Verdict signal_check(const SignalSpec& s, float bound, uint16_t rate_hz) {
     uint8_t blame = 0;
     if (s.kind == proto::kSignalStep && abs_f(s.p[1]) > abs_f(s.p[0])) blame = 1;
     if (s.kind == proto::kSignalSine && abs_f(s.p[2]) > bound) blame = 2;
+    if (s.kind == proto::kSignalRamp && abs_f(s.p[3]) > abs_f(s.p[0])) blame = 3;
     return verdict(proto::kOutOfRange, blame);
   }
   const float rate = static_cast<float>(rate_hz);
@@ -91,6 +104,8 @@ Verdict signal_check(const SignalSpec& s, float bound, uint16_t rate_hz) {
     if (!(s.p[1] < 0.5f * rate)) return verdict(proto::kOutOfRange, 1);
     if (!(s.p[2] < 0.5f * rate)) return verdict(proto::kOutOfRange, 2);
   }
+  // A ramp moves at most the whole bound per tick: faster is a step.
+  if (s.kind == proto::kSignalRamp && !(abs_f(s.p[1]) <= bound * rate)) return verdict(proto::kOutOfRange, 1);
   return ok;
 }
 
@@ -120,6 +135,7 @@ void SignalGenerator::start(const SignalSpec& s, uint32_t ts_us) {
   a_us_ = b_us_ = 0;
   phase_ = 0;
   inc_ = 0;
+  held_ = false;
   switch (s.kind) {
     case proto::kSignalStep:
       a_us_ = to_us(s.p[2]);
@@ -132,6 +148,9 @@ void SignalGenerator::start(const SignalSpec& s, uint32_t ts_us) {
       break;
     case proto::kSignalChirp:
       a_us_ = to_us(s.p[3]);
+      break;
+    case proto::kSignalRamp:
+      a_us_ = to_us(s.p[2]);
       break;
     case proto::kSignalSine:
       inc_ = turns_to_phase(s.p[1] * ts_s_ / kTwoPi);
@@ -184,6 +203,25 @@ float SignalGenerator::next() {
       const float tm = (static_cast<float>(t_us_) + 0.5f * static_cast<float>(ts_us_)) * 1.0e-6f;
       const float f = s_.p[1] + (s_.p[2] - s_.p[1]) * tm / s_.p[3];
       phase_ += turns_to_phase(f * ts_s_);
+      t_us_ += ts_us_;
+      break;
+    }
+    case proto::kSignalRamp: {
+      // start + rate (t - t_start), with t - t_start counted in integer microseconds (exact for
+      // as long as the lab runs) and converted once per tick; once it reaches the end it holds
+      // the end exactly and the clock stops.
+      if (held_) {
+        y = s_.p[3];
+        break;
+      }
+      y = s_.p[0];
+      if (t_us_ >= a_us_) {
+        y += s_.p[1] * (static_cast<float>(t_us_ - a_us_) * 1.0e-6f);
+        if (s_.p[1] > 0.0f ? y >= s_.p[3] : y <= s_.p[3]) {
+          y = s_.p[3];
+          held_ = true;
+        }
+      }
       t_us_ += ts_us_;
       break;
     }

@@ -10,6 +10,9 @@
 //   4 chirp     r = amplitude * sin(2 pi (f0 t + (f1 - f0) t^2 / (2 duration))) for t < duration,
 //               else 0                                            p0 = amplitude, p1 = f0_hz, p2 = f1_hz,
 //                                                                 p3 = duration_s
+//   5 ramp      r = start for t < t_start, then start + rate (t - t_start) until it reaches end,
+//               then end                                          p0 = start, p1 = rate_per_s (!= 0),
+//                                                                 p2 = t_start_s, p3 = end
 //
 // Time is counted in 64-bit integer microseconds and the sine and chirp phases in a 32-bit
 // fixed-point fraction of a turn (a numerically controlled oscillator: wrapping is exact and free),
@@ -57,9 +60,10 @@ class SignalGenerator {
   float ts_s_;
   uint64_t t_us_;  // time since start; for square, (t - delay) mod period once past the delay
   uint64_t delay_left_us_;
-  uint64_t a_us_, b_us_;  // step: t_step; square: period, width; chirp: duration
+  uint64_t a_us_, b_us_;  // step: t_step; square: period, width; chirp: duration; ramp: t_start
   uint32_t phase_;        // sine and chirp: the phase in units of 2^-32 turn
   uint32_t inc_;          // sine: the phase step per tick
+  bool held_;             // ramp: the end was reached, r holds it
 };
 
 }  // namespace loopbook
