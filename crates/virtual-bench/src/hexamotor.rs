@@ -2,8 +2,9 @@
 //! device's limits, and every test that needs them read them from here. The firmware's own
 //! copy is `firmware/loopbook/config.h`; `tests/bench.rs` checks that the two agree.
 //!
-//! Sources: the HexaMotor velocity-control handout (K, τ, friction, 200 Hz loop) and the
-//! Pololu 25D gearmotor (20.4:1 gearbox, 48 CPR encoder: 979.62 counts per output revolution).
+//! Sources: the HexaMotor velocity-control handout (K, τ, friction, 200 Hz loop; the friction's
+//! ripple with the angle, by its effect only) and the Pololu 25D gearmotor (20.4:1 gearbox,
+//! 48 CPR encoder: 979.62 counts per output revolution).
 
 /// Encoder counts per output-shaft revolution (48 CPR × 20.4).
 pub const COUNTS_PER_REV: f64 = 979.62;
@@ -21,6 +22,15 @@ pub const TAU_S: f64 = 0.0705;
 pub const COULOMB_V: f64 = 0.28;
 /// Stiction (breakaway), as the voltage that overcomes it, V.
 pub const STICTION_V: f64 = 0.32;
+/// Amplitude of the friction's ripple with the shaft angle, once per output revolution, as a
+/// voltage, V: the friction (Coulomb and stiction alike) is `COULOMB_V` (`STICTION_V`) plus
+/// `FRICTION_RIPPLE_V·sin(θ + FRICTION_RIPPLE_PHASE_RAD)`. The handout reports what this does
+/// (under a constant voltage the speed oscillates at the rotation frequency, and the rotor
+/// starts most easily at one angle) but not its size; a few hundredths of a volt is this
+/// model's choice, below the spread of the handout's two friction numbers.
+pub const FRICTION_RIPPLE_V: f64 = 0.04;
+/// Phase of that ripple at the angle the rotor boots at, rad (the model's choice).
+pub const FRICTION_RIPPLE_PHASE_RAD: f64 = 0.6;
 /// Largest accepted proportional gain (V per rad/s, or V per rad).
 pub const KP_MAX: f64 = 50.0;
 /// Largest accepted integral gain (V per rad).

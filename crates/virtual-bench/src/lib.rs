@@ -21,7 +21,10 @@
 //!   section 5.2; estimates velocity as section 7; streams `Samples` batches and a `Status`
 //!   every 250 ms; disarms on the heartbeat watchdog and on a stall.
 //! - [`DcMotor`] is the rig: K ≈ 2.42 rad/s/V, τ ≈ 0.0705 s, Coulomb friction ≈ 0.28 V,
-//!   stiction ≈ 0.32 V, 12 V supply through 8-bit PWM, 979.62 encoder counts per revolution.
+//!   stiction ≈ 0.32 V, both rippling by ±0.04 V once per output revolution (so the speed
+//!   oscillates at the rotation frequency and the breakaway voltage depends on the angle), 12 V
+//!   supply through 8-bit PWM, 979.62 encoder counts per revolution; the numbers are in
+//!   [`hexamotor`].
 //!
 //! There is no clock inside: time moves only when the caller says so, with
 //! [`advance_to`](VirtualBench::advance_to) or [`step`](VirtualBench::step). The loop ticks at
@@ -55,10 +58,11 @@ mod motor;
 pub mod signal;
 
 pub use device::{DeviceConfig, FIRMWARE, STALL_WINDOW_US, VirtualDevice};
-pub use motor::{DcMotor, MotorParams};
+pub use motor::{DcMotor, MotorParams, RIPPLE_SUBSTEP_S};
 
-/// Longest interval over which the motor is integrated in one piece, µs. The integration is
-/// exact for a constant voltage; the sub-steps only place friction stops precisely.
+/// Longest interval over which the motor is integrated in one call, µs. Between loop ticks the
+/// voltage is constant; the motor divides each interval further for the friction's ripple
+/// ([`RIPPLE_SUBSTEP_S`]).
 const MOTOR_STEP_US: u64 = 500;
 
 /// The simulated rig: a device and its motor behind one byte link.

@@ -1,20 +1,30 @@
-//! The DC motor of the HexaMotor rig: first order with Coulomb friction and stiction, driven
-//! through an 8-bit PWM H-bridge, read by a quadrature encoder.
+//! The DC motor of the HexaMotor rig: first order with Coulomb friction and stiction that ripple
+//! with the shaft angle, driven through an 8-bit PWM H-bridge, read by a quadrature encoder.
 //!
-//! Conventions: voltage in V, speed ω in rad/s at the output shaft, angle in encoder counts.
-//! Between two calls of [`DcMotor::advance`] the bridge voltage is constant, and the model is
-//! integrated exactly:
+//! Conventions: voltage in V, speed ω in rad/s at the output shaft, angle θ in rad at the output
+//! shaft (kept in encoder counts). The friction is expressed as the voltage that balances it,
+//! and varies once per output revolution (the handout's "non-linearity of the friction"):
 //!
 //! ```text
-//! ω̇ = (K·(v − v_c·sign(ω)) − ω) / τ        while turning (v_c: Coulomb friction in V)
-//! ω  = 0                                   while at rest and |v| ≤ v_s (stiction in V)
+//! f(θ) = a·sin(θ + φ)                      (a: ripple amplitude in V, φ: its phase)
+//! ω̇ = (K·(v − (v_c + f(θ))·sign(ω)) − ω) / τ      while turning (v_c: Coulomb friction)
+//! ω  = 0                                   while at rest and |v| ≤ v_s + f(θ) (v_s: stiction)
 //! ```
 //!
-//! Friction stops a decelerating motor at ω = 0 (it never reverses it), at the exact instant the
-//! exponential reaches zero. These are the equations of the firmware's host-test rig
+//! So under a constant voltage the speed oscillates at the rotation frequency, and the breakaway
+//! voltage depends on the angle the rotor rests at, within v_s ± a. Friction stops a
+//! decelerating motor at ω = 0 (it never reverses it). Between two calls of
+//! [`DcMotor::advance`] the bridge voltage is constant. Without ripple (a = 0) the model is
+//! integrated exactly, the stop at the exact instant the exponential reaches zero; with ripple
+//! it is integrated in sub-steps of at most [`RIPPLE_SUBSTEP_S`], each exact for the friction
+//! at its midpoint angle (a shaft at full speed turns 3 mrad in one, and the friction changes
+//! by 10⁻⁴ V). Without ripple these are the equations of the firmware's host-test rig
 //! (`firmware/test/rig.h`) and of the simavr harness (`firmware/sim/fil.c`).
 
 use core::f64::consts::TAU as TWO_PI;
+
+/// Longest sub-step over which [`DcMotor::advance`] holds the friction's ripple constant, s.
+pub const RIPPLE_SUBSTEP_S: f64 = 100e-6;
 
 /// The physical parameters of the motor and its drive.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,6 +37,12 @@ pub struct MotorParams {
     pub coulomb_v: f64,
     /// Breakaway voltage from rest (stiction), V.
     pub stiction_v: f64,
+    /// Amplitude of the friction's ripple with the shaft angle, once per output revolution, V
+    /// (added to both the Coulomb friction and the stiction); 0 for none. Must stay below the
+    /// Coulomb friction.
+    pub ripple_v: f64,
+    /// Phase of the ripple at the angle the motor starts at, rad.
+    pub ripple_phase_rad: f64,
     /// Motor supply, V: full PWM duty applies this voltage.
     pub supply_v: f64,
     /// PWM resolution: the duty is one of `0..=pwm_levels` steps (255 for 8-bit PWM); 0 means an
@@ -39,7 +55,8 @@ pub struct MotorParams {
 impl MotorParams {
     /// The HexaMotor bench: Pololu 25D 12 V gearmotor (20.4:1, 48 CPR, 979.62 counts per output
     /// revolution) on the MKR Motor Carrier, K ≈ 2.42 rad/s/V, τ ≈ 0.0705 s, Coulomb friction
-    /// ≈ 0.28 V, stiction ≈ 0.32 V, 8-bit PWM on 12 V.
+    /// ≈ 0.28 V, stiction ≈ 0.32 V, both rippling by ±0.04 V once per revolution, 8-bit PWM
+    /// on 12 V (the numbers of [`crate::hexamotor`]).
     pub const fn hexamotor() -> Self {
         use crate::hexamotor as h;
         Self {
@@ -47,6 +64,8 @@ impl MotorParams {
             tau_s: h::TAU_S,
             coulomb_v: h::COULOMB_V,
             stiction_v: h::STICTION_V,
+            ripple_v: h::FRICTION_RIPPLE_V,
+            ripple_phase_rad: h::FRICTION_RIPPLE_PHASE_RAD,
             supply_v: h::SUPPLY_V,
             pwm_levels: h::PWM_LEVELS,
             counts_per_rev: h::COUNTS_PER_REV,
@@ -120,19 +139,55 @@ impl DcMotor {
         };
     }
 
+    /// The shaft angle, rad from where the motor started (not wrapped).
+    pub fn angle_rad(&self) -> f64 {
+        self.angle_counts * TWO_PI / self.params.counts_per_rev
+    }
+
+    /// The friction's ripple at angle `angle_rad`, V (`a·sin(θ + φ)`).
+    pub fn ripple_at(&self, angle_rad: f64) -> f64 {
+        let p = &self.params;
+        if p.ripple_v == 0.0 { 0.0 } else { p.ripple_v * (angle_rad + p.ripple_phase_rad).sin() }
+    }
+
+    /// The voltage that starts the rotor from rest at its current angle, in either direction:
+    /// the stiction plus the ripple there, V.
+    pub fn breakaway_v(&self) -> f64 {
+        self.params.stiction_v + self.ripple_at(self.angle_rad())
+    }
+
     /// Integrates the motor over `dt_s` seconds at the current bridge voltage.
     pub fn advance(&mut self, dt_s: f64) {
         if !(dt_s > 0.0) || self.locked {
             return;
         }
         let p = self.params;
+        if p.ripple_v == 0.0 {
+            self.segment(dt_s, p.coulomb_v, p.stiction_v);
+            return;
+        }
+        // (The small offset keeps 500 µs from becoming six sub-steps by rounding.)
+        let n = (dt_s / RIPPLE_SUBSTEP_S - 1e-9).ceil().clamp(1.0, 1e9);
+        let h = dt_s / n;
+        let rad_per_count = TWO_PI / p.counts_per_rev;
+        for _ in 0..n as u64 {
+            // The friction at the angle the shaft will pass at mid-step.
+            let mid = (self.angle_counts * rad_per_count) + 0.5 * self.w_rad_s * h;
+            let f = self.ripple_at(mid);
+            self.segment(h, p.coulomb_v + f, p.stiction_v + f);
+        }
+    }
+
+    /// Integrates exactly over `dt_s` with constant voltage and friction.
+    fn segment(&mut self, dt_s: f64, coulomb_v: f64, stiction_v: f64) {
+        let p = self.params;
         let v = self.bridge_v;
         let w = self.w_rad_s;
-        if w == 0.0 && v.abs() <= p.stiction_v {
+        if w == 0.0 && v.abs() <= stiction_v {
             return;
         }
         let dir = if w != 0.0 { w.signum() } else { v.signum() };
-        let w_ss = p.k_rad_s_per_v * (v - p.coulomb_v * dir);
+        let w_ss = p.k_rad_s_per_v * (v - coulomb_v * dir);
         let tau = p.tau_s;
         let decay = (-dt_s / tau).exp();
         let w_next = w_ss + (w - w_ss) * decay;
@@ -159,6 +214,12 @@ mod tests {
     #![allow(clippy::unwrap_used, clippy::float_cmp)]
     use super::*;
 
+    /// The first-order model with friction, without the ripple and the PWM quantisation: the
+    /// analytic solutions hold exactly.
+    fn ideal() -> MotorParams {
+        MotorParams { pwm_levels: 0, ripple_v: 0.0, ..MotorParams::hexamotor() }
+    }
+
     fn run(m: &mut DcMotor, t_s: f64) {
         for _ in 0..(t_s / 1e-4).round() as usize {
             m.advance(1e-4);
@@ -167,7 +228,7 @@ mod tests {
 
     #[test]
     fn steady_speed_is_k_times_the_voltage_above_friction() {
-        let mut m = DcMotor::new(MotorParams { pwm_levels: 0, ..MotorParams::hexamotor() });
+        let mut m = DcMotor::new(ideal());
         m.drive(7.0, true);
         run(&mut m, 1.0);
         // Analytic: ω_ss = K·(7 − 0.28) = 16.2624 rad/s, reached to e^(−14) after 1 s.
@@ -176,7 +237,7 @@ mod tests {
 
     #[test]
     fn one_time_constant_reaches_63_percent() {
-        let mut m = DcMotor::new(MotorParams { pwm_levels: 0, ..MotorParams::hexamotor() });
+        let mut m = DcMotor::new(ideal());
         m.drive(7.0, true);
         m.advance(0.0705);
         let w_ss = 2.42 * 6.72;
@@ -213,7 +274,7 @@ mod tests {
 
     #[test]
     fn the_angle_is_the_integral_of_the_speed() {
-        let mut m = DcMotor::new(MotorParams { pwm_levels: 0, ..MotorParams::hexamotor() });
+        let mut m = DcMotor::new(ideal());
         m.drive(12.0, true);
         m.advance(2.0);
         // ∫ω dt = w_ss·(t − τ(1 − e^(−t/τ))) from rest.
@@ -235,6 +296,54 @@ mod tests {
         assert_eq!(m.bridge_v(), 0.0);
         m.drive(5.0, false);
         assert_eq!(m.bridge_v(), 0.0);
+    }
+
+    #[test]
+    fn the_breakaway_voltage_depends_on_the_angle() {
+        // At rest at angle 0 the rotor starts above v_s + a·sin(φ), and not below, in either
+        // direction; across phases (rest angles) that spans v_s ± a.
+        let a = crate::hexamotor::FRICTION_RIPPLE_V;
+        for i in 0..8 {
+            let phase = f64::from(i) * TWO_PI / 8.0;
+            let p =
+                MotorParams { pwm_levels: 0, ripple_phase_rad: phase, ..MotorParams::hexamotor() };
+            let want = 0.32 + a * phase.sin();
+            assert!((DcMotor::new(p).breakaway_v() - want).abs() < 1e-12);
+            for dir in [1.0, -1.0] {
+                let mut m = DcMotor::new(p);
+                m.drive(dir * (want - 1e-6), true);
+                run(&mut m, 1.0);
+                assert_eq!((m.speed_rad_s(), m.encoder_count()), (0.0, 0), "{phase} {dir}");
+                m.drive(dir * (want + 1e-3), true);
+                run(&mut m, 1.0);
+                assert!(m.speed_rad_s() * dir > 0.0, "{phase} {dir}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_ripple_is_integrated_finely_enough() {
+        // The sub-stepped integration against a ten times finer one (the naive reference), over
+        // several revolutions at 3 V: the angle agrees to a hundredth of a count.
+        let mut coarse = DcMotor::new(MotorParams { pwm_levels: 0, ..MotorParams::hexamotor() });
+        let mut fine = coarse.clone();
+        coarse.drive(3.0, true);
+        fine.drive(3.0, true);
+        for _ in 0..10_000 {
+            coarse.advance(500e-6);
+            for _ in 0..50 {
+                fine.advance(10e-6);
+            }
+        }
+        let counts = |m: &DcMotor| m.angle_rad() * 979.62 / TWO_PI;
+        assert!(counts(&coarse) > 5000.0);
+        assert!(
+            (counts(&coarse) - counts(&fine)).abs() < 0.01,
+            "{} {}",
+            counts(&coarse),
+            counts(&fine)
+        );
+        assert!((coarse.speed_rad_s() - fine.speed_rad_s()).abs() < 1e-4);
     }
 
     #[test]

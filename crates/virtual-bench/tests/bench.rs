@@ -2,157 +2,15 @@
 //! `loopbook_protocol` on the host side.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
+mod common;
+
+use common::{Host, K, NONCE, TAU, host_velocity, open_loop};
 use loopbook_protocol::{
-    Command, CountTracker, Decoder, DisarmReason, Event, LoopKind, Mode, Nack, NackReason, Params,
-    RateConfig, Sample, Signal, Status, codes, encode_vec,
+    Command, DisarmReason, Event, LoopKind, Mode, NackReason, Params, RateConfig, Signal, codes,
+    encode_vec,
 };
 use loopbook_virtual_bench::{DeviceConfig, MotorParams, VirtualBench};
 use sim_core::ident::{StepData, StepFitOptions, find_step, fit_first_order};
-
-// The model of the rig (docs/platform-notes.md, "The HexaMotor bench").
-const K: f64 = 2.42;
-const TAU: f64 = 0.0705;
-const NONCE: u32 = 0xC0FF_EE01;
-
-/// A host: sends commands with its own sequence numbers, reads and decodes everything.
-struct Host {
-    bench: VirtualBench,
-    rx: Decoder<Event>,
-    seq: u16,
-    /// (device time when read, event), in arrival order.
-    events: Vec<(u64, Event)>,
-    heartbeat: Option<u32>,
-    last_beat_us: u64,
-}
-
-impl Host {
-    fn new(bench: VirtualBench) -> Self {
-        let mut h = Self {
-            bench,
-            rx: Decoder::new(),
-            seq: 100,
-            events: Vec::new(),
-            heartbeat: None,
-            last_beat_us: 0,
-        };
-        h.pump();
-        h
-    }
-
-    fn hexamotor() -> Self {
-        Self::new(VirtualBench::hexamotor())
-    }
-
-    fn pump(&mut self) {
-        let bytes = self.bench.read();
-        let now = self.bench.now_us();
-        for f in self.rx.push(&bytes) {
-            self.events.push((now, f.expect("the device sends only valid frames").message));
-        }
-    }
-
-    fn send(&mut self, cmd: Command) -> u16 {
-        let seq = self.seq;
-        self.seq = self.seq.wrapping_add(1);
-        self.bench.write(&encode_vec(&cmd, seq).unwrap());
-        self.pump();
-        seq
-    }
-
-    /// The answer to the command sent with `seq`.
-    fn reply(&self, seq: u16) -> Result<u8, Nack> {
-        for (_, e) in &self.events {
-            match e {
-                Event::Ack(a) if a.seq == seq => return Ok(a.msg_type),
-                Event::Nack(n) if n.seq == seq => return Err(*n),
-                _ => {}
-            }
-        }
-        panic!("no answer to seq {seq}");
-    }
-
-    fn nack_of(&mut self, cmd: Command) -> (NackReason, u8) {
-        let seq = self.send(cmd);
-        let n = self.reply(seq).expect_err("the command should have been refused");
-        (n.reason, n.field)
-    }
-
-    fn ack(&mut self, cmd: Command) {
-        let seq = self.send(cmd);
-        if let Err(n) = self.reply(seq) {
-            panic!("{cmd:?} refused: {n:?}");
-        }
-    }
-
-    /// Runs to `t_us` in 10 ms slices, with a heartbeat every 100 ms while one is set.
-    fn run_until(&mut self, t_us: u64) {
-        while self.bench.now_us() < t_us {
-            let next = (self.bench.now_us() + 10_000).min(t_us);
-            self.bench.advance_to(next);
-            self.pump();
-            if let Some(nonce) = self.heartbeat
-                && self.bench.now_us() - self.last_beat_us >= 100_000
-            {
-                self.last_beat_us = self.bench.now_us();
-                self.send(Command::Heartbeat { nonce });
-            }
-        }
-    }
-
-    fn statuses(&self) -> Vec<(u64, Status)> {
-        self.events
-            .iter()
-            .filter_map(|(t, e)| match e {
-                Event::Status(s) => Some((*t, *s)),
-                _ => None,
-            })
-            .collect()
-    }
-
-    fn samples(&self) -> Vec<Sample> {
-        self.events
-            .iter()
-            .filter_map(|(_, e)| match e {
-                Event::Samples(b) => Some(b.samples().to_vec()),
-                _ => None,
-            })
-            .flatten()
-            .collect()
-    }
-
-    fn arm(&mut self) {
-        self.ack(Command::Arm { nonce: NONCE });
-        self.heartbeat = Some(NONCE);
-        self.last_beat_us = self.bench.now_us();
-    }
-
-    fn stream(&mut self) {
-        self.ack(Command::SetRate(RateConfig::recommended(200, 1)));
-    }
-}
-
-fn open_loop(signal: Signal) -> Command {
-    Command::SetMode(Mode { loop_kind: LoopKind::OpenLoop, signal })
-}
-
-/// Host velocity from counts and µs (section 8), each value stamped at the midpoint of its
-/// interval, with the setpoint of the sample that ends the interval.
-fn host_velocity(samples: &[Sample], cpr: f32) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let mut tracker = CountTracker::new(cpr);
-    let (mut t, mut w, mut r) = (Vec::new(), Vec::new(), Vec::new());
-    let mut t_prev = None;
-    for s in samples {
-        if let Some(d) = tracker.push(s) {
-            if let (Some(v), Some(tp)) = (d.velocity_rad_s, t_prev) {
-                t.push(0.5 * (tp + d.t_s));
-                w.push(v);
-                r.push(f64::from(s.setpoint));
-            }
-            t_prev = Some(d.t_s);
-        }
-    }
-    (t, w, r)
-}
 
 fn identify_step(h: &Host) -> (f64, f64) {
     let (t, w, r) = host_velocity(&h.samples(), 979.62);
@@ -255,6 +113,7 @@ fn a_zero_to_seven_volt_step_identifies_the_model_within_ten_percent() {
     let samples = h.samples();
     assert!(samples.len() >= 790, "{}", samples.len());
     let (k, tau) = identify_step(&h);
+    eprintln!("0 -> 7 V step: K = {k:.4} rad/s/V, tau = {tau:.4} s");
     // Coulomb friction takes 0.28 V of the 7 V, so the apparent gain is 2.42·6.72/7 ≈ 2.32.
     assert!((k - K).abs() < 0.10 * K, "K = {k}");
     assert!((tau - TAU).abs() < 0.10 * TAU, "τ = {tau}");
@@ -272,6 +131,7 @@ fn a_two_to_nine_volt_step_cancels_the_friction() {
     h.ack(open_loop(Signal::Step { initial: 2.0, final_value: 9.0, t_step_s: 1.0 }));
     h.run_until(3_500_000);
     let (k, tau) = identify_step(&h);
+    eprintln!("2 -> 9 V step: K = {k:.4} rad/s/V, tau = {tau:.4} s");
     // Turning before and after the step, the friction is the same on both sides.
     assert!((k - K).abs() < 0.02 * K, "K = {k}");
     assert!((tau - TAU).abs() < 0.05 * TAU, "τ = {tau}");
@@ -288,7 +148,8 @@ fn the_friction_feed_forward_restores_the_gain() {
     h.arm();
     h.ack(open_loop(Signal::Step { initial: 0.0, final_value: 7.0, t_step_s: 0.5 }));
     h.run_until(3_000_000);
-    let (k, _) = identify_step(&h);
+    let (k, tau) = identify_step(&h);
+    eprintln!("0 -> 7 V step with 0.28 V feed-forward: K = {k:.4} rad/s/V, tau = {tau:.4} s");
     assert!((k - K).abs() < 0.02 * K, "K = {k}");
 }
 
