@@ -15,7 +15,8 @@
 //! voltage depends on the angle the rotor rests at, within v_s ± a. Friction stops a
 //! decelerating motor at ω = 0 (it never reverses it). Between two calls of
 //! [`DcMotor::advance`] the bridge voltage is constant. Without ripple (a = 0) the model is
-//! integrated exactly, the stop at the exact instant the exponential reaches zero; with ripple
+//! integrated exactly, the stop at the exact instant the exponential reaches zero (and from
+//! there on from rest, so a voltage that has already reversed turns the shaft back at once); with ripple
 //! it is integrated in sub-steps of at most [`RIPPLE_SUBSTEP_S`], each exact for the friction
 //! at its midpoint angle (a shaft at full speed turns 3 mrad in one, and the friction changes
 //! by 10⁻⁴ V). Without ripple these are the equations of the firmware's host-test rig
@@ -178,13 +179,27 @@ impl DcMotor {
         }
     }
 
-    /// Integrates exactly over `dt_s` with constant voltage and friction.
+    /// Integrates exactly over `dt_s` with constant voltage and friction. When friction stops
+    /// the shaft within the interval, the rest of it starts from rest: the shaft stays there if
+    /// the voltage is below the stiction, else it turns the other way at once (a drive that
+    /// reverses faster than the shaft).
     fn segment(&mut self, dt_s: f64, coulomb_v: f64, stiction_v: f64) {
+        let left = self.piece(dt_s, coulomb_v, stiction_v);
+        if left > 0.0 {
+            // From rest, the shaft turns in the direction of the voltage and never stops again
+            // within a constant voltage, so one more piece ends the interval.
+            self.piece(left, coulomb_v, stiction_v);
+        }
+    }
+
+    /// One exact piece of [`segment`](Self::segment): returns the time left after friction
+    /// stopped the shaft within `dt_s` (0 if it did not).
+    fn piece(&mut self, dt_s: f64, coulomb_v: f64, stiction_v: f64) -> f64 {
         let p = self.params;
         let v = self.bridge_v;
         let w = self.w_rad_s;
         if w == 0.0 && v.abs() <= stiction_v {
-            return;
+            return 0.0;
         }
         let dir = if w != 0.0 { w.signum() } else { v.signum() };
         let w_ss = p.k_rad_s_per_v * (v - coulomb_v * dir);
@@ -201,10 +216,14 @@ impl DcMotor {
             let turned = w_ss * t0 + (w - w_ss) * tau * (1.0 - (-t0 / tau).exp());
             self.angle_counts += turned * counts_per_rad;
             self.w_rad_s = 0.0;
+            // Only a turning shaft can be stopped part-way (a shaft starting from rest turns
+            // with its voltage, unless the stiction were below the Coulomb friction).
+            if w != 0.0 { dt_s - t0 } else { 0.0 }
         } else {
             let turned = w_ss * dt_s + (w - w_ss) * tau * (1.0 - decay);
             self.angle_counts += turned * counts_per_rad;
             self.w_rad_s = w_next;
+            0.0
         }
     }
 }
@@ -344,6 +363,32 @@ mod tests {
             counts(&fine)
         );
         assert!((coarse.speed_rad_s() - fine.speed_rad_s()).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_reversed_voltage_turns_the_shaft_back_within_the_same_interval() {
+        // Turning forward at about 0.9 rad/s, then −6 V: drive and friction stop it after 4 ms,
+        // and for the rest of one 10 ms interval it turns backwards from rest. The same
+        // interval in 1 µs pieces (the naive reference) gives the same speed.
+        let mut m = DcMotor::new(ideal());
+        m.drive(1.0, true);
+        run(&mut m, 0.05);
+        assert!(m.speed_rad_s() > 0.5);
+        let mut fine = m.clone();
+        m.drive(-6.0, true);
+        fine.drive(-6.0, true);
+        m.advance(0.01);
+        for _ in 0..10_000 {
+            fine.advance(1e-6);
+        }
+        assert!(m.speed_rad_s() < -0.5, "{}", m.speed_rad_s());
+        assert!(
+            (m.speed_rad_s() - fine.speed_rad_s()).abs() < 1e-3,
+            "{} {}",
+            m.speed_rad_s(),
+            fine.speed_rad_s()
+        );
+        assert!((m.angle_rad() - fine.angle_rad()).abs() < 1e-6);
     }
 
     #[test]
