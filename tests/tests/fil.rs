@@ -6,7 +6,13 @@
 //! event stamps. Wall-clock timeouts only guard against a hang.
 //!
 //! The model (firmware/sim/fil.c): `tau dw/dt = -w + K (V - Vc sgn w)`, K = 2.42 rad/s/V,
-//! tau = 0.0705 s, Coulomb friction Vc = 0.28 V, stiction 0.32 V, V = PWM duty x 12 V.
+//! tau = 0.0705 s, Coulomb friction Vc = 0.28 V, stiction 0.32 V, V = PWM duty x 12 V. The
+//! tests that compare with it run the same model alongside (`harness_motor`).
+//!
+//! Four runs, each its own harness process (they run side by side): the main run (boot, step
+//! identification, P loop, watchdog, garbage, range checks, stall, 1 kHz, text mode), a run
+//! with one corrupted byte on the line, the handout's frequency-response sweep, and its
+//! unity-feedback square.
 //!
 //! Run with `cargo xtask firmware`, which builds the harness and the firmware first. Without
 //! them the test is skipped with a message (set `LOOPBOOK_FIL_REQUIRED=1` to make that a
@@ -32,11 +38,18 @@ use loopbook_protocol::{
     Board, Command, CountTracker, Decoder, DeviceHello, DisarmReason, Event, LoopKind, Mode,
     NackReason, Params, RateConfig, Sample, Signal, Status, encode_vec,
 };
+use loopbook_virtual_bench::{DcMotor, MotorParams};
+use sim_core::ident::{FreqPoint, SineOptions, measure_sine};
 
 // The model the harness integrates (firmware/sim/fil.c).
 const K: f64 = 2.42;
 const TAU: f64 = 0.0705;
 const V_COULOMB: f64 = 0.28;
+const V_STICTION: f64 = 0.32;
+const SUPPLY_V: f64 = 12.0;
+const CPR: f64 = 979.62;
+/// The harness reads the 8-bit duty of timer 1: one step of the applied voltage, V.
+const PWM_STEP_V: f64 = SUPPLY_V / 255.0;
 
 const WALL_LIMIT: Duration = Duration::from_secs(120);
 
@@ -371,6 +384,69 @@ impl Drop for Bench {
     }
 }
 
+/// The harness's motor model, for the test to run alongside the firmware: the virtual bench's
+/// `DcMotor` integrates the same equations as `firmware/sim/fil.c` (first order, Coulomb
+/// friction and stiction, 8-bit PWM on 12 V, 979.62 counts per turn) with the harness's
+/// numbers, and without the friction's ripple, which the harness leaves out.
+fn harness_motor() -> DcMotor {
+    DcMotor::new(MotorParams {
+        k_rad_s_per_v: K,
+        tau_s: TAU,
+        coulomb_v: V_COULOMB,
+        stiction_v: V_STICTION,
+        ripple_v: 0.0,
+        ripple_phase_rad: 0.0,
+        supply_v: SUPPLY_V,
+        pwm_levels: 255,
+        counts_per_rev: CPR,
+    })
+}
+
+/// The encoder counts the harness's model gives at each sample's tick when it is driven with
+/// the voltages the firmware applied (each sample's `v_applied`, held until the next tick),
+/// from rest. The firmware reads the encoder before it sets the output, so the count of sample
+/// k is the model's angle after the voltages of samples 0..k−1. The firmware sets the bridge a
+/// few hundred µs into its tick; the model sets it at the tick, so it leads by that much
+/// (0.3 ms is 0.5° at 30 rad/s).
+fn model_counts(samples: &[Sample]) -> Vec<i64> {
+    let mut m = harness_motor();
+    let mut out = vec![i64::from(m.encoder_count())];
+    for w in samples.windows(2) {
+        m.drive(f64::from(w[0].v_applied), true);
+        m.advance(f64::from(w[1].t_us.wrapping_sub(w[0].t_us)) * 1e-6);
+        out.push(i64::from(m.encoder_count()));
+    }
+    out
+}
+
+/// Time (s from the first sample), input (the setpoint) and velocity at each interior sample,
+/// the velocity as the central difference of `counts` (`c[k+1] − c[k−1]` over the two ticks
+/// around sample k, rad/s): centred on the tick, so it adds no phase, and its gain at ω is
+/// sin(ωTs)/(ωTs), 0.4 % low at 30 rad/s and 200 Hz (the same for the firmware and the model).
+fn central_velocity(samples: &[Sample], counts: &[i64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let t0 = samples[0].t_us;
+    let t = |k: usize| f64::from(samples[k].t_us.wrapping_sub(t0)) * 1e-6;
+    let rad_per_count = std::f64::consts::TAU / CPR;
+    let (mut ts, mut u, mut y) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 1..samples.len() - 1 {
+        ts.push(t(k));
+        u.push(f64::from(samples[k].setpoint));
+        y.push((counts[k + 1] - counts[k - 1]) as f64 * rad_per_count / (t(k + 1) - t(k - 1)));
+    }
+    (ts, u, y)
+}
+
+/// The raw counts of the samples, unwrapped (differences of the wrapping `i32`).
+fn unwrapped_counts(samples: &[Sample]) -> Vec<i64> {
+    let mut c = 0_i64;
+    let mut out = vec![0];
+    for w in samples.windows(2) {
+        c += i64::from(w[1].count.wrapping_sub(w[0].count));
+        out.push(c);
+    }
+    out
+}
+
 /// Position (rad) and time (s) of each sample from raw counts and µs, relative to the first.
 fn positions(samples: &[Sample], counts_per_rev: f32) -> Vec<(f64, f64)> {
     let mut tracker = CountTracker::new(counts_per_rev);
@@ -429,6 +505,51 @@ fn harness_and_firmware() -> Option<(PathBuf, PathBuf)> {
     assert!(!required, "{msg}");
     say!("{msg}");
     None
+}
+
+impl Bench {
+    /// Starts a harness, waits for the firmware's `DeviceHello`, streams every tick at 200 Hz
+    /// (two samples a batch) and arms a session that the host keeps alive with heartbeats.
+    fn armed(harness: &Path, elf: &Path, label: &str, nonce: u32) -> Self {
+        let mut bench = Self::start(harness, elf, &[]);
+        bench.label = label.to_string();
+        bench.write(&[0]);
+        bench.wait_for("DeviceHello", |b| {
+            b.events.iter().any(|e| matches!(e, Event::Hello(_))).then_some(())
+        });
+        bench.ok(&Command::SetRate(RateConfig {
+            rate_hz: 200,
+            samples_per_batch: 2,
+            stream_divider: 1,
+        }));
+        bench.run_for(100_000);
+        bench.ok(&Command::Arm { nonce });
+        bench.heartbeat = Some(nonce);
+        bench
+    }
+
+    /// The end of a run: every frame reached the host intact and in order, and the harness
+    /// passed on every byte the AVR sent.
+    fn finish_clean(&mut self) {
+        self.heartbeat = None;
+        self.ok(&Command::Disarm);
+        if let Some(e) = self.link_errors() {
+            panic!("{}: {e}", self.label);
+        }
+        let end = self.finish();
+        assert_eq!(field(&end, "tx_dropped"), Some(0.0), "{end}");
+        assert_eq!(field(&end, "tx_corrupted"), Some(0.0), "{end}");
+        let host = *self.decoder.stats();
+        say!(
+            "{}: {} frames, {} dropped, {} lost; {:.1} s of wall time for {:.1} s of simulated time",
+            self.label,
+            host.frames,
+            host.errors(),
+            host.seq_lost,
+            self.started.elapsed().as_secs_f64(),
+            f64::from(self.now()) * 1e-6
+        );
+    }
 }
 
 #[test]
@@ -788,4 +909,162 @@ fn a_corrupted_byte_on_the_line_is_caught() {
     let e = bench.link_errors().expect("a corrupted byte went unnoticed");
     say!("fil: one corrupted byte on the line: {e}");
     assert_eq!(bench.decoder.stats().errors(), 1, "{e}");
+}
+
+/// The handout's frequency-response experiment on the real firmware: open-loop 7 V sines at
+/// frequencies up to 30 rad/s (the corner 1/τ among them), changed by `SetMode` while the motor
+/// runs, each held until its transient has died out (5τ) and then for whole periods (at least
+/// 0.6 s). Gain and phase (velocity from counts against the setpoint, least-squares sine fits
+/// of sim-core) are compared with the harness's motor model driven by the voltages the firmware
+/// applied, and reported next to the linear K/(τs + 1) of the handout. The friction
+/// feed-forward is the handout's (0.28 V), so the measured points lie near the linear model;
+/// what the friction and the PWM still do to them, the model does too.
+#[test]
+fn fil_sine_sweep_matches_the_motor_model() {
+    let Some((harness, elf)) = harness_and_firmware() else { return };
+    let mut bench = Bench::armed(&harness, &elf, "fil sine sweep", 0x5EED_0011);
+    bench.set_params(|p| {
+        p.ff_pos_v = 0.28;
+        p.ff_neg_v = 0.28;
+    });
+    let first = bench.samples.len();
+    let settle_s = 5.0 * TAU;
+    let sweep = [3.0, 6.0, 10.0, 1.0 / TAU, 20.0, 30.0];
+    let mut spans = Vec::new();
+    for &w in &sweep {
+        bench.ok(&Command::SetMode(Mode {
+            loop_kind: LoopKind::OpenLoop,
+            signal: Signal::Sine { amplitude: 7.0, w_rad_s: w as f32, offset: 0.0 },
+        }));
+        let period = std::f64::consts::TAU / w;
+        let periods = (0.6 / period).ceil().max(1.0);
+        let from = bench.run_for(((settle_s + periods * period) * 1e6).ceil() as u32);
+        spans.push((w, periods as usize, from - first, bench.samples.len() - first));
+    }
+    bench.ok(&Command::Stop);
+    let run = bench.samples[first..].to_vec();
+    // Every tick is there (spaced 5 ms, give or take the loop's jitter): the model replays them.
+    let spacing_ok = |p: &[Sample]| (4000..6000).contains(&p[1].t_us.wrapping_sub(p[0].t_us));
+    assert!(run.windows(2).all(spacing_ok), "a tick is missing");
+    let (t, u, y) = central_velocity(&run, &unwrapped_counts(&run));
+    let (_, _, y_model) = central_velocity(&run, &model_counts(&run));
+    say!("fil: sine sweep, 7 V open loop with 0.28 V feed-forward (velocity from counts):");
+    say!("   w rad/s | gain firmware  model  linear | phase firmware  model  linear");
+    for (w, periods, from, to) in spans {
+        // Sample k is interior point k − 1.
+        let (a, b) = (from.max(1) - 1, (to - 1).min(t.len()));
+        let opts = SineOptions { periods: Some(periods) };
+        let fit = |y: &[f64]| -> FreqPoint {
+            measure_sine(&t[a..b], &u[a..b], &y[a..b], w, &opts).unwrap()
+        };
+        let (fw, model) = (fit(&y), fit(&y_model));
+        let (gain_lin, phase_lin) =
+            (K / (1.0 + (w * TAU).powi(2)).sqrt(), -(w * TAU).atan().to_degrees());
+        say!(
+            "   {w:7.2} | {:13.4} {:6.4} {gain_lin:7.4} | {:14.2} {:6.2} {phase_lin:7.2}",
+            fw.gain,
+            model.gain,
+            fw.phase_deg,
+            model.phase_deg
+        );
+        // The input is the sine that was asked for.
+        assert!((fw.amp_in - 7.0).abs() < 1e-3, "{w}: {}", fw.amp_in);
+        // The firmware and the model agree but for what the model leaves out: the firmware's
+        // output delay (it sets the bridge up to 0.5 ms into its tick: a lag of up to
+        // w·0.5 ms), and the encoder's quantisation, which the fit averages down to a few
+        // hundredths of a degree and a tenth of a percent (the two land on different counts).
+        let delay_deg = (w * 0.5e-3).to_degrees();
+        assert!(
+            (fw.gain / model.gain - 1.0).abs() < 0.01,
+            "{w} rad/s: gain {} vs {}",
+            fw.gain,
+            model.gain
+        );
+        let lag = model.phase_deg - fw.phase_deg;
+        assert!(
+            (-0.2..0.2 + delay_deg).contains(&lag),
+            "{w} rad/s: phase {} vs {}",
+            fw.phase_deg,
+            model.phase_deg
+        );
+        // With the friction compensated, the bench is the handout's first-order model to within
+        // a few percent: what remains is the feed-forward switching with the command's sign
+        // rather than the speed's, which grows with the lag.
+        assert!(
+            (fw.gain / gain_lin - 1.0).abs() < 0.05,
+            "{w} rad/s: gain {} vs {gain_lin}",
+            fw.gain
+        );
+        assert!(
+            (fw.phase_deg - phase_lin).abs() < 3.0,
+            "{w} rad/s: phase {} vs {phase_lin}",
+            fw.phase_deg
+        );
+    }
+    bench.finish_clean();
+}
+
+/// The handout's unity-feedback experiment on the real firmware: the velocity loop with
+/// Kp = 1, Ki = 0 and the friction feed-forward (0.28 V), following the pulse generator's square
+/// (15 rad/s, period 4 s, width 2 s, delay 1 s) for 7 s. On each plateau the steady-state error
+/// is the handout's r/(1 + K·Kp), to within what the harness's model adds: with the turning
+/// motor, w = K·(v − Vc) and v = Kp·e + ff + δ, δ the PWM's rounding (|δ| ≤ q/2, q = 12/255 V), so
+/// e − r/(1 + K·Kp) = K·(Vc − ff − δ)/(1 + K·Kp); at rest the error is 0 (r = 0 and the rotor
+/// stuck). The mean speed over the last second of a plateau, from counts, is within one count
+/// per second (2π/979.62 rad/s) of the true mean.
+#[test]
+fn fil_unity_feedback_square_settles_to_the_predicted_error() {
+    let Some((harness, elf)) = harness_and_firmware() else { return };
+    let mut bench = Bench::armed(&harness, &elf, "fil unity feedback", 0x5EED_0012);
+    let (kp, ff) = (1.0, 0.28);
+    bench.set_params(|p| {
+        p.kp = kp as f32;
+        p.ff_pos_v = ff as f32;
+        p.ff_neg_v = ff as f32;
+    });
+    bench.ok(&Command::SetMode(Mode {
+        loop_kind: LoopKind::Velocity,
+        signal: Signal::Square { amplitude: 15.0, period_s: 4.0, width_s: 2.0, delay_s: 1.0 },
+    }));
+    let from = bench.run_for(7_000_000);
+    bench.ok(&Command::Stop);
+    let run = bench.samples[from..].to_vec();
+    // The first tick of the first pulse is 1 s into the mode.
+    let rise = run.iter().position(|s| s.setpoint == 15.0).expect("no pulse");
+    let t_rise = run[rise].t_us;
+    let pts = positions(&run, CPR as f32);
+    // Seconds from the first rise, negative before it (µs differences wrap like micros()).
+    let t_of = |s: &Sample| f64::from(s.t_us.wrapping_sub(t_rise) as i32) * 1e-6;
+    let e_lin = |r: f64| r / (1.0 + K * kp);
+    let tol_model = K * ((V_COULOMB - ff).abs() + PWM_STEP_V / 2.0) / (1.0 + K * kp);
+    say!(
+        "fil: unity feedback, Kp = 1, square 15 rad/s (period 4 s, width 2 s, delay 1 s), \
+         0.28 V feed-forward: steady-state error per plateau (last second), predicted \
+         r/(1 + K Kp) within K (|Vc - ff| + q/2)/(1 + K Kp) = {tol_model:.4} rad/s and a count \
+         over the window:"
+    );
+    // Plateaus, in seconds from the first rise: [start, end) and the reference.
+    for (start, end, r) in [(-1.0, 0.0, 0.0), (0.0, 2.0, 15.0), (2.0, 4.0, 0.0), (4.0, 6.0, 15.0)] {
+        let window: Vec<usize> = (0..run.len())
+            .filter(|&k| (end - 0.95..end - 0.001).contains(&t_of(&run[k])))
+            .collect();
+        let (k0, k1) = (*window.first().unwrap(), *window.last().unwrap());
+        assert!(window.iter().all(|&k| f64::from(run[k].setpoint) == r), "plateau {start}..{end}");
+        let span_s = pts[k1].0 - pts[k0].0;
+        let w_mean = (pts[k1].1 - pts[k0].1) / span_s;
+        let e = r - w_mean;
+        let tol = tol_model + std::f64::consts::TAU / CPR / span_s;
+        say!(
+            "   {start:4.1}..{end:3.1} s, r = {r:4.1}: e = {e:7.4} rad/s, r/(1 + K Kp) = {:.4}, \
+             difference {:+.4}",
+            e_lin(r),
+            e - e_lin(r)
+        );
+        assert!(
+            (e - e_lin(r)).abs() <= tol,
+            "plateau {start}..{end}: e = {e}, predicted {}",
+            e_lin(r)
+        );
+    }
+    bench.finish_clean();
 }
