@@ -52,10 +52,23 @@ pub fn test(_args: &[String]) -> Result<(), String> {
 
     let harness = build.join("sim").join("loopbook-fil");
     let elf = build.join("uno").join("loopbook.ino.elf");
+    // Each firmware-in-the-loop run is its own simavr process that keeps to the wall clock and
+    // needs about a third of a core: all four at once take as long as the longest (about 12 s)
+    // rather than twice that on two test threads.
     sh::run_env(
         &root,
         "cargo",
-        &["test", "--locked", "-p", "loopbook-tests", "--test", "fil", "--", "--nocapture"],
+        &[
+            "test",
+            "--locked",
+            "-p",
+            "loopbook-tests",
+            "--test",
+            "fil",
+            "--",
+            "--nocapture",
+            "--test-threads=4",
+        ],
         &[
             ("LOOPBOOK_FIL_REQUIRED", "1"),
             ("LOOPBOOK_FIL_HARNESS", &path_str(&harness)?),
