@@ -36,7 +36,7 @@ use std::time::{Duration, Instant};
 
 use loopbook_protocol::{
     Board, Command, CountTracker, Decoder, DeviceHello, DisarmReason, Event, LoopKind, Mode,
-    NackReason, Params, RateConfig, Sample, Signal, Status, encode_vec,
+    NackReason, Params, RateConfig, Sample, Signal, SignalKind, Status, encode_vec,
 };
 use loopbook_virtual_bench::{DcMotor, MotorParams};
 use sim_core::ident::{FreqPoint, SineOptions, measure_sine};
@@ -941,6 +941,32 @@ fn fil_sine_sweep_matches_the_motor_model() {
         let from = bench.run_for(((settle_s + periods * period) * 1e6).ceil() as u32);
         spans.push((w, periods as usize, from - first, bench.samples.len() - first));
     }
+    // Then the dead-zone experiment's signal on the AVR: a ramp that holds 1.5 V for 0.1 s,
+    // falls at 20 V/s and holds −3 V (section 5.2), tick by tick; and its range checks.
+    let ramp = |rate_per_s: f32, end: f32| {
+        Command::SetMode(Mode {
+            loop_kind: LoopKind::OpenLoop,
+            signal: Signal::Ramp { start: 1.5, rate_per_s, t_start_s: 0.1, end },
+        })
+    };
+    assert_eq!(bench.request(&ramp(0.0, -3.0)), Err((NackReason::OutOfRange, 3)));
+    assert_eq!(bench.request(&ramp(20.0, -3.0)), Err((NackReason::OutOfRange, 5)));
+    assert_eq!(bench.request(&ramp(-2401.0, -3.0)), Err((NackReason::OutOfRange, 3)));
+    bench.ok(&ramp(-20.0, -3.0));
+    assert_eq!(bench.status().signal, SignalKind::Ramp);
+    let ramp_from = bench.run_for(500_000);
+    let r: Vec<f32> = bench.samples[ramp_from..].iter().map(|s| s.setpoint).collect();
+    let k0 = r.iter().rposition(|v| *v == 1.5).expect("the ramp's start level");
+    assert!(k0 >= 10, "1.5 V is held until the start: {r:?}");
+    for (i, v) in r[k0..].iter().enumerate() {
+        let want = (1.5 - 20.0 * 0.005 * i as f64).max(-3.0);
+        assert!((f64::from(*v) - want).abs() < 1e-5, "tick {i} of the ramp: {v} vs {want}");
+    }
+    assert_eq!(*r.last().unwrap(), -3.0, "the ramp holds its end");
+    say!(
+        "fil: ramp 1.5 V -> -3 V at -20 V/s after 0.1 s: {} ticks on the line, as the formula",
+        r.len() - k0
+    );
     bench.ok(&Command::Stop);
     let run = bench.samples[first..].to_vec();
     // Every tick is there (spaced 5 ms, give or take the loop's jitter): the model replays them.
