@@ -969,12 +969,18 @@ fn fil_sine_sweep_matches_the_motor_model() {
     );
     bench.ok(&Command::Stop);
     let run = bench.samples[first..].to_vec();
-    // Every tick is there (spaced 5 ms, give or take the loop's jitter): the model replays them.
-    let spacing_ok = |p: &[Sample]| (4000..6000).contains(&p[1].t_us.wrapping_sub(p[0].t_us));
-    assert!(run.windows(2).all(spacing_ok), "a tick is missing");
+    // Every tick is there for the model to replay: spaced 5 ms, give or take the loop's jitter
+    // (answering a request can delay a tick by a millisecond), never a skipped tick's 10 ms.
+    let spacing: Vec<u32> = run.windows(2).map(|p| p[1].t_us.wrapping_sub(p[0].t_us)).collect();
+    let (lo, hi) = (spacing.iter().min().unwrap(), spacing.iter().max().unwrap());
+    assert!(*lo >= 2500 && *hi <= 7500, "a tick is missing: spacing {lo}..{hi} us");
     let (t, u, y) = central_velocity(&run, &unwrapped_counts(&run));
     let (_, _, y_model) = central_velocity(&run, &model_counts(&run));
-    say!("fil: sine sweep, 7 V open loop with 0.28 V feed-forward (velocity from counts):");
+    say!(
+        "fil: sine sweep, 7 V open loop with 0.28 V feed-forward (velocity from counts; \
+         {} ticks, spaced {lo}..{hi} us):",
+        run.len()
+    );
     say!("   w rad/s | gain firmware  model  linear | phase firmware  model  linear");
     for (w, periods, from, to) in spans {
         // Sample k is interior point k − 1.
