@@ -826,8 +826,10 @@ fn firmware_in_the_loop() {
         after.exec_max_us,
         after.jitter_max_us
     );
-    assert_eq!(after.loop_overruns, before.loop_overruns, "missed ticks at 1 kHz");
-    assert_eq!(after.tx_overruns, before.tx_overruns, "sample batches dropped at 1 kHz");
+    // On failure, the device's own figures of the window say where the time went.
+    let window = format!("Status before {before:?}, after {after:?}");
+    assert_eq!(after.loop_overruns, before.loop_overruns, "missed ticks at 1 kHz: {window}");
+    assert_eq!(after.tx_overruns, before.tx_overruns, "batches dropped at 1 kHz: {window}");
     // Every frame of the run so far, the 1 kHz stream included, arrived intact and in order.
     if let Some(e) = bench.link_errors() {
         panic!("at 1 kHz: {e}");
