@@ -44,6 +44,7 @@ pub fn parse(bytes: &[u8], path: &str, names: [&str; 2]) -> Result<Columns, Stri
         min_rows: 1,
         max_rows: usize::MAX,
         increasing: true,
+        missing: false,
     };
     let mut table = loopbook_tabular::read(bytes, &options).map_err(|e| e.in_file(path))?;
     let mut columns = std::mem::take(&mut table.columns).into_iter();

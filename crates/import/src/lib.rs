@@ -18,6 +18,7 @@ pub const FORMAT: Options<'static> = Options {
     min_rows: 3,
     max_rows: 200_000,
     increasing: true,
+    missing: false,
 };
 
 /// Measured samples, and what the reader detected (`run.csv: separator ';', …`).

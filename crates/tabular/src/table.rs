@@ -20,6 +20,9 @@ pub struct Options<'a> {
     pub max_rows: usize,
     /// The first column is a time that must increase from row to row.
     pub increasing: bool,
+    /// An empty cell is a missing value, read as NaN, rather than an error; the first column
+    /// (the time) must still be given in every row.
+    pub missing: bool,
 }
 
 impl Default for Options<'_> {
@@ -30,6 +33,7 @@ impl Default for Options<'_> {
             min_rows: 1,
             max_rows: usize::MAX,
             increasing: false,
+            missing: false,
         }
     }
 }
@@ -61,7 +65,8 @@ impl Options<'_> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
     pub dialect: Dialect,
-    /// One vector per column, all as long as there are rows.
+    /// One vector per column, all as long as there are rows. Every value is finite, except
+    /// the NaN of a missing value when [`Options::missing`] allows them.
     pub columns: Vec<Vec<f64>>,
     /// `(row, line)` for the first row and wherever a row's line is not the line after the
     /// previous row's, so that [`Table::line_of`] can name any row's line.
@@ -297,7 +302,11 @@ pub fn read(bytes: &[u8], options: &Options<'_>) -> Result<Table, Error> {
             ));
         }
         for (k, column) in columns.iter_mut().enumerate() {
-            let v = cell_value(records.field(k), &mut decimal).map_err(|kind| {
+            let v = match cell_value(records.field(k), &mut decimal) {
+                Err(ErrorKind::EmptyCell) if options.missing && k > 0 => Ok(f64::NAN),
+                v => v,
+            };
+            let v = v.map_err(|kind| {
                 let kind = match kind {
                     // A first data row of words is a second header line (units, say).
                     ErrorKind::NotANumber { text, .. } => ErrorKind::NotANumber {

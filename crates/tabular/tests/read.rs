@@ -10,6 +10,7 @@ const PAGE: Options<'static> = Options {
     min_rows: 3,
     max_rows: 200_000,
     increasing: true,
+    missing: false,
 };
 
 /// What `loopbook lsim` accepts: the header `t,u`.
@@ -19,6 +20,7 @@ const CLI: Options<'static> = Options {
     min_rows: 1,
     max_rows: usize::MAX,
     increasing: true,
+    missing: false,
 };
 
 fn page(text: &str) -> Table {
@@ -268,4 +270,20 @@ fn a_single_row_separated_by_spaces_is_data() {
     let t = read("0   -0,5\n".as_bytes(), &Options::default()).unwrap();
     assert_eq!(t.columns, vec![vec![0.0], vec![-0.5]]);
     assert_eq!(t.dialect.separator, Separator::Spaces);
+}
+
+#[test]
+fn missing_values_when_allowed() {
+    // The bench recording leaves the velocity of the first sample empty (section 8 of
+    // docs/protocol.md: there is no interval before it).
+    let opts = Options { increasing: true, missing: true, ..Options::default() };
+    let t = read(b"t_s;w\n0;\n0,005;1,5\n0,01;\"\"\n", &opts).unwrap();
+    assert!(t.columns[1][0].is_nan() && t.columns[1][2].is_nan());
+    assert_eq!(t.columns[1][1], 1.5);
+    assert_eq!(t.columns[0], vec![0.0, 0.005, 0.01]);
+    // The time is never missing.
+    let e = read(b"t_s,w\n0,1\n,2\n", &opts).unwrap_err().in_file("run.csv");
+    assert_eq!(e, "run.csv: row 2 (line 3), column 1 (`t_s`) is empty");
+    // Without the option an empty cell is still an error.
+    assert!(page_err("t,y\n0,1\n0.1,\n0.2,3\n").contains("is empty"));
 }
