@@ -27,12 +27,16 @@
 //!   - struct: the field-name length (`miINT32`), the names (`miINT8`, each padded with NULs to
 //!     that length), then for every element (column-major) one `miMATRIX` per field.
 //!
-//! The writer writes doubles as `miDOUBLE`, and char arrays as `miUINT16` when every
-//! character is ASCII and as `miUTF8` otherwise: scipy's reader takes the low byte of each
-//! `miUINT16` unit and decodes it as UTF-8, which garbles any other character, while MATLAB,
-//! Octave and scipy all read `miUTF8` (scipy's own writer's choice). The reader takes every
-//! numeric type and both character encodings, compressed variables (MATLAB's default `save`)
-//! and either byte order.
+//! The writer writes doubles as `miDOUBLE`, and char arrays as UTF-16 with dimensions in
+//! UTF-16 units (MATLAB's `char`): `miUINT16` when every character is ASCII, as MATLAB writes
+//! them, and `miUTF16` otherwise, as Octave writes them. Not `miUINT16` for other characters:
+//! scipy's reader takes the low byte of each unit and garbles them. Not `miUTF8` (scipy's own
+//! writer's choice): MATLAB cannot read multi-byte UTF-8 there and Octave cuts the text short
+//! (scipy issue #4431, checked here with Octave 7.3). scipy reads `miUTF16` only for
+//! characters of the Basic Multilingual Plane: a text with an emoji loads in MATLAB and Octave,
+//! and in scipy only with `uint16_codec='utf-16-le'`. The reader takes every numeric type and
+//! every character encoding, compressed variables (MATLAB's default `save`) and either byte
+//! order.
 
 use crate::error::Error;
 
@@ -112,10 +116,7 @@ fn matrix(out: &mut Vec<u8>, name: &str, array: &Out) -> Result<(), Error> {
     let (class, dims): (u8, [usize; 2]) = match array {
         Out::Double { rows, cols, .. } => (MX_DOUBLE, [*rows, *cols]),
         Out::Text(s) if s.is_empty() => (MX_CHAR, [0, 0]),
-        Out::Text(s) => {
-            let n = if s.is_ascii() { s.len() } else { s.chars().count() };
-            (MX_CHAR, [1, n])
-        }
+        Out::Text(s) => (MX_CHAR, [1, s.encode_utf16().count()]),
         Out::Cell(items) => (MX_CELL, [1, items.len()]),
         Out::Struct(_) => (MX_STRUCT, [1, 1]),
     };
@@ -134,11 +135,10 @@ fn matrix(out: &mut Vec<u8>, name: &str, array: &Out) -> Result<(), Error> {
             let bytes: Vec<u8> = data.iter().flat_map(|x| x.to_le_bytes()).collect();
             element(&mut body, MI_DOUBLE, &bytes)?;
         }
-        Out::Text(s) if s.is_ascii() => {
-            let bytes: Vec<u8> = s.bytes().flat_map(|b| u16::from(b).to_le_bytes()).collect();
-            element(&mut body, MI_UINT16, &bytes)?;
+        Out::Text(s) => {
+            let bytes: Vec<u8> = s.encode_utf16().flat_map(u16::to_le_bytes).collect();
+            element(&mut body, if s.is_ascii() { MI_UINT16 } else { MI_UTF16 }, &bytes)?;
         }
-        Out::Text(s) => element(&mut body, MI_UTF8, s.as_bytes())?,
         Out::Cell(items) => {
             for item in items {
                 matrix(&mut body, "", item)?;
