@@ -13,7 +13,8 @@
 //! ```
 //!
 //! Spreadsheets and `numpy.loadtxt(..., comments='#')` skip the `#` lines. A value that is
-//! empty, has spaces at either end, a line break or another control character, starts with `"`
+//! empty, has spaces at either end, a line break (also U+2028, U+2029) or another control
+//! character, starts with `"`
 //! or ends with `,` or `;` is written as a JSON string (`# notes: "warm motor\nsecond try"`).
 //! A missing value is an empty cell. The table is read by loopbook-tabular, so a file saved
 //! again by a spreadsheet (`;`, a decimal comma, quoted cells, `\r\n`) still reads.
@@ -35,7 +36,7 @@ fn needs_quotes(v: &str) -> bool {
         || v.trim() != v
         || v.starts_with('"')
         || v.ends_with([',', ';'])
-        || v.chars().any(char::is_control)
+        || v.chars().any(|c| c.is_control() || c == '\u{2028}' || c == '\u{2029}')
 }
 
 /// The recording as CSV text.

@@ -210,7 +210,7 @@ fn json_error(e: &serde_json::Error) -> Error {
             "the file ends in the middle of the JSON; it may have been cut off while saving"
                 .to_string()
         }
-        serde_json::error::Category::Syntax => format!("{what}; the file is not valid JSON"),
+        serde_json::error::Category::Syntax => format!("the file is not valid JSON here ({what})"),
         _ => what.to_string(),
     };
     if e.line() == 0 {
@@ -222,6 +222,12 @@ fn json_error(e: &serde_json::Error) -> Error {
 
 /// Reads a recording from JSON bytes (see the module documentation).
 pub fn from_json(bytes: &[u8]) -> Result<Recording, Error> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    if bytes.iter().find(|b| !b.is_ascii_whitespace()) != Some(&b'{') {
+        return Err(Error::new(
+            "this is not a JSON recording: it does not start with `{`; give the file the extension of its format (.csv or .mat)",
+        ));
+    }
     let probe: Probe = serde_json::from_slice(bytes).map_err(|e| json_error(&e))?;
     match probe.format.as_deref() {
         Some(FORMAT) => {}

@@ -278,9 +278,12 @@ fn number(key: &str, node: Node) -> Result<f64, Error> {
     match node {
         Node::Number(x) if x.is_finite() => Ok(x),
         Node::Number(_) => Err(field(key, "is not a finite number")),
-        Node::Text(s) => {
-            loopbook_tabular::parse_number(s.trim()).map_err(|e| field(key, format!("`{s}`: {e}")))
-        }
+        Node::Text(s) => loopbook_tabular::parse_number(s.trim()).map_err(|e| match e {
+            loopbook_tabular::NumberError::NotANumber => {
+                field(key, format!("is `{s}`, which is not a number"))
+            }
+            e => field(key, e),
+        }),
         Node::Tree(_) => Err(field(key, "holds fields of its own; it must be a number")),
     }
 }

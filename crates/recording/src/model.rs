@@ -106,7 +106,9 @@ fn name_problem(name: &str) -> Option<&'static str> {
         Some("a column needs a name")
     } else if name.trim() != name {
         Some("a column name cannot start or end with a space")
-    } else if name.chars().any(|c| matches!(c, ',' | ';' | '"' | '\t') || c.is_control()) {
+    } else if name.chars().any(|c| {
+        matches!(c, ',' | ';' | '"' | '\t') || c.is_control() || c == '\u{2028}' || c == '\u{2029}'
+    }) {
         Some("a column name cannot hold `,`, `;`, `\"`, tabs or line breaks")
     } else if name.starts_with('#') {
         Some("a column name cannot start with #")
