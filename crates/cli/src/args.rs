@@ -12,6 +12,7 @@ Examples:
   loopbook step '16/(s^2+2*s+16)' --t-final 6 --dt 0.01
   loopbook bode 'K/(tau*s+1)' -p K=2.42 -p tau=0.0705 --w-min 0.1 --w-max 1000 --points 200
   loopbook stepinfo --data run.csv
+  loopbook recording convert motor-step.csv motor-step.mat
 
 Output is JSON on stdout; time is in s and frequency in rad/s. Warnings go to stderr as
 `warning: …` lines. Bad input exits with code 2 and one `error: …` line on stderr.
@@ -144,6 +145,65 @@ Examples:
   loopbook eval 'overshoot(feedback(10*2.42/(0.0705*s+1), 1))'
   loopbook eval 'pd_kp(7, 0.7, 2)'")]
     Eval(ExprArg),
+
+    /// Recordings of bench runs: convert between CSV, JSON and MAT-file, or describe one.
+    #[command(subcommand, after_help = RECORDING_HELP)]
+    Recording(RecordingCommand),
+}
+
+const RECORDING_HELP: &str = "\
+A recording is what the bench page saves: metadata (lab, experiment, date, board, firmware, loop
+rate, signal, controller, …) and the columns t_s, u_V, count, velocity_rad_s, setpoint and any
+further ones. The format follows the extension: .csv (metadata as `# key: value` lines), .json,
+or .mat (the struct ScopeData as Simulink's scope saves it, plus LoopbookMeta). Converting loses
+nothing. The formats are described in docs/recordings.md.
+
+Examples:
+  loopbook recording convert motor-step.csv motor-step.mat
+  loopbook recording info motor-step.csv";
+
+#[derive(Debug, Subcommand)]
+pub enum RecordingCommand {
+    /// Convert a recording, by the files' extensions: {"input","output","format","rows","columns"}.
+    #[command(after_help = "\
+IN and OUT end in .csv, .json or .mat. OUT is replaced if it exists. Every value and every
+metadata field is kept; a MAT-file loads in MATLAB and Octave with
+  load('motor-step.mat'); plot(ScopeData.time, ScopeData.signals.values)
+and in Python with scipy.io.loadmat('motor-step.mat', simplify_cells=True).
+
+Examples:
+  loopbook recording convert motor-step.csv motor-step.mat
+  loopbook recording convert motor-step.csv motor-step.json
+  loopbook recording convert motor-step.mat motor-step-again.csv")]
+    Convert(ConvertArgs),
+
+    /// Print a recording's metadata and its columns in brief: {"file","format","meta","rows","t_first_s","t_last_s","columns"}.
+    #[command(after_help = "\
+Each column is {\"name\",\"min\",\"max\",\"missing\"}: the range of its values and how many are
+missing (an empty cell in CSV, null in JSON, NaN in a MAT-file); min and max are null when every
+value is missing.
+
+Examples:
+  loopbook recording info motor-step.csv
+  loopbook recording info motor-step.mat")]
+    Info(InfoArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ConvertArgs {
+    /// The recording to read (.csv, .json or .mat).
+    #[arg(value_name = "IN")]
+    pub input: PathBuf,
+    /// The file to write (.csv, .json or .mat).
+    #[arg(value_name = "OUT")]
+    pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// The recording (.csv, .json or .mat).
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
 }
 
 #[derive(Debug, Args)]

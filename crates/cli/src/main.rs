@@ -4,6 +4,7 @@
 
 mod args;
 mod data;
+mod recording;
 
 use std::io::{self, Write};
 use std::process::ExitCode;
@@ -17,7 +18,8 @@ use sim_core::response::{self, Hold, StepInfo, StepInfoOptions, TimeResponse, Ti
 use sim_core::{SimError, TransferFunction};
 
 use args::{
-    BodeArgs, Cli, Command, HoldArg, LsimArgs, RlocusArgs, StepinfoArgs, TimeArgs, TimeOpts,
+    BodeArgs, Cli, Command, HoldArg, LsimArgs, RecordingCommand, RlocusArgs, StepinfoArgs,
+    TimeArgs, TimeOpts,
 };
 
 /// A student-facing failure: one line, exit code 2.
@@ -104,10 +106,20 @@ fn clap_error(e: &clap::Error) -> ExitCode {
             let _ = e.print();
             ExitCode::SUCCESS
         }
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            if std::env::args().skip(1).find(|a| !a.starts_with('-')).as_deref()
+                == Some("recording") =>
+        {
+            let _ = writeln!(
+                io::stderr(),
+                "error: give a recording command: convert or info; see `loopbook recording --help`"
+            );
+            ExitCode::from(2)
+        }
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
             let _ = writeln!(
                 io::stderr(),
-                "error: give a command: tf, step, impulse, lsim, bode, stepinfo, poles, margin, bandwidth, rlocus or eval; see `loopbook --help`"
+                "error: give a command: tf, step, impulse, lsim, bode, stepinfo, poles, margin, bandwidth, rlocus, eval or recording; see `loopbook --help`"
             );
             ExitCode::from(2)
         }
@@ -342,6 +354,8 @@ fn command<W: Write>(cmd: &Command, env: &Env, out: &mut W) -> Result<(), Emit> 
             )
         }
         Command::Rlocus(a) => rlocus(a, env, out),
+        Command::Recording(RecordingCommand::Convert(a)) => json(out, &recording::convert(a)?),
+        Command::Recording(RecordingCommand::Info(a)) => json(out, &recording::info(a)?),
         Command::Bandwidth(a) => {
             let b = response::bandwidth(&system(&a.expr, env)?)?;
             json(out, &BandwidthOut { bandwidth: finite(b) })

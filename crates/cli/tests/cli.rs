@@ -14,6 +14,7 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
+use loopbook_recording::{Column, Format, LoopKind, Meta, Recording, Signal, Source};
 use serde_json::Value;
 
 const MOTOR: &str = "2.42/(0.0705*s+1)";
@@ -618,8 +619,13 @@ fn every_subcommand_has_help_with_examples() {
         "bandwidth",
         "rlocus",
         "eval",
+        "recording",
+        "recording convert",
+        "recording info",
     ] {
-        let o = loopbook(&[sub, "--help"]);
+        let mut args: Vec<&str> = sub.split(' ').collect();
+        args.push("--help");
+        let o = loopbook(&args);
         assert!(o.status.success(), "{sub}");
         let text = String::from_utf8(o.stdout).unwrap();
         assert!(
@@ -631,8 +637,18 @@ fn every_subcommand_has_help_with_examples() {
     let o = loopbook(&["--help"]);
     assert!(o.status.success());
     let text = String::from_utf8(o.stdout).unwrap();
-    for sub in ["tf", "step", "impulse", "lsim", "bode", "stepinfo", "poles", "margin", "bandwidth"]
-    {
+    for sub in [
+        "tf",
+        "step",
+        "impulse",
+        "lsim",
+        "bode",
+        "stepinfo",
+        "poles",
+        "margin",
+        "bandwidth",
+        "recording",
+    ] {
         assert!(text.contains(sub), "{sub}");
     }
     let o = loopbook(&["help", "bode"]);
@@ -889,7 +905,7 @@ fn shell_words(line: &str) -> Vec<String> {
 fn every_example_in_the_help_texts_runs() {
     // Every `loopbook …` line under "Examples:" in the top-level and every subcommand's help
     // runs and succeeds, with the files it names made up here (run.csv: t,y; volts.csv and
-    // input.csv: t,u at the bench's 5 ms).
+    // input.csv: t,u at the bench's 5 ms; motor-step.csv and .mat: a recording of the bench).
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-examples");
     std::fs::create_dir_all(&dir).unwrap();
     let rows = |f: &dyn Fn(f64) -> f64| -> String {
@@ -902,6 +918,10 @@ fn every_example_in_the_help_texts_runs() {
     .unwrap();
     std::fs::write(dir.join("volts.csv"), format!("t,u\n{}", rows(&|_| 7.0))).unwrap();
     std::fs::write(dir.join("input.csv"), format!("t,u\n{}", rows(&|t| (3.0 * t).sin()))).unwrap();
+    let rec = motor_step();
+    for f in [Format::Csv, Format::Mat] {
+        std::fs::write(dir.join(format!("motor-step.{f}")), f.write(&rec).unwrap()).unwrap();
+    }
     let subs = [
         "tf",
         "step",
@@ -914,9 +934,13 @@ fn every_example_in_the_help_texts_runs() {
         "bandwidth",
         "rlocus",
         "eval",
+        "recording",
+        "recording convert",
+        "recording info",
     ];
     let mut ran = 0;
-    for help in std::iter::once(vec!["--help"]).chain(subs.iter().map(|s| vec![*s, "--help"])) {
+    let helps = subs.iter().map(|s| s.split(' ').chain(["--help"]).collect::<Vec<_>>());
+    for help in std::iter::once(vec!["--help"]).chain(helps) {
         let o = loopbook(&help);
         let text = String::from_utf8(o.stdout).unwrap();
         let examples = text.split("Examples:").nth(1).unwrap_or("");
@@ -935,7 +959,7 @@ fn every_example_in_the_help_texts_runs() {
             ran += 1;
         }
     }
-    assert!(ran >= 25, "only {ran} examples found");
+    assert!(ran >= 32, "only {ran} examples found");
 }
 
 #[test]
@@ -967,4 +991,144 @@ fn rlocus_prints_the_closed_loop_poles_for_each_gain() {
     assert_eq!(v["poles"].as_array().unwrap().len(), k.len());
     assert!(bad(&["rlocus", "1/(s+1)", "--k", "1,nan"]).contains("finite"));
     assert!(bad(&["rlocus", "0*s"]).contains("zero"));
+}
+
+/// A recording as the bench page saves one: 200 samples of the HexaMotor's open-loop step
+/// 0 → 7 V at 200 Hz (K = 2.42 rad/s/V, τ = 0.0705 s, 979.62 counts/rev), the first velocity
+/// missing.
+fn motor_step() -> Recording {
+    let (k, tau, ts, cpr) = (2.42, 0.0705, 0.005, 979.62);
+    let n = 200;
+    let t: Vec<f64> = (0..n).map(|i| f64::from(i) * ts).collect();
+    let theta = |t: f64| k * 7.0 * (t - tau * (1.0 - (-t / tau).exp()));
+    let count: Vec<i64> =
+        t.iter().map(|&t| (theta(t) * cpr / std::f64::consts::TAU).floor() as i64).collect();
+    let mut w = vec![f64::NAN];
+    w.extend(count.windows(2).map(|c| std::f64::consts::TAU * (c[1] - c[0]) as f64 / cpr / ts));
+    let meta = Meta {
+        label: Some("Step 0 → 7 V".into()),
+        lab: Some("hexamotor-velocity".into()),
+        date: Some("2025-03-12T14:05:00Z".into()),
+        source: Some(Source::Virtual),
+        rate_hz: Some(200.0),
+        loop_kind: Some(LoopKind::OpenLoop),
+        signal: Some(Signal::Step { initial: 0.0, r#final: 7.0, t_step_s: 0.0 }),
+        counts_per_rev: Some(cpr),
+        ..Meta::default()
+    };
+    Recording::new(
+        meta,
+        vec![
+            Column::real("t_s", t),
+            Column::real("u_V", vec![7.0; n as usize]),
+            Column::count(count),
+            Column::real("velocity_rad_s", w),
+            Column::real("setpoint", vec![7.0; n as usize]),
+        ],
+    )
+    .unwrap()
+}
+
+#[test]
+fn recordings_convert_between_the_formats_and_lose_nothing() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-recording");
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("step.csv");
+    let original = Format::Csv.write(&motor_step()).unwrap();
+    std::fs::write(&csv, &original).unwrap();
+    let path = |name: &str| dir.join(name).display().to_string();
+    let csv = csv.display().to_string();
+    // CSV → MAT → JSON → CSV, the same bytes at the end.
+    let v = ok(&["recording", "convert", &csv, &path("step.mat")]);
+    assert_eq!(keys(&v), ["columns", "format", "input", "output", "rows"]);
+    assert_eq!(v["format"], "mat");
+    assert_eq!(v["rows"], 200);
+    assert_eq!(
+        v["columns"],
+        serde_json::json!(["t_s", "u_V", "count", "velocity_rad_s", "setpoint"])
+    );
+    ok(&["recording", "convert", &path("step.mat"), &path("step.json")]);
+    ok(&["recording", "convert", &path("step.json"), &path("again.CSV")]);
+    assert_eq!(std::fs::read(dir.join("again.CSV")).unwrap(), original);
+    let mat = std::fs::read(dir.join("step.mat")).unwrap();
+    assert!(mat.starts_with(b"MATLAB 5.0 MAT-file"));
+
+    // info: the same metadata and columns from every format.
+    let info = ok(&["recording", "info", &csv]);
+    assert_eq!(keys(&info), ["columns", "file", "format", "meta", "rows", "t_first_s", "t_last_s"]);
+    assert_eq!(info["format"], "csv");
+    assert_eq!(info["rows"], 200);
+    assert_eq!(info["t_last_s"], 0.995);
+    assert_eq!(
+        info["meta"]["signal"],
+        serde_json::json!({"kind": "step", "initial": 0, "final": 7, "t_step_s": 0})
+    );
+    assert_eq!(info["meta"]["counts_per_rev"], 979.62);
+    assert_eq!(info["meta"]["source"], "virtual");
+    let w = &info["columns"][3];
+    assert_eq!((w["name"].as_str(), w["missing"].as_u64()), (Some("velocity_rad_s"), Some(1)));
+    assert_eq!(info["columns"][2]["min"], 0.0);
+    for f in ["step.mat", "step.json"] {
+        let other = ok(&["recording", "info", &path(f)]);
+        assert_eq!(other["meta"], info["meta"], "{f}");
+        assert_eq!(other["columns"], info["columns"], "{f}");
+    }
+}
+
+#[test]
+fn recording_errors_exit_2_with_one_line() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-recording-errors");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = |name: &str| dir.join(name).display().to_string();
+    let good = Format::Mat.write(&motor_step()).unwrap();
+    std::fs::write(dir.join("cut.mat"), &good[..good.len() / 3]).unwrap();
+    std::fs::write(dir.join("ty.csv"), "t,y\n0,0\n0.005,0.1\n").unwrap();
+    std::fs::write(dir.join("good.csv"), Format::Csv.write(&motor_step()).unwrap()).unwrap();
+    let missing = path("missing.csv");
+    assert_eq!(
+        bad(&["recording", "info", &missing]),
+        format!("error: cannot read {missing}: No such file or directory (os error 2)")
+    );
+    assert_eq!(
+        bad(&["recording", "convert", &path("good.csv"), "out.xlsx"]),
+        "error: `out.xlsx` has the extension .xlsx; a recording is a .csv, .json or .mat file"
+    );
+    assert_eq!(
+        bad(&["recording", "info", "notes.txt"]),
+        "error: `notes.txt` has the extension .txt; a recording is a .csv, .json or .mat file"
+    );
+    assert_eq!(
+        bad(&["recording", "info", "run"]),
+        "error: `run` has no extension; name the file .csv, .json or .mat for its format"
+    );
+    let cut = bad(&["recording", "convert", &path("cut.mat"), &path("out.csv")]);
+    assert!(cut.starts_with(&format!("error: {}: byte ", path("cut.mat"))), "{cut}");
+    assert!(cut.ends_with("the file ends in the middle of a variable; it may have been cut off while copying; save the recording again"), "{cut}");
+    assert!(!dir.join("out.csv").exists());
+    assert_eq!(
+        bad(&["recording", "info", &path("ty.csv")]),
+        format!(
+            "error: {}: the header `t,y` has no columns t_s, u_V, count, velocity_rad_s, setpoint; a recording's header is `t_s,u_V,count,velocity_rad_s,setpoint` (further columns may follow)",
+            path("ty.csv")
+        )
+    );
+    // A CSV file named .mat: said what it is.
+    std::fs::copy(dir.join("good.csv"), dir.join("csv.mat")).unwrap();
+    assert!(bad(&["recording", "info", &path("csv.mat")]).ends_with(
+        "this is not a MAT-file but text; give the file the extension of its format (.csv or .json)"
+    ));
+    assert_eq!(
+        bad(&["recording", "convert", &path("good.csv"), &path("no/such/dir/out.mat")]),
+        format!(
+            "error: cannot write {}: No such file or directory (os error 2)",
+            path("no/such/dir/out.mat")
+        )
+    );
+    assert_eq!(
+        bad(&["recording"]),
+        "error: give a recording command: convert or info; see `loopbook recording --help`"
+    );
+    assert!(bad(&["recording", "info"]).contains("<FILE>"));
+    assert!(bad(&["recording", "convert", "a.csv"]).contains("<OUT>"));
+    assert!(bad(&["recording", "split", "a.csv"]).contains("unrecognized subcommand"));
 }

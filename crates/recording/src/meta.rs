@@ -97,6 +97,13 @@ impl serde::Serialize for Node {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         match self {
             Node::Text(t) => s.serialize_str(t),
+            // Whole numbers as JSON integers (`"protocol": 1`); -0 stays a float.
+            #[allow(clippy::cast_possible_truncation)]
+            Node::Number(x)
+                if x.fract() == 0.0 && x.abs() < 9.0e15 && !(*x == 0.0 && x.is_sign_negative()) =>
+            {
+                s.serialize_i64(*x as i64)
+            }
             Node::Number(x) => s.serialize_f64(*x),
             Node::Tree(t) => t.serialize(s),
         }
