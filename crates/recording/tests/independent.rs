@@ -63,7 +63,7 @@ fn scipy_json_and_csv_read_what_we_write_and_we_read_scipy() {
             "LOOPBOOK_REQUIRE_PYTHON is set, but there is no bench/.venv nor LOOPBOOK_PYTHON"
         );
         eprintln!(
-            "note: skipped the scipy/json/csv read-back: no bench/.venv (run `cargo xtask test`, or python3 -m venv bench/.venv && bench/.venv/bin/pip install scipy==1.17.1 numpy) and no LOOPBOOK_PYTHON"
+            "note: skipped the scipy/json/csv read-back: no bench/.venv (run `cargo xtask test`, or python3 -m venv bench/.venv && bench/.venv/bin/pip install scipy==1.17.1 numpy==2.4.6) and no LOOPBOOK_PYTHON"
         );
         return;
     };

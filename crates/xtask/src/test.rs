@@ -8,7 +8,15 @@ pub fn run(_args: &[String]) -> Result<(), String> {
         "cargo",
         &["clippy", "--workspace", "--all-targets", "--locked", "--", "-D", "warnings"],
     )?;
-    sh::run("cargo", &["test", "--workspace", "--locked"])?;
+    // The recording formats are also checked by readers that share no code with ours
+    // (scipy.io.loadmat, Python's json and csv): their test requires the venv.
+    let python = ensure_scipy_venv()?;
+    sh::run_env(
+        &sh::root(),
+        "cargo",
+        &["test", "--workspace", "--locked"],
+        &[("LOOPBOOK_PYTHON", &python), ("LOOPBOOK_REQUIRE_PYTHON", "1")],
+    )?;
     // The lab renderer is behind a feature that only the build and the tests enable.
     sh::run("cargo", &["test", "--locked", "-p", "loopbook-labs", "--features", "render"])?;
     ensure_wasm_target()?;
@@ -28,6 +36,8 @@ pub fn run(_args: &[String]) -> Result<(), String> {
             "loopbook-virtual-bench",
             "-p",
             "loopbook-tabular",
+            "-p",
+            "loopbook-recording",
             "--target",
             "wasm32-unknown-unknown",
         ],
@@ -56,6 +66,30 @@ pub fn run(_args: &[String]) -> Result<(), String> {
     firmware::test(&[])?;
     eprintln!("xtask: all checks passed");
     Ok(())
+}
+
+/// The scipy and numpy of the reference checks, as `bench/lsim_vs_scipy.sh` and
+/// `tests/reference/generate.py` pin them.
+const SCIPY: &str = "scipy==1.17.1";
+const NUMPY: &str = "numpy==2.4.6";
+
+/// Sets up `bench/.venv` with scipy from PyPI when it is missing or lacks scipy (about 20 s
+/// from a warm pip cache), and returns its python.
+pub fn ensure_scipy_venv() -> Result<String, String> {
+    let venv = sh::root().join("bench/.venv");
+    let python = venv.join("bin/python");
+    let shown = python.display().to_string();
+    let ready = std::process::Command::new(&python)
+        .args(["-c", "import scipy.io, numpy"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ready {
+        eprintln!("xtask: setting up {} with {SCIPY} and {NUMPY} from PyPI", venv.display());
+        let dir = venv.display().to_string();
+        sh::run("python3", &["-m", "venv", &dir])?;
+        sh::run(&shown, &["-m", "pip", "install", "--quiet", SCIPY, NUMPY])?;
+    }
+    Ok(shown)
 }
 
 /// Adds the wasm32 target through rustup when it is missing.
