@@ -12,7 +12,7 @@
 //! 0.005,7,3,3.84,7
 //! ```
 //!
-//! Spreadsheets and `numpy.loadtxt(..., comments='#')` skip the `#` lines. A value that is
+//! A spreadsheet shows the `#` lines as text above the table. A value that is
 //! empty, has spaces at either end, a line break (also U+2028, U+2029) or another control
 //! character, starts with `"`
 //! or ends with `,` or `;` is written as a JSON string (`# notes: "warm motor\nsecond try"`).

@@ -3,7 +3,7 @@
 //! it with -v6 and with -v7 (compressed, as MATLAB's default `save`). `tests/data/make.sh`
 //! made them; `tests/data/VERSIONS` names the tools. Each must read as the very recording of
 //! `sample.csv`, and our writers must still write `sample.csv` and `sample.mat` byte for byte.
-#![allow(clippy::unwrap_used, clippy::panic)]
+#![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)]
 
 use loopbook_recording::Format;
 
