@@ -257,9 +257,6 @@ pub fn from_csv(bytes: &[u8]) -> Result<Recording, Error> {
                         "is empty; every sample has a count",
                     ));
                 }
-                // COUNT_MAX is 2^53: within it every whole f64 converts to i64 exactly.
-                #[allow(clippy::cast_precision_loss, clippy::cast_possible_truncation)]
-                let c = *x as i64;
                 #[allow(clippy::cast_precision_loss)]
                 let exact = x.fract() == 0.0 && x.abs() <= COUNT_MAX as f64;
                 if !exact {
@@ -268,7 +265,9 @@ pub fn from_csv(bytes: &[u8]) -> Result<Recording, Error> {
                         format!("`{}` is not a whole number of encoder counts", num(*x)),
                     ));
                 }
-                counts.push(c);
+                // Exact: a whole number within ±2^53.
+                #[allow(clippy::cast_possible_truncation)]
+                counts.push(*x as i64);
             }
             columns.push(Column::count(counts));
             continue;
