@@ -6,7 +6,7 @@
 
 use loopbook_web::plot::backend::CanvasMeasure;
 use loopbook_web::plot::overlay::{Overlay, Tip};
-use loopbook_web::plot::{self, Annotation, Axis, Chart, Colour, Series, View};
+use loopbook_web::plot::{self, Annotation, Axis, Chart, Colour, Series, ToRgb, View};
 use wasm_bindgen::JsCast;
 use wasm_bindgen_test::*;
 
@@ -120,7 +120,7 @@ fn the_overlay_draws_a_tip_on_a_transparent_layer() {
     let top = canvas(600, 340);
     let tip = Tip {
         at: frame.to_px(0.0705, 1.53),
-        colour: Colour::Blue.rgb(),
+        colour: Colour::Blue.to_rgb(),
         lines: vec!["t = 0.0705 s".into(), "ω = 1.53 rad/s".into()],
     };
     let overlay = Overlay { hover: Some(tip), ..Overlay::default() };
