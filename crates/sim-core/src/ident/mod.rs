@@ -46,11 +46,15 @@
 //! [`find_step`] and [`find_steps`] locate the steps in a recorded input, so that a recording
 //! can be fitted without typing its step time.
 
+mod breakaway;
 mod first_order;
+mod frf;
 mod sine;
 mod step;
 
+pub use breakaway::{Breakaway, BreakawayOptions, find_breakaway};
 pub use first_order::{FirstOrderFit, FirstOrderGuess, StepData, StepFitOptions, fit_first_order};
+pub use frf::{FrfFit, FrfFitOptions, FrfGuess, fit_first_order_frf, frd_points};
 pub use sine::{FreqPoint, SineFit, SineOptions, fit_sine, measure_sine, unwrap_phase_deg};
 pub use step::{StepEdge, find_step, find_steps};
 
@@ -179,6 +183,59 @@ pub enum IdentError {
         record_s: f64,
         /// What it needs, s.
         needed_s: f64,
+    },
+
+    /// A ramp that never set the shaft turning.
+    #[error(
+        "the speed never stays above {} rad/s (its noise at rest, or 2 % of its peak) while the input reaches {}: ramp to a larger input, or check that the motor is armed and free to turn",
+        crate::fmt::num(*threshold_rad_s),
+        crate::fmt::num(*u_peak)
+    )]
+    NoBreakaway {
+        /// The input of largest magnitude in the record.
+        u_peak: f64,
+        /// The speed threshold used, rad/s.
+        threshold_rad_s: f64,
+    },
+
+    /// An argument outside the range it must lie in.
+    #[error("{what} must be {allowed}, not {value}")]
+    OutOfRange {
+        /// Which argument.
+        what: &'static str,
+        /// Its value, as text.
+        value: String,
+        /// What it may be.
+        allowed: &'static str,
+    },
+
+    /// Too few frequency-response points for the fit.
+    #[error(
+        "the fit needs at least {need} frequency points but has {have}: measure more frequencies (the lab's table asks for at least 7 between 0 and 30 rad/s)"
+    )]
+    TooFewPoints {
+        /// Points given.
+        have: usize,
+        /// Points needed.
+        need: usize,
+    },
+
+    /// A frequency-response point that cannot be used.
+    #[error("frequency-response point {index} {reason}")]
+    BadPoint {
+        /// 0-based index of the point.
+        index: usize,
+        /// What is wrong with it, and what to do.
+        reason: &'static str,
+    },
+
+    /// The data do not determine the model.
+    #[error("the data do not determine {what}: {hint}")]
+    NotIdentifiable {
+        /// What could not be determined.
+        what: &'static str,
+        /// What to measure instead.
+        hint: &'static str,
     },
 
     /// The least-squares iteration did not converge.
