@@ -1,8 +1,9 @@
 //! Loopbook lab content as data.
 //!
 //! A lab is a folder under `labs/` holding a `lab.toml` manifest and Markdown section files.
-//! Inside the Markdown, fenced code blocks whose info string is `figure` or `exercise` declare
-//! interactive figures and auto-checked exercises with a TOML body. The format is described for
+//! Inside the Markdown, fenced code blocks whose info string is `figure`, `exercise` or
+//! `experiment` declare interactive figures, auto-checked exercises and runs on the lab bench
+//! with a TOML body. The format is described for
 //! authors in `docs/lab-format.md`; this crate is its single implementation.
 //!
 //! Two layers:
@@ -20,6 +21,7 @@
 //! never evaluates them.
 
 mod exercise;
+mod experiment;
 mod figure;
 mod manifest;
 mod scalar;
@@ -30,6 +32,7 @@ pub mod variant;
 pub mod render;
 
 pub use exercise::{CheckSpec, ExerciseSpec, InputSpec};
+pub use experiment::{Analysis, ExperimentSpec, LoopKind, MeasurementSpec, SignalShape};
 pub use figure::{AxisLabel, FigureKind, FigureSpec, Marker, Slider, StepSignal};
 pub use manifest::{Lab, Param, Workbench};
 pub use scalar::Scalar;

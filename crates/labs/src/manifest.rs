@@ -27,7 +27,14 @@ pub struct Lab {
     /// Present on the self-study workbench page only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub workbench: Option<Workbench>,
+    /// The bench the lab's `experiment` blocks run on (`"hexamotor"`); such a page gets the
+    /// bench bar (connect, armed state, Stop).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bench: Option<String>,
 }
+
+/// The benches a lab may name: the rigs the firmware and the virtual bench know.
+pub const BENCHES: [&str; 1] = ["hexamotor"];
 
 /// A named number of a lab, optionally varied per student.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -144,6 +151,14 @@ impl Lab {
             && w.expression.trim().is_empty()
         {
             return Err(SpecError::new("`workbench.expression` must not be empty"));
+        }
+        if let Some(b) = &self.bench
+            && !BENCHES.contains(&b.as_str())
+        {
+            return Err(SpecError::new(format!(
+                "`bench = \"{b}\"` is not a bench Loopbook knows (it knows: {})",
+                BENCHES.join(", ")
+            )));
         }
         Ok(())
     }

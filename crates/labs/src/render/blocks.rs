@@ -2,8 +2,8 @@
 
 use super::LabError;
 use super::html::escape;
-use super::markdown::{LabState, Source, render};
-use crate::{ExerciseSpec, FigureSpec, Param, Scalar};
+use super::markdown::{BlockKind, LabState, Source, render};
+use crate::{ExerciseSpec, ExperimentSpec, FigureSpec, Param, Scalar};
 use serde::de::DeserializeOwned;
 use std::path::Path;
 
@@ -124,7 +124,7 @@ fn check_sliders(f: &FigureSpec, params: &[Param]) -> Result<(), String> {
 }
 
 pub(crate) fn render_block(
-    figure: bool,
+    kind: BlockKind,
     body: &str,
     fence_line: usize,
     body_line: usize,
@@ -134,7 +134,10 @@ pub(crate) fn render_block(
 ) -> Result<String, LabError> {
     let at_fence =
         |message: String| LabError { file: file.to_path_buf(), line: Some(fence_line), message };
-    if figure {
+    if kind == BlockKind::Experiment {
+        return render_experiment(body, fence_line, body_line, file, params, state);
+    }
+    if kind == BlockKind::Figure {
         let spec: FigureSpec = parse_toml(body, body_line, file, "figure")?;
         spec.validate().map_err(|e| at_fence(e.0))?;
         check_sliders(&spec, params).map_err(|m| at_fence(format!("figure `{}`: {m}", spec.id)))?;
@@ -196,5 +199,129 @@ pub(crate) fn render_block(
         );
         state.exercises.push(spec);
         Ok(html)
+    }
+}
+
+/// An `experiment` block: the section the bench brings to life, with what the run does and
+/// what it measures written out, so the page says it before any module loads.
+fn render_experiment(
+    body: &str,
+    fence_line: usize,
+    body_line: usize,
+    file: &Path,
+    params: &[Param],
+    state: &mut LabState,
+) -> Result<String, LabError> {
+    let at_fence =
+        |message: String| LabError { file: file.to_path_buf(), line: Some(fence_line), message };
+    let spec: ExperimentSpec = parse_toml(body, body_line, file, "experiment")?;
+    spec.validate().map_err(|e| at_fence(e.0))?;
+    let id = format!("exp-{}", spec.id);
+    if !state.ids.insert(id.clone()) {
+        return Err(at_fence(format!("the id `{}` is used twice in this lab", spec.id)));
+    }
+    // A measurement name may not shadow a parameter, nor be given by two experiments.
+    for m in &spec.measurements {
+        if params.iter().any(|p| p.name == m.name) {
+            return Err(at_fence(format!(
+                "experiment `{}`: measurement `{}` has the name of a lab parameter",
+                spec.id, m.name
+            )));
+        }
+        if state.experiments.iter().flat_map(|e| &e.measurements).any(|o| o.name == m.name) {
+            return Err(at_fence(format!(
+                "experiment `{}`: measurement `{}` is already made by an earlier experiment",
+                spec.id, m.name
+            )));
+        }
+    }
+    let ctx = Ctx { body, body_line, file, params, block: format!("experiment `{}`", spec.id) };
+    check_escapes(&spec.title, "title", &ctx.block, key_line(body, "title", body_line), file)?;
+    let caption = if spec.caption.trim().is_empty() {
+        String::new()
+    } else {
+        field_html(&ctx, &spec.caption, "caption", state)?
+    };
+    let mut measures = String::new();
+    for m in &spec.measurements {
+        let label = if m.label.is_empty() { &m.name } else { &m.label };
+        measures.push_str(&format!(
+            "<tr data-measurement=\"{}\"><th scope=\"row\">{}</th><td class=\"lb-measured\">not measured yet</td><td>{}</td></tr>",
+            escape(&m.name),
+            escape(label),
+            escape(&m.unit)
+        ));
+    }
+    let table = if measures.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "<table class=\"lb-measurements\"><thead><tr><th scope=\"col\">Measurement</th>\
+             <th scope=\"col\">Value</th><th scope=\"col\">Unit</th></tr></thead><tbody>{measures}</tbody></table>"
+        )
+    };
+    let html = format!(
+        "<section class=\"lb-experiment\" id=\"{}\" data-spec=\"{}\">\
+         <h3 class=\"lb-experiment-title\">{}</h3>\
+         <p class=\"lb-experiment-plan\">{}</p>{caption}{table}</section>\n",
+        escape(&id),
+        escape(&spec.page_json()),
+        escape(&spec.title),
+        escape(&plan(&spec)),
+    );
+    state.experiments.push(spec);
+    Ok(html)
+}
+
+/// The run in one sentence: loop, signal and length.
+fn plan(spec: &ExperimentSpec) -> String {
+    let unit = spec.loop_kind.unit();
+    let v = |s: &Option<Scalar>| s.as_ref().map_or_else(|| "0".to_string(), Scalar::to_string);
+    let signal = match spec.signal {
+        crate::SignalShape::Constant => {
+            format!("a constant {} {unit} you can change while it runs", v(&spec.level))
+        }
+        crate::SignalShape::Step => format!(
+            "a step from {} to {} {unit} at t = {} s",
+            v(&spec.initial),
+            v(&spec.final_value),
+            v(&spec.at)
+        ),
+        crate::SignalShape::Sine => {
+            format!("a sine of amplitude {} {unit} at {} rad/s", v(&spec.amplitude), v(&spec.omega))
+        }
+        crate::SignalShape::Square => format!(
+            "pulses of {} {unit}, {} s wide every {} s from t = {} s",
+            v(&spec.amplitude),
+            v(&spec.width),
+            v(&spec.period),
+            v(&spec.delay)
+        ),
+        crate::SignalShape::Ramp => format!(
+            "a ramp from {} to {} {unit} at {} {unit}/s",
+            v(&spec.start),
+            v(&spec.end),
+            v(&spec.rate)
+        ),
+        crate::SignalShape::Sweep => {
+            let ws: Vec<String> =
+                spec.frequencies.iter().map(|w| crate::scalar::format_number(*w)).collect();
+            format!(
+                "sines of amplitude {} {unit} at {} rad/s, {} s each",
+                v(&spec.amplitude),
+                ws.join(", "),
+                v(&spec.per_frequency)
+            )
+        }
+    };
+    let lp = match spec.loop_kind {
+        crate::LoopKind::Open => "Open loop".to_string(),
+        crate::LoopKind::Velocity => {
+            format!("Velocity loop with Kp = {}, Ki = {}", v(&spec.kp), v(&spec.ki))
+        }
+    };
+    match &spec.duration {
+        Some(d) => format!("{lp}: {signal}, recorded for {d} s."),
+        None => format!("{lp}: {signal}."),
     }
 }

@@ -4,7 +4,7 @@ use super::LabError;
 use super::html::escape;
 use super::math::latex_to_mathml;
 use crate::scalar::format_number;
-use crate::{ExerciseSpec, FigureSpec, Param};
+use crate::{ExerciseSpec, ExperimentSpec, FigureSpec, Param};
 use pulldown_cmark::{CodeBlockKind, CowStr, Event, Options, Parser, Tag, TagEnd, html};
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -14,6 +14,7 @@ use std::path::Path;
 pub(crate) struct LabState {
     pub figures: Vec<FigureSpec>,
     pub exercises: Vec<ExerciseSpec>,
+    pub experiments: Vec<ExperimentSpec>,
     /// Every HTML id handed out so far in the lab page.
     pub ids: BTreeSet<String>,
 }
@@ -30,15 +31,17 @@ pub(crate) struct Source<'a> {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum BlockKind {
+pub(crate) enum BlockKind {
     Figure,
     Exercise,
+    Experiment,
 }
 
 fn block_kind(info: &str) -> Option<BlockKind> {
     match info.trim() {
         "figure" => Some(BlockKind::Figure),
         "exercise" => Some(BlockKind::Exercise),
+        "experiment" => Some(BlockKind::Experiment),
         _ => None,
     }
 }
@@ -93,13 +96,7 @@ pub(crate) fn render(
                         None => fence_line + 1,
                     };
                     let html = super::blocks::render_block(
-                        *kind == BlockKind::Figure,
-                        body,
-                        fence_line,
-                        body_line,
-                        src.file,
-                        params,
-                        state,
+                        *kind, body, fence_line, body_line, src.file, params, state,
                     )?;
                     out.push(Event::Html(CowStr::from(html)));
                     fence = None;

@@ -18,7 +18,7 @@ mod markdown;
 pub mod math;
 
 use crate::scalar::format_number;
-use crate::{ExerciseSpec, FigureSpec, Lab, Param, is_block_id};
+use crate::{ExerciseSpec, ExperimentSpec, FigureSpec, Lab, Param, is_block_id};
 use html::escape;
 use markdown::{LabState, Source};
 use std::fmt;
@@ -70,6 +70,8 @@ pub struct RenderedLab {
     pub figures: Vec<FigureSpec>,
     /// Every exercise block, in page order.
     pub exercises: Vec<ExerciseSpec>,
+    /// Every experiment block, in page order.
+    pub experiments: Vec<ExperimentSpec>,
 }
 
 impl RenderedLab {
@@ -122,7 +124,8 @@ impl RenderedLab {
     ///
     /// The article carries `data-lab` (slug), `data-params` (the parameters as JSON, with their
     /// variant ranges, for the page to apply a student ID; their labels and units are in the
-    /// parameter table and stay out of it) and, on the workbench, `data-workbench`.
+    /// parameter table and stay out of it), on the workbench `data-workbench`, and on a lab with
+    /// a bench `data-bench` (its name).
     pub fn article_html(&self) -> String {
         let page_params: Vec<Param> = self
             .lab
@@ -139,6 +142,9 @@ impl RenderedLab {
         if let Some(w) = &self.lab.workbench {
             let json = serde_json::to_string(w).unwrap_or_default();
             s.push_str(&format!(" data-workbench=\"{}\"", escape(&json)));
+        }
+        if let Some(b) = &self.lab.bench {
+            s.push_str(&format!(" data-bench=\"{}\"", escape(b)));
         }
         s.push_str(">\n<header class=\"lb-lab-header\"><h1>");
         s.push_str(&escape(&self.lab.title));
@@ -225,7 +231,22 @@ pub fn render_lab(dir: &Path) -> Result<RenderedLab, LabError> {
                 .into(),
         });
     }
-    Ok(RenderedLab { lab, sections, figures: state.figures, exercises: state.exercises })
+    if !state.experiments.is_empty() && lab.bench.is_none() {
+        return Err(LabError {
+            file: dir.join("lab.toml"),
+            line: None,
+            message: "the lab has `experiment` blocks but the manifest names no `bench` \
+                      (e.g. `bench = \"hexamotor\"`) for them to run on"
+                .into(),
+        });
+    }
+    Ok(RenderedLab {
+        lab,
+        sections,
+        figures: state.figures,
+        exercises: state.exercises,
+        experiments: state.experiments,
+    })
 }
 
 /// The lab folders under `root` (sub-folders holding a `lab.toml`), sorted by name.

@@ -224,3 +224,73 @@ fn manifest_errors_have_lines() {
     let e2 = render_lab(&lab2.dir).unwrap_err();
     assert!(e2.message.contains("outside its variant range"), "{e2}");
 }
+
+const EXPERIMENTS: &str = r#"# In the lab
+
+```experiment
+id = "dead-zone"
+title = "Dead zone"
+loop = "open"
+signal = "ramp"
+start = 0
+rate = 0.1
+end = 1.5
+duration = 15
+analysis = "breakaway"
+measurements = [{ output = "u_breakaway", name = "V_dead", label = "breakaway", unit = "V" }]
+caption = "A slow ramp."
+```
+
+```experiment
+id = "step-07"
+title = "Step 0 to 7 V"
+loop = "open"
+signal = "step"
+initial = 0
+final = 7
+at = 1
+duration = 5
+ff-pos = "V_dead"
+analysis = "step-fit"
+measurements = [{ output = "K", name = "K_step", unit = "rad/s/V" }]
+```
+"#;
+
+fn bench_manifest() -> String {
+    MANIFEST.replace("sections = [\"01.md\"]", "sections = [\"01.md\"]\nbench = \"hexamotor\"")
+}
+
+#[test]
+fn experiments_render_with_their_plan_and_measurements() {
+    let lab = TempLab::new("experiments", &bench_manifest(), &[("01.md", EXPERIMENTS)]);
+    let r = render_lab(&lab.dir).unwrap();
+    assert_eq!(r.experiments.len(), 2);
+    let html = r.article_html();
+    assert!(html.contains("data-bench=\"hexamotor\""));
+    assert!(html.contains("<section class=\"lb-experiment\" id=\"exp-dead-zone\""));
+    assert!(html.contains("Open loop: a ramp from 0 to 1.5 V at 0.1 V/s, recorded for 15 s."));
+    assert!(html.contains("Open loop: a step from 0 to 7 V at t = 1 s, recorded for 5 s."));
+    assert!(html.contains("<tr data-measurement=\"V_dead\"><th scope=\"row\">breakaway</th>"));
+    assert!(html.contains("<p>A slow ramp.</p>"));
+    // The page JSON leaves the caption out.
+    assert!(!r.experiments[0].page_json().contains("slow ramp"));
+}
+
+#[test]
+fn experiments_need_a_bench_and_distinct_measurement_names() {
+    let lab = TempLab::new("no-bench", MANIFEST, &[("01.md", EXPERIMENTS)]);
+    let e = render_lab(&lab.dir).unwrap_err();
+    assert!(e.message.contains("names no `bench`"), "{e}");
+    let twice = EXPERIMENTS.replace("name = \"K_step\"", "name = \"V_dead\"");
+    let lab = TempLab::new("twice", &bench_manifest(), &[("01.md", &twice)]);
+    let e = render_lab(&lab.dir).unwrap_err();
+    assert!(e.message.contains("`V_dead` is already made by an earlier experiment"), "{e}");
+    let param = EXPERIMENTS.replace("name = \"K_step\"", "name = \"K\"");
+    let lab = TempLab::new("param", &bench_manifest(), &[("01.md", &param)]);
+    let e = render_lab(&lab.dir).unwrap_err();
+    assert!(e.message.contains("has the name of a lab parameter"), "{e}");
+    assert_eq!(e.line, Some(17));
+    let unknown = bench_manifest().replace("\"hexamotor\"", "\"cart\"");
+    let lab = TempLab::new("unknown-bench", &unknown, &[("01.md", EXPERIMENTS)]);
+    assert!(render_lab(&lab.dir).unwrap_err().message.contains("not a bench Loopbook knows"));
+}
