@@ -18,6 +18,8 @@ pub enum Shape {
     Sine { amplitude: f32, w_rad_s: f32, offset: f32 },
     /// The pulse generator: `amplitude` for `width_s` every `period_s`, from `delay_s`.
     Square { amplitude: f32, period_s: f32, width_s: f32, delay_s: f32 },
+    /// From `start` at `rate_per_s` from `t_start_s` on, until `end`, then held.
+    Ramp { start: f32, rate_per_s: f32, t_start_s: f32, end: f32 },
 }
 
 /// One experiment: a loop, its reference, the gains and the friction feed-forward.
@@ -30,8 +32,10 @@ pub struct Experiment {
     pub kp: f32,
     /// Integral gain, V per rad (velocity loop only).
     pub ki: f32,
-    /// Coulomb friction feed-forward, V, added in the direction of the command.
-    pub ff_v: f32,
+    /// Coulomb friction feed-forward for a positive command, V.
+    pub ff_pos_v: f32,
+    /// Coulomb friction feed-forward for a negative command, V (a magnitude).
+    pub ff_neg_v: f32,
 }
 
 impl Experiment {
@@ -42,7 +46,8 @@ impl Experiment {
         shape: Shape::Step { initial: 0.0, final_value: 7.0, t_step_s: 1.0 },
         kp: 1.0,
         ki: 0.0,
-        ff_v: 0.0,
+        ff_pos_v: 0.0,
+        ff_neg_v: 0.0,
     };
 
     /// A one-line description, for the recording and the export.
@@ -59,13 +64,21 @@ impl Experiment {
             Shape::Square { amplitude, period_s, width_s, delay_s } => format!(
                 "pulses of {amplitude} {unit}, period {period_s} s, width {width_s} s, delay {delay_s} s"
             ),
+            Shape::Ramp { start, rate_per_s, t_start_s, end } => {
+                format!("ramp {start} → {end} {unit} at {rate_per_s} {unit}/s from {t_start_s} s")
+            }
         };
         let lp = match self.loop_kind {
             LoopKind::Velocity => format!("velocity loop, Kp = {}, Ki = {}", self.kp, self.ki),
             LoopKind::OpenLoop | LoopKind::Position => "open loop".to_string(),
         };
-        if self.ff_v > 0.0 {
-            format!("{lp}, {shape}, friction feed-forward {} V", self.ff_v)
+        if self.ff_pos_v == self.ff_neg_v && self.ff_pos_v > 0.0 {
+            format!("{lp}, {shape}, friction feed-forward {} V", self.ff_pos_v)
+        } else if self.ff_pos_v > 0.0 || self.ff_neg_v > 0.0 {
+            format!(
+                "{lp}, {shape}, friction feed-forward +{} V / −{} V",
+                self.ff_pos_v, self.ff_neg_v
+            )
         } else {
             format!("{lp}, {shape}")
         }
@@ -91,6 +104,9 @@ impl Experiment {
             Shape::Square { amplitude, period_s, width_s, delay_s } => {
                 Signal::Square { amplitude, period_s, width_s, delay_s }
             }
+            Shape::Ramp { start, rate_per_s, t_start_s, end } => {
+                Signal::Ramp { start, rate_per_s, t_start_s, end }
+            }
         }
     }
 
@@ -100,7 +116,7 @@ impl Experiment {
         let signal = self.signal();
         let p = signal.params();
         if p.iter().take(signal.param_count()).any(|v| !v.is_finite())
-            || ![self.kp, self.ki, self.ff_v].iter().all(|v| v.is_finite())
+            || ![self.kp, self.ki, self.ff_pos_v, self.ff_neg_v].iter().all(|v| v.is_finite())
         {
             return Err("every field needs a number".into());
         }
@@ -138,6 +154,22 @@ impl Experiment {
                     return Err("the delay cannot be negative".into());
                 }
             }
+            Shape::Ramp { start, rate_per_s, t_start_s, end } => {
+                if rate_per_s == 0.0 {
+                    return Err("the ramp's rate cannot be 0".into());
+                }
+                if (end - start) * rate_per_s < 0.0 {
+                    return Err(format!(
+                        "a ramp at {rate_per_s} {unit}/s from {start} never reaches {end}: give the rate the sign of the way to go"
+                    ));
+                }
+                if t_start_s < 0.0 {
+                    return Err("the ramp's start time cannot be negative".into());
+                }
+                if let Err((reason, _)) = signal.check(bound, hello.rate_hz) {
+                    return Err(format!("the device would refuse this ramp ({reason:?})"));
+                }
+            }
             _ => {}
         }
         if self.loop_kind == LoopKind::Velocity {
@@ -148,15 +180,15 @@ impl Experiment {
                 return Err(format!("Ki must be between 0 and {}", hello.ki_max));
             }
         }
-        if !(0.0..=v_max).contains(&self.ff_v) {
+        if !(0.0..=v_max).contains(&self.ff_pos_v) || !(0.0..=v_max).contains(&self.ff_neg_v) {
             return Err(format!("the friction feed-forward must be between 0 and {v_max} V"));
         }
         let closed = self.loop_kind == LoopKind::Velocity;
         let params = Params {
             kp: if closed { self.kp } else { 0.0 },
             ki: if closed { self.ki } else { 0.0 },
-            ff_pos_v: self.ff_v,
-            ff_neg_v: self.ff_v,
+            ff_pos_v: self.ff_pos_v,
+            ff_neg_v: self.ff_neg_v,
             ..Params::boot_defaults(v_max)
         };
         Ok([
@@ -179,7 +211,8 @@ fn number(fields: &BTreeMap<String, String>, name: &str, label: &str) -> Result<
 
 /// Reads the experiment form: `loop` (`open` or `velocity`), `signal` (`constant`, `step`,
 /// `sine`, `square`) and the fields of that signal (`level`; `initial`, `final`, `t_step`;
-/// `amplitude`, `w`, `offset`; `amplitude`, `period`, `width`, `delay`), `kp`, `ki`, `ff`.
+/// `amplitude`, `w`, `offset`; `amplitude`, `period`, `width`, `delay`; `start`, `rate`, `end`,
+/// `t_start`), `kp`, `ki`, `ff`.
 pub fn parse(fields: &BTreeMap<String, String>) -> Result<Experiment, String> {
     let get = |k: &str| fields.get(k).map(String::as_str).unwrap_or("");
     let loop_kind = match get("loop") {
@@ -206,12 +239,18 @@ pub fn parse(fields: &BTreeMap<String, String>) -> Result<Experiment, String> {
             width_s: n("width", "the pulse width")?,
             delay_s: n("delay", "the delay")?,
         },
+        "ramp" => Shape::Ramp {
+            start: n("start", "the start level")?,
+            rate_per_s: n("rate", "the rate")?,
+            t_start_s: n("t_start", "the start time")?,
+            end: n("end", "the end level")?,
+        },
         other => return Err(format!("unknown signal “{other}”")),
     };
     let (kp, ki) =
         if loop_kind == LoopKind::Velocity { (n("kp", "Kp")?, n("ki", "Ki")?) } else { (0.0, 0.0) };
     let ff_v = if get("ff").trim().is_empty() { 0.0 } else { n("ff", "the feed-forward")? };
-    Ok(Experiment { loop_kind, shape, kp, ki, ff_v })
+    Ok(Experiment { loop_kind, shape, kp, ki, ff_pos_v: ff_v, ff_neg_v: ff_v })
 }
 
 #[cfg(test)]
@@ -324,6 +363,32 @@ mod tests {
         ];
         assert!(bad(&vel).contains("Kp must be between 0 and 50"));
         assert!(bad(&[("loop", "sideways")]).contains("unknown loop"));
+    }
+
+    #[test]
+    fn a_ramp_becomes_the_ramp_signal_and_a_wrong_sign_is_explained() {
+        let ramp = |rate: &str| {
+            parse(&form(&[
+                ("signal", "ramp"),
+                ("start", "0"),
+                ("rate", rate),
+                ("end", "1.5"),
+                ("t_start", "0"),
+            ]))
+            .unwrap()
+        };
+        let [_, m] = ramp("0.1").commands(&hello()).unwrap();
+        assert_eq!(
+            m,
+            Command::SetMode(Mode {
+                loop_kind: LoopKind::OpenLoop,
+                signal: Signal::Ramp { start: 0.0, rate_per_s: 0.1, t_start_s: 0.0, end: 1.5 }
+            })
+        );
+        assert!(ramp("0.1").describe().contains("ramp 0 → 1.5 V at 0.1 V/s"));
+        let e = ramp("-0.1").commands(&hello()).unwrap_err();
+        assert!(e.contains("never reaches 1.5"), "{e}");
+        assert!(ramp("0").commands(&hello()).unwrap_err().contains("cannot be 0"));
     }
 
     #[test]

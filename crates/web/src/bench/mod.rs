@@ -4,7 +4,8 @@
 //! - [`session`] is the host side of the protocol without I/O (tested natively against the
 //!   virtual bench);
 //! - [`experiment`] turns the form into commands, [`recording`] keeps, exports and fits the
-//!   samples;
+//!   samples; [`procedure`] runs a lab's `experiment` blocks on a session (the runs, a sweep's
+//!   frequencies one after the other, the analysis into named measurements);
 //! - `page` wires them to the DOM, to a serial port (`crate::serial`) or to an in-page
 //!   `loopbook_virtual_bench::VirtualBench` behind the same byte-level link, to the heartbeat
 //!   worker and to the scope charts (`crate::view`).
@@ -14,6 +15,7 @@
 
 pub mod experiment;
 mod page;
+pub mod procedure;
 pub mod recording;
 pub mod session;
 

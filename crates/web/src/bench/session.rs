@@ -686,22 +686,22 @@ impl Session {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
     use super::*;
     use loopbook_protocol::{Ack, SampleBatch, encode_vec};
     use loopbook_virtual_bench::VirtualBench;
 
     /// A page and a virtual bench joined by bytes, with a clock in ms.
-    struct Rig {
-        page: Session,
-        bench: VirtualBench,
-        now_ms: f64,
-        notices: Vec<Notice>,
+    pub(crate) struct Rig {
+        pub(crate) page: Session,
+        pub(crate) bench: VirtualBench,
+        pub(crate) now_ms: f64,
+        pub(crate) notices: Vec<Notice>,
     }
 
     impl Rig {
-        fn connect() -> Self {
+        pub(crate) fn connect() -> Self {
             let mut r = Rig {
                 page: Session::new(),
                 bench: VirtualBench::hexamotor(),
@@ -713,7 +713,7 @@ mod tests {
             r
         }
 
-        fn flush(&mut self) {
+        pub(crate) fn flush(&mut self) {
             let out = self.page.take_outbox();
             if !out.is_empty() {
                 self.bench.write(&out);
@@ -722,7 +722,7 @@ mod tests {
         }
 
         /// Runs in 10 ms slices, with a worker tick every 100 ms.
-        fn run_ms(&mut self, ms: f64) {
+        pub(crate) fn run_ms(&mut self, ms: f64) {
             let end = self.now_ms + ms;
             while self.now_ms < end {
                 self.now_ms += 10.0;

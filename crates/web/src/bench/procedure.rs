@@ -1,0 +1,569 @@
+//! A lab's `experiment` blocks on the bench: from a block and the values in use (the lab's
+//! parameters and the measurements of earlier experiments) to the runs the session starts, and
+//! from the recording to the block's measurements.
+//!
+//! [`Runner`] is the whole of one experiment as a state machine over a [`Session`]: it starts a
+//! recording and the first run, moves a sweep on to its next frequency, ends the run when its
+//! time is up and analyses the recording. It holds no clock and touches no page: the page (or a
+//! test, with the virtual bench) calls [`Runner::poll`] whenever samples arrive. Every number of
+//! an analysis comes from sim-core.
+//!
+//! The lab page's bench bar is what will run it in the browser; until that lands, its native
+//! test (the whole HexaMotor procedure on the virtual bench) is its only caller.
+#![cfg_attr(not(test), allow(dead_code))]
+
+use loopbook_figures::model::Num;
+use loopbook_labs::{Analysis, ExperimentSpec, LoopKind as SpecLoop, Scalar, SignalShape};
+use loopbook_protocol::LoopKind;
+use sim_core::expr::Env;
+use sim_core::ident::{
+    BreakawayOptions, FrfFitOptions, SineOptions, find_breakaway, fit_first_order_frf, measure_sine,
+};
+use sim_core::lti::tf;
+
+use super::experiment::{Experiment, Shape};
+use super::recording::Recording;
+use super::session::Session;
+
+/// One run of the device: an experiment held for `duration_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Run {
+    pub experiment: Experiment,
+    pub duration_s: f64,
+    /// The sine's frequency, rad/s, for a sine or a sweep's run.
+    pub omega: Option<f64>,
+}
+
+/// What an analysis found: the block's measurements and, for a sweep, the table's rows.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Outcome {
+    pub measured: Vec<Measured>,
+    /// One row per frequency of a sweep (the handout's table), in the order run.
+    pub rows: Vec<sim_core::ident::FreqPoint>,
+}
+
+/// A measurement made: the block's name for it and its value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measured {
+    pub name: String,
+    pub output: &'static str,
+    pub value: f64,
+}
+
+fn value(s: &Option<Scalar>, field: &str, values: &Env) -> Result<f32, String> {
+    match s {
+        None => Ok(0.0),
+        Some(s) => {
+            let v =
+                Num::new(s).and_then(|n| n.get(values)).map_err(|e| format!("`{field}`: {e}"))?;
+            if v.is_finite() {
+                Ok(v as f32)
+            } else {
+                Err(format!("`{field}` is not a finite number ({v})"))
+            }
+        }
+    }
+}
+
+/// The runs of an experiment block with the values in use.
+///
+/// # Errors
+/// An expression that does not evaluate (a measurement not made yet reads as an unknown name),
+/// or a signal the bench would refuse, in words for the student.
+pub fn plan(spec: &ExperimentSpec, values: &Env) -> Result<Vec<Run>, String> {
+    let v = |s: &Option<Scalar>, f: &str| value(s, f, values);
+    let loop_kind = match spec.loop_kind {
+        SpecLoop::Open => LoopKind::OpenLoop,
+        SpecLoop::Velocity => LoopKind::Velocity,
+    };
+    let base = Experiment {
+        loop_kind,
+        shape: Shape::Constant { level: 0.0 },
+        kp: v(&spec.kp, "kp")?,
+        ki: v(&spec.ki, "ki")?,
+        ff_pos_v: v(&spec.ff_pos, "ff-pos")?,
+        ff_neg_v: v(&spec.ff_neg, "ff-neg")?.abs(),
+    };
+    let duration = |d: &Option<Scalar>| -> Result<f64, String> {
+        let d = f64::from(v(d, "duration")?);
+        if d > 0.0 {
+            Ok(d)
+        } else {
+            Err(format!("the run must last longer than 0 s (it is {d} s)"))
+        }
+    };
+    let one = |shape: Shape, omega: Option<f64>| -> Result<Vec<Run>, String> {
+        Ok(vec![Run {
+            experiment: Experiment { shape, ..base },
+            duration_s: duration(&spec.duration)?,
+            omega,
+        }])
+    };
+    match spec.signal {
+        SignalShape::Constant => one(Shape::Constant { level: v(&spec.level, "level")? }, None),
+        SignalShape::Step => one(
+            Shape::Step {
+                initial: v(&spec.initial, "initial")?,
+                final_value: v(&spec.final_value, "final")?,
+                t_step_s: v(&spec.at, "at")?,
+            },
+            None,
+        ),
+        SignalShape::Sine => {
+            let w = v(&spec.omega, "omega")?;
+            one(
+                Shape::Sine {
+                    amplitude: v(&spec.amplitude, "amplitude")?,
+                    w_rad_s: w,
+                    offset: v(&spec.offset, "offset")?,
+                },
+                Some(f64::from(w)),
+            )
+        }
+        SignalShape::Square => one(
+            Shape::Square {
+                amplitude: v(&spec.amplitude, "amplitude")?,
+                period_s: v(&spec.period, "period")?,
+                width_s: v(&spec.width, "width")?,
+                delay_s: v(&spec.delay, "delay")?,
+            },
+            None,
+        ),
+        SignalShape::Ramp => one(
+            Shape::Ramp {
+                start: v(&spec.start, "start")?,
+                rate_per_s: v(&spec.rate, "rate")?,
+                t_start_s: v(&spec.at, "at")?,
+                end: v(&spec.end, "end")?,
+            },
+            None,
+        ),
+        SignalShape::Sweep => {
+            let amplitude = v(&spec.amplitude, "amplitude")?;
+            let each = duration(&spec.per_frequency)?;
+            Ok(spec
+                .frequencies
+                .iter()
+                .map(|&w| Run {
+                    experiment: Experiment {
+                        shape: Shape::Sine { amplitude, w_rad_s: w as f32, offset: 0.0 },
+                        ..base
+                    },
+                    // The phasor is read from the second half of each frequency's time, which
+                    // must hold a whole period: at least 2.2 periods, longer than `per-frequency`
+                    // at low frequencies.
+                    duration_s: each.max(2.2 * std::f64::consts::TAU / w),
+                    omega: Some(w),
+                })
+                .collect())
+        }
+    }
+}
+
+/// Where the runner is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Progress {
+    /// Recording; the fraction of the whole experiment's time done.
+    Running(f64),
+    /// Every run has had its time; call [`Runner::finish`].
+    Done,
+}
+
+/// One run's part of the recording, s from the recording's start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    pub t0_s: f64,
+    pub t1_s: f64,
+    pub omega: Option<f64>,
+}
+
+/// One experiment block on its way through the bench.
+#[derive(Debug, Clone)]
+pub struct Runner {
+    spec: ExperimentSpec,
+    runs: Vec<Run>,
+    current: usize,
+    /// Recording time at which each run started, s.
+    starts: Vec<f64>,
+}
+
+impl Runner {
+    /// Starts the experiment: a new recording and the first run. The session must be armed.
+    ///
+    /// # Errors
+    /// What [`plan`] refuses, or a session that cannot run (not connected, not armed).
+    pub fn start(
+        spec: &ExperimentSpec,
+        values: &Env,
+        session: &mut Session,
+    ) -> Result<Runner, String> {
+        let runs = plan(spec, values)?;
+        let Some(first) = runs.first() else {
+            return Err("this experiment has nothing to run".into());
+        };
+        if !session.armed() {
+            return Err("arm the motor first: it moves only while armed".into());
+        }
+        session.start_recording();
+        session.run(&first.experiment);
+        if session.running().is_none() {
+            return Err("the bench did not start the run (see the messages)".into());
+        }
+        Ok(Runner { spec: spec.clone(), runs, current: 0, starts: vec![0.0] })
+    }
+
+    /// The whole experiment's length, s.
+    pub fn total_s(&self) -> f64 {
+        self.runs.iter().map(|r| r.duration_s).sum()
+    }
+
+    /// Moves on when the current run's time is up. Call it whenever samples arrive.
+    pub fn poll(&mut self, session: &mut Session) -> Progress {
+        let t = session.recording().map_or(0.0, Recording::duration_s);
+        let (Some(run), Some(&start)) = (self.runs.get(self.current), self.starts.last()) else {
+            return Progress::Done;
+        };
+        if t - start < run.duration_s {
+            let total = self.total_s().max(f64::MIN_POSITIVE);
+            return Progress::Running((t / total).clamp(0.0, 1.0));
+        }
+        self.current += 1;
+        match self.runs.get(self.current) {
+            Some(next) => {
+                session.run(&next.experiment);
+                self.starts.push(t);
+                Progress::Running((t / self.total_s().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0))
+            }
+            None => Progress::Done,
+        }
+    }
+
+    /// The parts of the recording each run had.
+    pub fn segments(&self, recorded_s: f64) -> Vec<Segment> {
+        self.runs
+            .iter()
+            .zip(&self.starts)
+            .enumerate()
+            .map(|(i, (run, &t0))| Segment {
+                t0_s: t0,
+                t1_s: self.starts.get(i + 1).copied().unwrap_or(recorded_s),
+                omega: run.omega,
+            })
+            .collect()
+    }
+
+    /// Stops the motor and the recording and analyses it.
+    ///
+    /// # Errors
+    /// The analysis's refusal, in words for the student (a ramp that never broke the shaft
+    /// loose, a step that did not move it).
+    pub fn finish(self, session: &mut Session) -> Result<Outcome, String> {
+        session.stop();
+        session.stop_recording();
+        let filter_s = f64::from(
+            loopbook_protocol::Params::boot_defaults(session.hello().map_or(12.0, |h| h.v_max))
+                .vel_filter_s,
+        );
+        let Some(rec) = session.recording() else {
+            return Err("nothing was recorded".into());
+        };
+        let segments = self.segments(rec.duration_s());
+        analyse(&self.spec, rec, &segments, filter_s)
+    }
+}
+
+/// The recording's columns, s from its start: time, reference, the device's filtered speed.
+fn columns(rec: &Recording) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let t0 = rec.points.first().map_or(0.0, |p| p.t_s);
+    let t = rec.points.iter().map(|p| p.t_s - t0).collect();
+    let r = rec.points.iter().map(|p| f64::from(p.setpoint)).collect();
+    let w = rec.points.iter().map(|p| f64::from(p.device_velocity_rad_s)).collect();
+    (t, r, w)
+}
+
+fn window(t: &[f64], cols: [&[f64]; 2], t0: f64, t1: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let idx: Vec<usize> =
+        (0..t.len()).filter(|&i| t.get(i).is_some_and(|&x| x >= t0 && x < t1)).collect();
+    let pick = |c: &[f64]| idx.iter().filter_map(|&i| c.get(i).copied()).collect::<Vec<f64>>();
+    (pick(t), pick(cols[0]), pick(cols[1]))
+}
+
+/// The block's analysis of a recording; `filter_s` is the device's velocity filter.
+///
+/// # Errors
+/// The analysis's refusal, in words for the student.
+pub fn analyse(
+    spec: &ExperimentSpec,
+    rec: &Recording,
+    segments: &[Segment],
+    filter_s: f64,
+) -> Result<Outcome, String> {
+    let (t, r, w) = columns(rec);
+    let mut rows = Vec::new();
+    if t.len() < 10 {
+        return Err("the recording has too few samples to analyse".into());
+    }
+    let outputs: Vec<(&'static str, f64)> = match spec.analysis {
+        Analysis::None => Vec::new(),
+        Analysis::Extremes => {
+            let max = w.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let min = w.iter().copied().fold(f64::INFINITY, f64::min);
+            vec![("w_max", max), ("w_min", min)]
+        }
+        Analysis::Breakaway => {
+            let b = find_breakaway(&t, &r, &w, &BreakawayOptions::default())
+                .map_err(|e| e.to_string())?;
+            vec![("u_breakaway", b.u)]
+        }
+        Analysis::StepFit => {
+            let f = rec.fit_step()?.fit;
+            vec![("K", f.k), ("tau", f.tau_s), ("y0", f.y0)]
+        }
+        Analysis::Sine => {
+            let omega =
+                segments.first().and_then(|s| s.omega).ok_or("the sine has no frequency")?;
+            let p = measure_sine(&t, &r, &w, omega, &SineOptions::default())
+                .map_err(|e| e.to_string())?;
+            vec![("gain", p.gain), ("phase_deg", p.phase_deg)]
+        }
+        Analysis::Sweep => {
+            let mut ws = Vec::new();
+            let mut hs = Vec::new();
+            for s in segments {
+                let Some(omega) = s.omega else { continue };
+                let (ts, rs, ys) = window(&t, [&r, &w], s.t0_s, s.t1_s);
+                let p = measure_sine(&ts, &rs, &ys, omega, &SineOptions::default())
+                    .map_err(|e| format!("at {omega} rad/s: {e}"))?;
+                ws.push(omega);
+                hs.push(sim_core::Complex64::from_polar(p.gain, p.phase_deg.to_radians()));
+                rows.push(p);
+            }
+            let filter = tf(&[1.0], &[filter_s, 1.0]).map_err(|e| e.to_string())?;
+            let opts = FrfFitOptions { known_factor: Some(filter), ..FrfFitOptions::default() };
+            let f = fit_first_order_frf(&ws, &hs, &opts).map_err(|e| e.to_string())?;
+            vec![("K", f.k), ("tau", f.tau_s), ("w_cutoff", f.w_cutoff_rad_s)]
+        }
+        Analysis::SteadyError => vec![("e_ss", steady_error(&t, &r, &w)?)],
+        Analysis::StepInfo => {
+            return Err("the step-info analysis of a recording is not available yet".into());
+        }
+    };
+    let measured = spec
+        .measurements
+        .iter()
+        .filter_map(|m| {
+            outputs.iter().find(|(o, _)| *o == m.output).map(|(o, v)| Measured {
+                name: m.name.clone(),
+                output: o,
+                value: *v,
+            })
+        })
+        .collect();
+    Ok(Outcome { measured, rows })
+}
+
+/// The mean error `r − ω` over the last quarter of each plateau of the reference at its
+/// largest level (each pulse of a pulse train, or what follows a step), averaged over the
+/// plateaus that last at least 0.2 s.
+fn steady_error(t: &[f64], r: &[f64], w: &[f64]) -> Result<f64, String> {
+    let top = r.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if top.is_nan() || top <= 0.0 {
+        return Err("the reference never rises above 0, so there is no plateau to read".into());
+    }
+    let mut errors = Vec::new();
+    let mut k = 0;
+    while k < r.len() {
+        if r.get(k).is_some_and(|&v| v == top) {
+            let start = k;
+            while r.get(k).is_some_and(|&v| v == top) {
+                k += 1;
+            }
+            let (Some(&t0), Some(&t1)) = (t.get(start), t.get(k.saturating_sub(1))) else { break };
+            if t1 - t0 >= 0.2 {
+                let from = t1 - 0.25 * (t1 - t0);
+                let (sum, n) = (start..k)
+                    .filter(|&i| t.get(i).is_some_and(|&x| x >= from))
+                    .filter_map(|i| Some(r.get(i)? - w.get(i)?))
+                    .fold((0.0, 0usize), |(s, n), e| (s + e, n + 1));
+                if n > 0 {
+                    errors.push(sum / n as f64);
+                }
+            }
+        } else {
+            k += 1;
+        }
+    }
+    if errors.is_empty() {
+        return Err("no plateau of the reference lasts 0.2 s: record for longer".into());
+    }
+    Ok(errors.iter().sum::<f64>() / errors.len() as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
+    use super::*;
+    use crate::bench::session::tests::Rig;
+
+    fn spec(toml_json: &str) -> ExperimentSpec {
+        let s: ExperimentSpec = serde_json::from_str(toml_json).unwrap();
+        s.validate().unwrap();
+        s
+    }
+
+    /// Runs `spec` on the virtual bench to its end; the measurements by name.
+    fn run(rig: &mut Rig, spec: &ExperimentSpec, values: &Env) -> Outcome {
+        let mut runner = Runner::start(spec, values, &mut rig.page).unwrap();
+        rig.flush();
+        loop {
+            rig.run_ms(20.0);
+            let p = runner.poll(&mut rig.page);
+            rig.flush();
+            if p == Progress::Done {
+                break;
+            }
+        }
+        let m = runner.finish(&mut rig.page).unwrap();
+        rig.flush();
+        rig.run_ms(200.0);
+        m
+    }
+
+    fn get(m: &[Measured], name: &str) -> f64 {
+        m.iter().find(|x| x.name == name).map(|x| x.value).unwrap()
+    }
+
+    fn armed() -> Rig {
+        let mut r = Rig::connect();
+        r.page.arm(0x5eed);
+        r.flush();
+        r.run_ms(50.0);
+        assert!(r.page.armed());
+        r
+    }
+
+    /// The HexaMotor's model numbers (the virtual bench's motor).
+    use loopbook_virtual_bench::hexamotor as hm;
+
+    #[test]
+    fn the_hexamotor_procedure_on_the_virtual_bench() {
+        let mut rig = armed();
+        let mut values = Env::new();
+
+        // 1. Motor test: the largest speed at +12 V and at −12 V.
+        for (id, level, name) in [("max-pos", 12.0_f64, "w_max12"), ("max-neg", -12.0, "w_min12")] {
+            let s = spec(&format!(
+                r#"{{"id":"{id}","title":"t","loop":"open","signal":"constant","level":{level},
+                    "duration":1.5,"analysis":"extremes",
+                    "measurements":[{{"output":"{}","name":"{name}"}}]}}"#,
+                if level > 0.0 { "w_max" } else { "w_min" }
+            ));
+            let m = run(&mut rig, &s, &values).measured;
+            let w = get(&m, name);
+            // Analytic: K·(12 − Coulomb) at steady state, either way.
+            let expect = hm::K_RAD_S_PER_V * (12.0 - hm::COULOMB_V) * level.signum();
+            assert!((w - expect).abs() < 0.05 * expect.abs(), "{name} = {w}, model {expect}");
+            values.insert(name.into(), w);
+        }
+
+        // 2. The dead zone, each way: within 50 mV of the model's stiction (± its ripple).
+        for (id, rate, end, name) in
+            [("dead-pos", 0.1_f64, 1.5, "V_dead_pos"), ("dead-neg", -0.1, -1.5, "V_dead_neg")]
+        {
+            let s = spec(&format!(
+                r#"{{"id":"{id}","title":"t","loop":"open","signal":"ramp","start":0,
+                    "rate":{rate},"end":{end},"duration":12,"analysis":"breakaway",
+                    "measurements":[{{"output":"u_breakaway","name":"{name}"}}]}}"#
+            ));
+            // Start from rest.
+            rig.page.stop();
+            rig.flush();
+            rig.run_ms(1500.0);
+            let m = run(&mut rig, &s, &values).measured;
+            let u = get(&m, name);
+            let margin = hm::FRICTION_RIPPLE_V + 0.05;
+            assert!(
+                (u.abs() - hm::STICTION_V).abs() <= margin,
+                "{name} = {u} V, stiction {} ± {}",
+                hm::STICTION_V,
+                hm::FRICTION_RIPPLE_V
+            );
+            assert_eq!(u.signum(), rate.signum());
+            values.insert(name.into(), u.abs());
+        }
+
+        // 3. Steps 0 → 7 V and 2 → 9 V with the measured dead zone fed forward: K and τ within
+        //    5 % of the model's, and within 10 % of each other.
+        let mut ks = Vec::new();
+        for (id, initial, fin, k_name, tau_name) in
+            [("step-07", 0, 7, "K_07", "tau_07"), ("step-29", 2, 9, "K_29", "tau_29")]
+        {
+            let s = spec(&format!(
+                r#"{{"id":"{id}","title":"t","loop":"open","signal":"step","initial":{initial},
+                    "final":{fin},"at":1,"duration":5,"ff-pos":"V_dead_pos","ff-neg":"V_dead_neg",
+                    "analysis":"step-fit",
+                    "measurements":[{{"output":"K","name":"{k_name}"}},{{"output":"tau","name":"{tau_name}"}}]}}"#
+            ));
+            let m = run(&mut rig, &s, &values).measured;
+            let (k, tau) = (get(&m, k_name), get(&m, tau_name));
+            assert!((k - hm::K_RAD_S_PER_V).abs() < 0.05 * hm::K_RAD_S_PER_V, "{id}: K = {k}");
+            assert!((tau - hm::TAU_S).abs() < 0.05 * hm::TAU_S, "{id}: τ = {tau}");
+            ks.push(k);
+            values.insert(k_name.into(), k);
+            values.insert(tau_name.into(), tau);
+        }
+        assert!((ks[0] - ks[1]).abs() < 0.1 * ks[1], "{ks:?}");
+
+        // 4. The sweep: K and τ of the first-order fit through the filter within 5 %.
+        let s = spec(
+            r#"{"id":"sweep","title":"t","loop":"open","signal":"sweep","amplitude":7,
+                "frequencies":[2,4,7,10,15,20,30],"per-frequency":4,"ff-pos":"V_dead_pos",
+                "ff-neg":"V_dead_neg","analysis":"sweep",
+                "measurements":[{"output":"K","name":"K_frf"},{"output":"tau","name":"tau_frf"},
+                                {"output":"w_cutoff","name":"wc_frf"}]}"#,
+        );
+        let out = run(&mut rig, &s, &values);
+        // Every row within 0.5 dB and 5° of the model through the velocity filter.
+        assert_eq!(out.rows.len(), 7);
+        for p in &out.rows {
+            let sj = sim_core::Complex64::new(0.0, p.w_rad_s);
+            let model = hm::K_RAD_S_PER_V / (hm::TAU_S * sj + 1.0) / (0.05 * sj + 1.0);
+            let db = 20.0 * (p.gain / model.norm()).log10();
+            let dphase = p.phase_deg - model.arg().to_degrees();
+            assert!(db.abs() < 0.5, "{} rad/s: {db} dB off", p.w_rad_s);
+            assert!(dphase.abs() < 5.0, "{} rad/s: {dphase}° off", p.w_rad_s);
+        }
+        let m = out.measured;
+        let (k, tau) = (get(&m, "K_frf"), get(&m, "tau_frf"));
+        assert!((k - hm::K_RAD_S_PER_V).abs() < 0.05 * hm::K_RAD_S_PER_V, "sweep: K = {k}");
+        assert!((tau - hm::TAU_S).abs() < 0.05 * hm::TAU_S, "sweep: τ = {tau}");
+        assert!((get(&m, "wc_frf") - 1.0 / tau).abs() < 1e-9);
+
+        // 5. Unity feedback, Kp = 1, pulses of 15 rad/s: e_ss against r/(1 + K·Kp) with the
+        //    measured K, friction fed forward.
+        let s = spec(
+            r#"{"id":"unity","title":"t","loop":"velocity","signal":"square","amplitude":15,
+                "period":4,"width":2,"delay":1,"duration":7,"kp":1,"ki":0,
+                "ff-pos":"V_dead_pos","ff-neg":"V_dead_neg","analysis":"steady-error",
+                "measurements":[{"output":"e_ss","name":"ess_kp1"}]}"#,
+        );
+        let m = run(&mut rig, &s, &values).measured;
+        let e = get(&m, "ess_kp1");
+        let theory = 15.0 / (1.0 + values["K_07"]);
+        assert!((e - theory).abs() < 0.05 * theory, "e_ss = {e}, theory {theory}");
+    }
+
+    #[test]
+    fn unmade_measurements_and_a_disarmed_motor_are_explained() {
+        let s = spec(
+            r#"{"id":"s","title":"t","loop":"open","signal":"step","initial":0,"final":7,
+                "at":1,"duration":5,"ff-pos":"V_dead_pos","analysis":"step-fit"}"#,
+        );
+        let e = plan(&s, &Env::new()).unwrap_err();
+        assert!(e.contains("`ff-pos`") && e.contains("V_dead_pos"), "{e}");
+        let mut rig = Rig::connect();
+        let values: Env = [("V_dead_pos".to_string(), 0.3)].into_iter().collect();
+        let e = Runner::start(&s, &values, &mut rig.page).unwrap_err();
+        assert!(e.contains("arm the motor first"), "{e}");
+    }
+}
