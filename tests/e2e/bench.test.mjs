@@ -119,6 +119,35 @@ test('virtual bench: connect, arm, record a 0 → 7 V step, fit K and τ, export
   await page.close();
 });
 
+test('virtual bench: a slow ramp from rest breaks the shaft loose near the dead zone', async () => {
+  const { page, problems } = await open(site.browser.context, site.server.url + 'bench.html', site.server.url);
+  await page.waitForSelector('main[data-bench="ready"]');
+  await page.click('#bench-connect-virtual');
+  await page.waitForSelector('#bench-link[data-state="ready"]');
+  await page.click('#bench-arm');
+  await page.waitForSelector('#bench-armed[data-armed="true"]');
+  await page.selectOption('#bench-signal', 'ramp');
+  // The form's ramp: from 0 V at 0.2 V/s to 1.5 V.
+  await page.fill('[data-signal="ramp"] input[name="rate"]', '0.2');
+  await page.click('#bench-rec-start');
+  await page.click('#bench-run');
+  await waitForSamples(page, 600);
+  await page.click('#bench-rec-stop');
+  assert.match(await page.textContent('#bench-rec-status'), /ramp 0 → 1\.5 V at 0\.2 V\/s/);
+  const csv = await download(page, () => page.click('#bench-export-csv'));
+  const rows = checkCsv(csv.bytes, 600);
+  // The reference rises at the rate; the shaft stays at rest below the Coulomb friction
+  // (0.28 V) and turns above the stiction with its ripple (0.32 + 0.04 V, plus a PWM step).
+  const ref = rows.map((r) => Number(r[4]));
+  assert.ok(ref.every((v, i) => i === 0 || v >= ref[i - 1]), 'the ramp only rises');
+  const still = rows.filter((r) => Number(r[4]) < 0.27).map((r) => Math.abs(Number(r[3]) || 0));
+  const moving = rows.filter((r) => Number(r[4]) > 0.45).map((r) => Number(r[3]) || 0);
+  assert.ok(still.length > 100 && still.every((v) => v === 0), 'at rest below 0.27 V');
+  assert.ok(moving.length > 50 && moving.slice(-20).every((v) => v > 0), 'turning above 0.45 V');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 // ---------------------------------------------------------------------------------------------
 // A fake Web Serial port. This function runs inside the page (page.addInitScript), so it is
 // self-contained: a small device speaking docs/protocol.md (COBS, CRC-16/CCITT-FALSE,

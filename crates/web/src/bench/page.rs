@@ -370,7 +370,7 @@ fn read_form() -> Res<BTreeMap<String, String>> {
     let mut f = BTreeMap::new();
     let loop_kind = select("bench-loop")?.value();
     let signal = select("bench-signal")?.value();
-    if !["step", "sine", "square", "constant"].contains(&signal.as_str()) {
+    if !["step", "sine", "square", "constant", "ramp"].contains(&signal.as_str()) {
         return Err(Fail(format!("unknown signal “{signal}”")));
     }
     let mut inputs = all(&format!("#bench-form [data-signal=\"{signal}\"] input"))?;
