@@ -140,10 +140,12 @@ test('virtual bench: a slow ramp from rest breaks the shaft loose near the dead 
   // (0.28 V) and turns above the stiction with its ripple (0.32 + 0.04 V, plus a PWM step).
   const ref = rows.map((r) => Number(r[4]));
   assert.ok(ref.every((v, i) => i === 0 || v >= ref[i - 1]), 'the ramp only rises');
-  const still = rows.filter((r) => Number(r[4]) < 0.27).map((r) => Math.abs(Number(r[3]) || 0));
-  const moving = rows.filter((r) => Number(r[4]) > 0.45).map((r) => Number(r[3]) || 0);
-  assert.ok(still.length > 100 && still.every((v) => v === 0), 'at rest below 0.27 V');
-  assert.ok(moving.length > 50 && moving.slice(-20).every((v) => v > 0), 'turning above 0.45 V');
+  // The encoder count shows it (at these speeds most 5 ms intervals see no count at all).
+  const still = rows.filter((r) => Number(r[4]) < 0.27).map((r) => Number(r[2]));
+  const moving = rows.filter((r) => Number(r[4]) > 0.45).map((r) => Number(r[2]));
+  assert.ok(still.length > 100 && still.every((c) => c === still[0]), 'at rest below 0.27 V');
+  assert.ok(moving.length > 50, `${moving.length} samples above 0.45 V`);
+  assert.ok(moving[moving.length - 1] - moving[0] > 10, `counts ${moving[0]} → ${moving[moving.length - 1]}`);
   assert.deepEqual(problems, []);
   await page.close();
 });
@@ -444,8 +446,9 @@ test('fake serial port: garbage and a bad CRC are counted, a pulled cable keeps 
   const fromPage = await page.evaluate(() => {
     const c = window.__fakeSerial.codec;
     return {
-      hello: c.frame(0x81, 17, c.hello({ board: 2, rates: 0x1f, baud: 115200, posRefMax: 1000 })),
-      samples: c.frame(0x82, 18, c.samples(0, 1, [{ t_us: 1000000, v: 7, count: -40, w: 23.7, r: 7 }])),
+      // The sequence numbers are the frames' places in tests/vectors/protocol/frames.txt.
+      hello: c.frame(0x81, 18, c.hello({ board: 2, rates: 0x1f, baud: 115200, posRefMax: 1000 })),
+      samples: c.frame(0x82, 19, c.samples(0, 1, [{ t_us: 1000000, v: 7, count: -40, w: 23.7, r: 7 }])),
     };
   });
   assert.equal(hex(fromPage.hello), golden('evt_hello_uno'));
