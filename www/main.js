@@ -36,3 +36,37 @@ if (page === 'lab' && !/^loopbook_lab[a-z_]*$/.test(module)) {
 } else {
   document.body.dataset.ready = 'true';
 }
+
+// A lab with a bench: its module (the bench, the protocol, the virtual bench) loads on the
+// first click on a connect button. The port chooser must open inside the click, so for the
+// Arduino the request is made here and handed over.
+const bar = document.querySelector('.lb-bench-bar');
+if (bar) {
+  let bench = null;
+  const load = () => {
+    bench ??= import('./pkg/loopbook_bench.js').then(async (m) => {
+      await m.default();
+      return m;
+    });
+    return bench;
+  };
+  for (const button of bar.querySelectorAll('[data-bench-connect]')) {
+    button.addEventListener('click', () => {
+      const kind = button.dataset.benchConnect;
+      let port = null;
+      if (kind === 'serial') {
+        if (!('serial' in navigator)) {
+          banner('This browser has no Web Serial: use the virtual bench here, or Chrome or Edge to connect the Arduino.');
+          return;
+        }
+        port = navigator.serial.requestPort();
+      }
+      load()
+        .then((m) => m.lab_bench_mount(kind, port))
+        .catch((err) => {
+          banner('The bench could not start: ' + String(err && err.message ? err.message : err));
+          console.error(err);
+        });
+    });
+  }
+}

@@ -440,3 +440,32 @@ fn the_examples_in_the_authoring_guide_are_valid_blocks() {
     let rendered = rendered.unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(rendered.figures.len() + rendered.exercises.len(), blocks.len());
 }
+
+/// Every experiment of every lab turns into runs the bench accepts, through the bench's own
+/// planner, with the lab's parameters (defaults and variants) and the measurements of the
+/// experiments before it: a block that names a measurement made only later, or none at all,
+/// fails here, as it would on the page.
+#[test]
+fn every_experiment_plans_with_the_measurements_before_it() {
+    use loopbook_web::bench::procedure::plan;
+    for lab in all_labs() {
+        for seed in [None, Some("s1234567"), Some("u7654321")] {
+            let mut values = lab.lab.param_values(seed);
+            for e in &lab.experiments {
+                let runs = plan(e, &values)
+                    .unwrap_or_else(|err| panic!("{} experiment `{}`: {err}", lab.slug(), e.id));
+                assert!(!runs.is_empty(), "{} `{}` runs nothing", lab.slug(), e.id);
+                for r in &runs {
+                    assert!(r.duration_s > 0.0, "{} `{}`", lab.slug(), e.id);
+                }
+                // A plausible value for each measurement (a dead zone, a gain): what the
+                // experiments after it need is a number under that name.
+                for m in &e.measurements {
+                    values.insert(m.name.clone(), 0.3);
+                }
+            }
+        }
+    }
+    let hexamotor = all_labs().into_iter().find(|l| l.slug() == "hexamotor-velocity").unwrap();
+    assert_eq!(hexamotor.experiments.len(), 9, "the six steps of the in-lab procedure");
+}

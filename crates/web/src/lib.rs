@@ -76,9 +76,19 @@ pub fn evaluate(src: &str, variables_json: &str) -> Result<f64, JsError> {
 // do not download it; natively it is always compiled, for its tests.
 
 #[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
-mod bench;
+pub mod bench;
 #[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
 mod serial;
+
+/// Brings a lab page's bench to life and connects it: `kind` is `virtual` or `serial`, and for
+/// `serial` `port` is the `navigator.serial.requestPort()` promise that `main.js` made inside
+/// the click. Called by `main.js`, which loads this module only then.
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
+#[wasm_bindgen]
+pub fn lab_bench_mount(kind: &str, port: Option<js_sys::Promise>) -> Result<(), JsError> {
+    panic::install();
+    bench::mount_lab(kind, port).map_err(|e| JsError::new(&e.0))
+}
 
 /// Brings the bench page to life: called once by `bench.js` after the module is loaded. Marks
 /// the body with `data-ready="true"` when done.

@@ -61,6 +61,19 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
             span.set_text_content(Some(&show_value(v)));
         }
     }
+    // What the bench measured on an earlier visit, in the experiments' tables (the bench
+    // module fills them as it measures).
+    let rows = dom::query_all(&article, "tr[data-measurement]")?;
+    if !rows.is_empty() {
+        let measured = store::load_measurements(&state.slug);
+        for row in rows {
+            let v = row.get_attribute("data-measurement").and_then(|n| measured.get(&n).copied());
+            if let (Some(v), Some(cell)) = (v, row.query_selector(".lb-measured")?) {
+                row.set_attribute("data-value", &format!("{v}"))?;
+                cell.set_text_content(Some(&loopbook_figures::format::num(v, 4)));
+            }
+        }
+    }
     let page = Rc::new(Page {
         state,
         figures: Rc::new(RefCell::new(Vec::new())),

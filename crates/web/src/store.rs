@@ -134,6 +134,22 @@ pub fn save(slug: &str, progress: &LabProgress) {
     set(&format!("lab:{slug}"), &crate::json::to_string(progress, false));
 }
 
+/// The measurements made on a lab's bench (none when nothing or something unreadable is
+/// stored).
+pub fn load_measurements(slug: &str) -> sim_core::expr::Env {
+    get(&format!("measured:{slug}"))
+        .and_then(|s| crate::json::from_str(&s).ok())
+        .unwrap_or_default()
+}
+
+/// Saves the measurements of a lab's bench; a full or refused storage is an error to show.
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
+pub fn save_measurements(slug: &str, m: &sim_core::expr::Env) -> Result<(), String> {
+    let s = storage().ok_or("this browser keeps no local storage for the page")?;
+    s.set_item(&format!("{PREFIX}measured:{slug}"), &crate::json::to_string(m, false))
+        .map_err(|e| format!("the browser refused to store them ({e:?})"))
+}
+
 /// Forgets the progress of a lab.
 pub fn clear(slug: &str) {
     remove(&format!("lab:{slug}"));

@@ -153,6 +153,9 @@ impl RenderedLab {
             s.push_str(&format!("<p class=\"lb-summary\">{}</p>", escape(self.lab.summary.trim())));
         }
         s.push_str("</header>\n");
+        if self.lab.bench.is_some() {
+            s.push_str(BENCH_BAR);
+        }
         s.push_str(&self.param_table_html());
         for sec in &self.sections {
             s.push_str(&format!(
@@ -248,6 +251,15 @@ pub fn render_lab(dir: &Path) -> Result<RenderedLab, LabError> {
         experiments: state.experiments,
     })
 }
+
+/// The bench bar of a lab with experiments, as the page has it before the bench module loads:
+/// the two ways to connect (`main.js` loads the module on a click and hands it the choice).
+const BENCH_BAR: &str = "<section class=\"lb-bench-bar\" aria-label=\"Lab bench\">\
+<span class=\"lb-bench-title\">Lab bench</span>\
+<button type=\"button\" class=\"lb-btn\" data-bench-connect=\"virtual\">Use the virtual bench</button>\
+<button type=\"button\" class=\"lb-btn\" data-bench-connect=\"serial\">Connect the Arduino</button>\
+<span class=\"lb-bench-state\" data-state=\"idle\">not connected: the experiments below run on a connected bench</span>\
+</section>\n";
 
 /// The lab folders under `root` (sub-folders holding a `lab.toml`), sorted by name.
 pub fn lab_dirs(root: &Path) -> Result<Vec<PathBuf>, LabError> {

@@ -14,9 +14,12 @@
 //! sample received, and export keeps working; corrupt frames are counted and shown.
 
 pub mod experiment;
+mod lab;
+pub(crate) mod link;
 mod page;
 pub mod procedure;
 pub mod recording;
 pub mod session;
 
+pub use lab::mount as mount_lab;
 pub use page::mount;

@@ -10,38 +10,21 @@ use std::collections::{BTreeMap, VecDeque};
 use std::rc::Rc;
 
 use loopbook_protocol::LoopKind;
-use loopbook_virtual_bench::VirtualBench;
 use wasm_bindgen::JsCast;
-use wasm_bindgen::prelude::*;
-use web_sys::{Element, HtmlSelectElement, MessageEvent, Worker};
+use web_sys::{Element, HtmlSelectElement};
 
 use super::experiment;
+use super::link::{Link, random_nonce, start_clocks as start_link_clocks};
 use super::recording::{RecState, StepFit};
 use super::session::{Level, LinkState, Notice, Session, board_name};
 use crate::dom::{self, Fail, Res};
 use crate::plot::format::num;
 use crate::plot::{Annotation, Axis, Chart, Colour, Series, Shape, Style};
-use crate::serial::{self, LinkEvent, SerialLink};
+use crate::serial::{self, LinkEvent};
 use crate::view::{ChartView, ViewRef};
 
-/// The virtual bench follows the wall clock, but never simulates more than this in one go
-/// (after a sleeping laptop, say), ms.
-const VIRTUAL_CATCH_UP_MS: f64 = 1000.0;
-/// How often the virtual bench is run and read, ms.
-const PUMP_MS: i32 = 20;
 /// Messages kept in the list.
 const MESSAGES_MAX: u32 = 30;
-
-enum Link {
-    Serial(SerialLink),
-    Virtual(Box<VirtualLink>),
-}
-
-struct VirtualLink {
-    bench: VirtualBench,
-    sim_ms: f64,
-    last_ms: f64,
-}
 
 struct Charts {
     velocity: ViewRef,
@@ -108,11 +91,6 @@ fn with(app: &AppRef, f: impl FnOnce(&mut Bench, &AppRef)) {
         Ok(mut b) => f(&mut b, app),
         Err(_) => web_sys::console::warn_1(&"bench: page state busy, event skipped".into()),
     }
-}
-
-fn random_nonce() -> u32 {
-    let x = (js_sys::Math::random() * 4_294_967_295.0) as u32;
-    x.max(1)
 }
 
 /// Brings `bench.html` to life.
@@ -233,44 +211,20 @@ fn wire_form() -> Res<()> {
     update_form()
 }
 
-/// The heartbeat worker (every 100 ms, also in a hidden tab) and the virtual bench's pump.
+/// The heartbeat worker and the virtual bench's pump (see `link::start_clocks`).
 fn start_clocks(app: &AppRef) -> Res<()> {
-    let window = dom::window()?;
     let a = app.clone();
-    let tick = Closure::<dyn FnMut(MessageEvent)>::new(move |_| with(&a, |b, app| b.tick(app)));
-    match Worker::new("heartbeat-worker.js") {
-        Ok(worker) => {
-            worker.set_onmessage(Some(tick.as_ref().unchecked_ref()));
-            tick.forget();
-            // The worker lives as long as the page.
-            std::mem::forget(worker);
-        }
-        Err(_) => {
-            web_sys::console::warn_1(
-                &"bench: no heartbeat worker; using a page timer (slowed down in a hidden tab)"
-                    .into(),
-            );
-            window.set_interval_with_callback_and_timeout_and_arguments_0(
-                tick.as_ref().unchecked_ref(),
-                100,
-            )?;
-            tick.forget();
-        }
-    }
-    let a = app.clone();
-    let pump = Closure::<dyn FnMut()>::new(move || {
-        with(&a, |b, app| {
-            if b.pump_virtual() {
-                b.settle(app);
-            }
-        })
-    });
-    window.set_interval_with_callback_and_timeout_and_arguments_0(
-        pump.as_ref().unchecked_ref(),
-        PUMP_MS,
-    )?;
-    pump.forget();
-    Ok(())
+    let p = app.clone();
+    start_link_clocks(
+        move || with(&a, |b, app| b.tick(app)),
+        move || {
+            with(&p, |b, app| {
+                if b.pump_virtual() {
+                    b.settle(app);
+                }
+            })
+        },
+    )
 }
 
 fn connect_serial(app: &AppRef) {
@@ -447,11 +401,7 @@ impl Bench {
         }
         self.link_id = self.link_id.wrapping_add(1);
         let now = dom::now_ms();
-        self.link = Some(Link::Virtual(Box::new(VirtualLink {
-            bench: VirtualBench::hexamotor(),
-            sim_ms: 0.0,
-            last_ms: now,
-        })));
+        self.link = Some(Link::new_virtual());
         self.shown_hello = false;
         self.session.link_opened(now);
     }
@@ -462,9 +412,8 @@ impl Bench {
             self.session.disarm();
             self.flush();
         }
-        match self.link.take() {
-            Some(Link::Serial(link)) => link.close(),
-            Some(Link::Virtual(_)) | None => {}
+        if let Some(link) = self.link.take() {
+            link.close();
         }
         self.link_id = self.link_id.wrapping_add(1);
         self.connecting = false;
@@ -476,17 +425,7 @@ impl Bench {
     /// arrived.
     fn pump_virtual(&mut self) -> bool {
         let Bench { link, session, .. } = self;
-        let Some(Link::Virtual(v)) = link else { return false };
-        let now = dom::now_ms();
-        v.sim_ms += (now - v.last_ms).clamp(0.0, VIRTUAL_CATCH_UP_MS);
-        v.last_ms = now;
-        v.bench.advance_to((v.sim_ms * 1000.0) as u64);
-        let bytes = v.bench.read();
-        if bytes.is_empty() {
-            return false;
-        }
-        session.on_bytes(&bytes);
-        true
+        link.as_mut().is_some_and(|l| l.pump(session))
     }
 
     fn tick(&mut self, app: &AppRef) {
@@ -502,10 +441,8 @@ impl Bench {
         if bytes.is_empty() {
             return;
         }
-        match &mut self.link {
-            Some(Link::Serial(link)) => link.write(&bytes),
-            Some(Link::Virtual(v)) => v.bench.write(&bytes),
-            None => {}
+        if let Some(link) = &mut self.link {
+            link.write(&bytes);
         }
     }
 

@@ -7,10 +7,8 @@
 //! time is up and analyses the recording. It holds no clock and touches no page: the page (or a
 //! test, with the virtual bench) calls [`Runner::poll`] whenever samples arrive. Every number of
 //! an analysis comes from sim-core.
-//!
-//! The lab page's bench bar is what will run it in the browser; until that lands, its native
-//! test (the whole HexaMotor procedure on the virtual bench) is its only caller.
-#![cfg_attr(not(test), allow(dead_code))]
+//! The lab page's bench (`lab`) runs it in the browser; its native test runs the whole
+//! HexaMotor procedure on the virtual bench.
 
 use loopbook_figures::model::Num;
 use loopbook_labs::{Analysis, ExperimentSpec, LoopKind as SpecLoop, Scalar, SignalShape};

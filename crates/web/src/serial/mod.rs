@@ -47,7 +47,7 @@ pub enum LinkEvent {
 #[cfg(target_arch = "wasm32")]
 mod web_serial;
 #[cfg(target_arch = "wasm32")]
-pub use web_serial::{SerialLink, available, open, request_port};
+pub use web_serial::{SerialLink, available, open, port_request, request_port};
 
 #[cfg(not(target_arch = "wasm32"))]
 mod native {
@@ -82,6 +82,11 @@ mod native {
         Err(Fail("Web Serial exists only in the browser".into()))
     }
 
+    /// Outside the browser there are no promises to wrap; never called.
+    pub fn port_request(_promise: js_sys::Promise) -> PortRequest {
+        PortRequest(())
+    }
+
     /// Never called (there is no [`PortRequest`]).
     pub fn open(
         _request: PortRequest,
@@ -92,7 +97,7 @@ mod native {
     }
 }
 #[cfg(not(target_arch = "wasm32"))]
-pub use native::{SerialLink, available, open, request_port};
+pub use native::{SerialLink, available, open, port_request, request_port};
 
 #[cfg(test)]
 mod tests {

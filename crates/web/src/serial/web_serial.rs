@@ -88,6 +88,11 @@ pub fn request_port() -> Res<PortRequest> {
     Ok(PortRequest(promise))
 }
 
+/// A `requestPort()` that `main.js` made inside the click (before this module was loaded).
+pub fn port_request(promise: Promise) -> PortRequest {
+    PortRequest(promise)
+}
+
 async fn open_port(
     request: PortRequest,
     baud: u32,

@@ -1,0 +1,562 @@
+//! The bench on a lab page: the bar under the lab's title (connect the Arduino or the virtual
+//! bench, the device, armed or not, and a Stop that stays on screen and answers Esc) and each
+//! `experiment` section brought to life (Run, progress, the recording drawn, the measurements
+//! filled in). This module loads only when the student connects (`main.js`), so a lab page
+//! carries none of it until then.
+//!
+//! Measurements are kept per lab in the browser (`store::save_measurements`) and become values
+//! for the experiments after them: the dead zone found first is the step runs' feed-forward.
+
+use std::cell::RefCell;
+use std::collections::VecDeque;
+use std::rc::Rc;
+
+use loopbook_labs::ExperimentSpec;
+use sim_core::expr::Env;
+use web_sys::Element;
+
+use super::link::{Link, random_nonce, start_clocks};
+use super::procedure::{Measured, Outcome, Progress, Runner};
+use super::session::{Level, LinkState, Notice, Session, board_name};
+use crate::dom::{self, Fail, Res};
+use crate::plot::format::num;
+use crate::plot::{Axis, Chart, Colour, Series, Style};
+use crate::serial::{self, LinkEvent};
+use crate::view::{ChartView, ViewRef};
+
+struct ExpCtl {
+    spec: ExperimentSpec,
+    root: Element,
+    run: Element,
+    status: Element,
+    chart: ViewRef,
+}
+
+struct LabBench {
+    slug: String,
+    session: Session,
+    link: Option<Link>,
+    link_id: u32,
+    connecting: bool,
+    bar: Bar,
+    experiments: Vec<ExpCtl>,
+    running: Option<(usize, Runner)>,
+    /// The lab's parameters in use (the page's `data-values`).
+    params: Env,
+    /// Measurements made so far on this lab.
+    measured: Env,
+}
+
+struct Bar {
+    state: Element,
+    device: Element,
+    armed: Element,
+    arm: Element,
+    stop: Element,
+    disconnect: Element,
+    connect: Vec<Element>,
+    message: Element,
+}
+
+struct App {
+    bench: RefCell<LabBench>,
+    inbox: RefCell<VecDeque<(u32, LinkEvent)>>,
+}
+
+type AppRef = Rc<App>;
+
+fn with(app: &AppRef, f: impl FnOnce(&mut LabBench, &AppRef)) {
+    match app.bench.try_borrow_mut() {
+        Ok(mut b) => f(&mut b, app),
+        Err(_) => web_sys::console::warn_1(&"bench: state busy, event skipped".into()),
+    }
+}
+
+thread_local! {
+    static APP: RefCell<Option<AppRef>> = const { RefCell::new(None) };
+}
+
+/// Brings the lab page's bench to life and connects: `kind` is `virtual` or `serial` (then
+/// `port` is the `requestPort()` promise that `main.js` made inside the click). A second call
+/// (the other button, after a disconnect) connects again on the same state.
+pub fn mount(kind: &str, port: Option<js_sys::Promise>) -> Res<()> {
+    let existing = APP.with(|a| a.borrow().clone());
+    let app = match existing {
+        Some(app) => app,
+        None => {
+            let app = build()?;
+            APP.with(|a| *a.borrow_mut() = Some(app.clone()));
+            app
+        }
+    };
+    match kind {
+        "virtual" => with(&app, |b, app| {
+            b.connect_virtual();
+            b.settle(app);
+        }),
+        "serial" => connect_serial(&app, port),
+        other => return Err(Fail(format!("unknown bench `{other}`"))),
+    }
+    Ok(())
+}
+
+fn build() -> Res<AppRef> {
+    let doc = dom::document()?;
+    let article = doc.query_selector("article.lb-lab")?.ok_or("the page has no lab")?;
+    let slug = article.get_attribute("data-lab").unwrap_or_default();
+    let params: Env = article
+        .get_attribute("data-values")
+        .and_then(|j| serde_json::from_str(&j).ok())
+        .unwrap_or_default();
+    let bar_el = doc.query_selector(".lb-bench-bar")?.ok_or("the page has no bench bar")?;
+    let bar = build_bar(&bar_el)?;
+    let mut experiments = Vec::new();
+    for el in dom::query_all(&article, "section.lb-experiment")? {
+        let json = el.get_attribute("data-spec").unwrap_or_default();
+        let spec: ExperimentSpec =
+            serde_json::from_str(&json).map_err(|e| Fail(format!("experiment spec JSON: {e}")))?;
+        let controls = dom::el("div", "lb-experiment-controls")?;
+        let run = dom::button("Run", "lb-btn lb-experiment-run")?;
+        run.set_attribute("disabled", "")?;
+        let status =
+            dom::text_el("p", "lb-experiment-status", "Connect a bench and arm it to run this.")?;
+        status.set_attribute("role", "status")?;
+        status.set_attribute("data-state", "idle")?;
+        controls.append_child(&run)?;
+        controls.append_child(&status)?;
+        let plan = el.query_selector(".lb-experiment-plan")?;
+        match plan {
+            Some(p) => p.after_with_node_1(&controls)?,
+            None => el.append_child(&controls).map(|_| ())?,
+        }
+        let chart_box = dom::el("div", "lb-experiment-chart")?;
+        controls.after_with_node_1(&chart_box)?;
+        let chart = ChartView::new(&chart_box, &format!("exp-{}", spec.id), 0.4)?;
+        chart.borrow().set_placeholder("The recording appears here after the run.");
+        experiments.push(ExpCtl { spec, root: el, run, status, chart });
+    }
+    let measured = crate::store::load_measurements(&slug);
+    let app: AppRef = Rc::new(App {
+        bench: RefCell::new(LabBench {
+            slug,
+            session: Session::new(),
+            link: None,
+            link_id: 0,
+            connecting: false,
+            bar,
+            experiments,
+            running: None,
+            params,
+            measured,
+        }),
+        inbox: RefCell::new(VecDeque::new()),
+    });
+    with(&app, |b, _| {
+        for i in 0..b.experiments.len() {
+            b.show_measured(i);
+        }
+    });
+    wire(&app)?;
+    let a = app.clone();
+    let p = app.clone();
+    start_clocks(
+        move || with(&a, |b, app| b.tick(app)),
+        move || {
+            with(&p, |b, app| {
+                if b.pump() {
+                    b.settle(app);
+                }
+            })
+        },
+    )?;
+    Ok(app)
+}
+
+fn build_bar(bar: &Element) -> Res<Bar> {
+    let connect = dom::query_all(bar, "[data-bench-connect]")?;
+    let state = match bar.query_selector(".lb-bench-state")? {
+        Some(s) => s,
+        None => {
+            let s = dom::el("span", "lb-bench-state")?;
+            bar.append_child(&s)?;
+            s
+        }
+    };
+    let device = dom::el("span", "lb-bench-device")?;
+    let armed = dom::text_el("span", "lb-bench-armed", "disarmed")?;
+    armed.set_attribute("data-armed", "false")?;
+    let arm = dom::button("Arm", "lb-btn lb-bench-arm")?;
+    let stop = dom::button("Stop (Esc)", "lb-btn lb-bench-stop")?;
+    stop.set_attribute("aria-keyshortcuts", "Escape")?;
+    let disconnect = dom::button("Disconnect", "lb-btn lb-bench-disconnect")?;
+    let message = dom::el("p", "lb-bench-message")?;
+    message.set_attribute("role", "status")?;
+    for e in [&device, &armed, &arm, &stop, &disconnect, &message] {
+        bar.append_child(e)?;
+    }
+    bar.set_attribute("data-ready", "true")?;
+    Ok(Bar { state, device, armed, arm, stop, disconnect, connect, message })
+}
+
+fn on(app: &AppRef, el: &Element, f: fn(&mut LabBench, &AppRef)) -> Res<()> {
+    let a = app.clone();
+    dom::on(el, "click", move |_| {
+        with(&a, |b, app| {
+            f(b, app);
+            b.settle(app);
+        })
+    })
+}
+
+fn wire(app: &AppRef) -> Res<()> {
+    let (arm, stop, disconnect, runs) = {
+        let b = app.bench.borrow();
+        (
+            b.bar.arm.clone(),
+            b.bar.stop.clone(),
+            b.bar.disconnect.clone(),
+            b.experiments.iter().map(|e| e.run.clone()).collect::<Vec<_>>(),
+        )
+    };
+    on(app, &arm, |b, _| b.session.arm(random_nonce()))?;
+    on(app, &stop, LabBench::stop)?;
+    on(app, &disconnect, LabBench::disconnect)?;
+    for (i, run) in runs.iter().enumerate() {
+        let a = app.clone();
+        dom::on(run, "click", move |_| {
+            with(&a, |b, app| {
+                b.start(i);
+                b.settle(app);
+            })
+        })?;
+    }
+    // Esc stops the motor from anywhere on the page.
+    let a = app.clone();
+    let window = dom::window()?;
+    dom::on(&window, "keydown", move |e| {
+        if let Some(k) = wasm_bindgen::JsCast::dyn_ref::<web_sys::KeyboardEvent>(&e)
+            && k.key() == "Escape"
+        {
+            with(&a, |b, app| {
+                b.stop(app);
+                b.settle(app);
+            });
+        }
+    })?;
+    Ok(())
+}
+
+fn connect_serial(app: &AppRef, port: Option<js_sys::Promise>) {
+    let Some(port) = port else {
+        with(app, |b, _| {
+            b.say(Level::Warn, "This browser has no Web Serial: use the virtual bench, or Chrome or Edge for the Arduino.")
+        });
+        return;
+    };
+    let request = serial::port_request(port);
+    with(app, |b, app| {
+        if b.link.is_some() || b.connecting {
+            return;
+        }
+        b.link_id = b.link_id.wrapping_add(1);
+        let id = b.link_id;
+        b.connecting = true;
+        b.say(Level::Info, "Choose the board's port…");
+        let opened = app.clone();
+        let events = app.clone();
+        serial::open(
+            request,
+            serial::BAUD_RATES[0],
+            Box::new(move |result| {
+                with(&opened, |b, app| {
+                    if b.link_id != id {
+                        if let Ok(link) = result {
+                            link.close();
+                        }
+                        return;
+                    }
+                    b.connecting = false;
+                    match result {
+                        Ok(link) => {
+                            b.link = Some(Link::Serial(link));
+                            b.session.link_opened(dom::now_ms());
+                        }
+                        Err(e) => b.say(Level::Warn, &format!("Not connected: {e}.")),
+                    }
+                    b.settle(app);
+                })
+            }),
+            Rc::new(move |ev| {
+                events.inbox.borrow_mut().push_back((id, ev));
+                drain(&events);
+            }),
+        );
+        b.settle(app);
+    });
+}
+
+fn drain(app: &AppRef) {
+    let Ok(mut b) = app.bench.try_borrow_mut() else { return };
+    let mut changed = false;
+    loop {
+        let next = app.inbox.borrow_mut().pop_front();
+        let Some((id, ev)) = next else { break };
+        if id != b.link_id {
+            continue;
+        }
+        changed = true;
+        match ev {
+            LinkEvent::Bytes(bytes) => b.session.on_bytes(&bytes),
+            LinkEvent::Lost(why) => {
+                b.session.link_lost(&why);
+                b.link = None;
+            }
+            LinkEvent::Closed => b.link = None,
+        }
+    }
+    if changed {
+        b.poll();
+        b.settle(app);
+    }
+}
+
+impl LabBench {
+    fn say(&self, level: Level, text: &str) {
+        self.bar.message.set_text_content(Some(text));
+        let _ = self.bar.message.set_attribute(
+            "data-level",
+            match level {
+                Level::Info => "info",
+                Level::Warn => "warn",
+                Level::Error => "error",
+            },
+        );
+    }
+
+    fn connect_virtual(&mut self) {
+        if self.link.is_some() || self.connecting {
+            return;
+        }
+        self.link_id = self.link_id.wrapping_add(1);
+        self.link = Some(Link::new_virtual());
+        self.session.link_opened(dom::now_ms());
+    }
+
+    fn disconnect(&mut self, _app: &AppRef) {
+        self.abandon("the bench was disconnected");
+        if self.session.connected() {
+            self.session.disarm();
+            self.flush();
+        }
+        if let Some(link) = self.link.take() {
+            link.close();
+        }
+        self.link_id = self.link_id.wrapping_add(1);
+        self.connecting = false;
+        self.session.link_closed();
+        self.say(Level::Info, "Disconnected.");
+    }
+
+    fn stop(&mut self, _app: &AppRef) {
+        self.abandon("stopped");
+        self.session.stop();
+    }
+
+    /// Ends a run early: its samples stay in the recording, nothing is measured.
+    fn abandon(&mut self, why: &str) {
+        if let Some((i, _)) = self.running.take() {
+            self.session.stop_recording();
+            self.set_status(i, "stopped", &format!("Not finished ({why}): nothing was measured."));
+        }
+    }
+
+    fn pump(&mut self) -> bool {
+        let LabBench { link, session, .. } = self;
+        let arrived = link.as_mut().is_some_and(|l| l.pump(session));
+        if arrived {
+            self.poll();
+        }
+        arrived
+    }
+
+    fn tick(&mut self, app: &AppRef) {
+        self.pump();
+        self.session.tick(dom::now_ms());
+        self.poll();
+        self.settle(app);
+    }
+
+    fn flush(&mut self) {
+        let bytes = self.session.take_outbox();
+        if !bytes.is_empty()
+            && let Some(link) = &mut self.link
+        {
+            link.write(&bytes);
+        }
+    }
+
+    /// The values an experiment's expressions see: the lab's parameters and every
+    /// measurement so far.
+    fn values(&self) -> Env {
+        let mut v = self.params.clone();
+        v.extend(self.measured.iter().map(|(k, x)| (k.clone(), *x)));
+        v
+    }
+
+    fn start(&mut self, i: usize) {
+        if self.running.is_some() {
+            self.say(Level::Warn, "Another experiment is running: stop it first.");
+            return;
+        }
+        let Some(spec) = self.experiments.get(i).map(|e| e.spec.clone()) else { return };
+        let values = self.values();
+        match Runner::start(&spec, &values, &mut self.session) {
+            Ok(r) => {
+                let total = r.total_s();
+                self.running = Some((i, r));
+                self.set_status(i, "running", &format!("Running… 0 of {} s.", num(total, 3)));
+            }
+            Err(e) => self.set_status(i, "refused", &format!("Not started: {e}.")),
+        }
+    }
+
+    /// Moves the running experiment on; at its end, analyses and shows the results.
+    fn poll(&mut self) {
+        let Some((i, runner)) = self.running.as_mut() else { return };
+        let i = *i;
+        match runner.poll(&mut self.session) {
+            Progress::Running(f) => {
+                let total = runner.total_s();
+                self.set_status(
+                    i,
+                    "running",
+                    &format!("Running… {} of {} s.", num(f * total, 2), num(total, 3)),
+                );
+            }
+            Progress::Done => {
+                let Some((_, runner)) = self.running.take() else { return };
+                let result = runner.finish(&mut self.session);
+                self.flush();
+                self.draw(i);
+                match result {
+                    Ok(out) => self.record(i, &out),
+                    Err(e) => self.set_status(i, "failed", &format!("Recorded, but: {e}.")),
+                }
+            }
+        }
+    }
+
+    fn record(&mut self, i: usize, out: &Outcome) {
+        for Measured { name, value, .. } in &out.measured {
+            self.measured.insert(name.clone(), *value);
+        }
+        if let Err(e) = crate::store::save_measurements(&self.slug, &self.measured) {
+            self.say(Level::Error, &format!("The measurements could not be saved: {e}."));
+        }
+        self.show_measured(i);
+        let text = if out.measured.is_empty() {
+            "Done: the recording is drawn below.".to_string()
+        } else {
+            let parts: Vec<String> =
+                out.measured.iter().map(|m| format!("{} = {}", m.name, num(m.value, 4))).collect();
+            format!("Done: {}.", parts.join(", "))
+        };
+        self.set_status(i, "done", &text);
+    }
+
+    fn show_measured(&self, i: usize) {
+        let Some(e) = self.experiments.get(i) else { return };
+        for m in &e.spec.measurements {
+            let Some(v) = self.measured.get(&m.name) else { continue };
+            let Ok(rows) = dom::query_all(&e.root, &format!("tr[data-measurement=\"{}\"]", m.name))
+            else {
+                continue;
+            };
+            for row in rows {
+                let _ = row.set_attribute("data-value", &format!("{v}"));
+                if let Ok(Some(cell)) = row.query_selector(".lb-measured") {
+                    cell.set_text_content(Some(&num(*v, 4)));
+                }
+            }
+        }
+    }
+
+    fn set_status(&self, i: usize, state: &str, text: &str) {
+        if let Some(e) = self.experiments.get(i) {
+            e.status.set_text_content(Some(text));
+            let _ = e.status.set_attribute("data-state", state);
+            let _ = e.root.set_attribute("data-state", state);
+        }
+    }
+
+    /// The recording of experiment `i`: the speed and the reference over time.
+    fn draw(&self, i: usize) {
+        let (Some(e), Some(rec)) = (self.experiments.get(i), self.session.recording()) else {
+            return;
+        };
+        let t0 = rec.points.first().map_or(0.0, |p| p.t_s);
+        let w: Vec<(f64, f64)> =
+            rec.points.iter().map(|p| (p.t_s - t0, f64::from(p.device_velocity_rad_s))).collect();
+        let r: Vec<(f64, f64)> =
+            rec.points.iter().map(|p| (p.t_s - t0, f64::from(p.setpoint))).collect();
+        let mut c = Chart::new(
+            &e.spec.title,
+            Axis::linear("time t", "s"),
+            Axis { include_zero: true, ..Axis::linear("ω measured, and the signal", "") },
+        );
+        c.series.push(Series::line("ω (rad/s)", Colour::Blue, w));
+        c.series.push(Series {
+            name: format!("signal ({})", e.spec.loop_kind.unit()),
+            colour: Colour::Vermillion,
+            style: Style::Dashed,
+            points: r,
+            legend: true,
+        });
+        ChartView::set_chart(&e.chart, c);
+    }
+
+    /// After anything happened: send, show the messages and the controls.
+    fn settle(&mut self, _app: &AppRef) {
+        self.flush();
+        for Notice { level, text } in self.session.take_notices() {
+            self.say(level, &text);
+        }
+        let s = &self.session;
+        let linked = self.link.is_some() || self.connecting;
+        let (state, text) = match s.state() {
+            LinkState::Idle if self.connecting => ("waiting", "opening the port…".to_string()),
+            LinkState::Idle => ("idle", "not connected".to_string()),
+            LinkState::Waiting { .. } => ("waiting", "waiting for the device…".to_string()),
+            LinkState::Ready => (
+                "ready",
+                format!("connected to the {}", s.hello().map_or("device", |h| board_name(h.board))),
+            ),
+            LinkState::Lost(why) => ("lost", format!("lost ({why})")),
+        };
+        let b = &self.bar;
+        let _ = b.state.set_attribute("data-state", state);
+        b.state.set_text_content(Some(&text));
+        if let Some(h) = s.hello() {
+            b.device.set_text_content(Some(&format!(
+                "firmware {}.{}.{}, protocol {}, {} Hz",
+                h.firmware.major, h.firmware.minor, h.firmware.patch, h.protocol, h.rate_hz
+            )));
+        }
+        let _ = b.armed.set_attribute("data-armed", if s.armed() { "true" } else { "false" });
+        b.armed.set_text_content(Some(if s.armed() { "ARMED" } else { "disarmed" }));
+        let disable = |e: &Element, off: bool| {
+            let _ =
+                if off { e.set_attribute("disabled", "") } else { e.remove_attribute("disabled") };
+        };
+        for c in &b.connect {
+            disable(c, linked);
+        }
+        disable(&b.arm, !s.ready() || s.armed());
+        disable(&b.stop, !s.connected());
+        disable(&b.disconnect, self.link.is_none());
+        let busy = self.running.is_some();
+        for e in &self.experiments {
+            disable(&e.run, !s.armed() || busy);
+        }
+    }
+}

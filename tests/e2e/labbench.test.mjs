@@ -1,0 +1,97 @@
+// The bench on a lab page: the HexaMotor chapter's in-lab experiments run on the virtual bench
+// through the page (connect, arm, run), and what they measure is the motor's own: the dead zone
+// each way, then K and τ of a step with that dead zone fed forward. The bench module loads
+// only on connecting; the measurements survive a reload; Stop and Esc halt a run.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { open, useSite } from './helpers.mjs';
+
+const site = useSite();
+// The virtual motor's numbers (crates/virtual-bench/src/hexamotor.rs).
+const K = 2.42;
+const TAU = 0.0705;
+const STICTION = 0.32;
+const RIPPLE = 0.04;
+
+async function run(page, id, timeout) {
+  await page.click(`#exp-${id} .lb-experiment-run`);
+  await page.waitForSelector(`#exp-${id} .lb-experiment-status[data-state="running"]`);
+  await page.waitForSelector(`#exp-${id} .lb-experiment-status[data-state="done"]`, { timeout });
+}
+
+async function measured(page, name) {
+  return Number(await page.getAttribute(`tr[data-measurement="${name}"]`, 'data-value'));
+}
+
+test('hexamotor-velocity.html: the dead zone and a step measured on the virtual bench', async (t) => {
+  const { page, problems } = await open(site.browser.context, site.server.url + 'hexamotor-velocity.html', site.server.url);
+  const wasm = [];
+  page.on('request', (r) => {
+    if (r.url().endsWith('.wasm')) wasm.push(r.url().split('/').pop());
+  });
+  await page.evaluate(() => localStorage.clear());
+  assert.equal(await page.isVisible('.lb-bench-bar'), true);
+  assert.equal(wasm.length, 0, 'nothing more loads before connecting');
+  await page.click('[data-bench-connect="virtual"]');
+  await page.waitForSelector('.lb-bench-state[data-state="ready"]', { timeout: 20000 });
+  assert.deepEqual(wasm, ['loopbook_bench_bg.wasm']);
+  assert.match(await page.textContent('.lb-bench-device'), /firmware 0\.2\.0/);
+  // Nothing runs disarmed.
+  assert.equal(await page.isDisabled('#exp-dead-zone-forward .lb-experiment-run'), true);
+  await page.click('.lb-bench-arm');
+  await page.waitForSelector('.lb-bench-armed[data-armed="true"]');
+
+  await run(page, 'dead-zone-forward', 30000);
+  await run(page, 'dead-zone-reverse', 30000);
+  const pos = await measured(page, 'V_dead_pos');
+  const neg = await measured(page, 'V_dead_neg');
+  t.diagnostic(`dead zone: +${pos} V, ${neg} V`);
+  for (const v of [pos, -neg]) {
+    assert.ok(Math.abs(v - STICTION) <= RIPPLE + 0.05, `breakaway ${v} V, stiction ${STICTION} ± ${RIPPLE} V`);
+  }
+  // The step runs with that dead zone fed forward.
+  await run(page, 'step-0-7', 20000);
+  const k = await measured(page, 'K_step_07');
+  const tau = await measured(page, 'tau_step_07');
+  t.diagnostic(`step 0 → 7 V: K = ${k}, τ = ${tau}`);
+  assert.ok(Math.abs(k - K) < 0.05 * K, `K = ${k}`);
+  assert.ok(Math.abs(tau - TAU) < 0.05 * TAU, `τ = ${tau}`);
+  assert.match(await page.textContent('#exp-step-0-7 .lb-experiment-status'), /K_step_07 = /);
+  const draws = Number((await page.getAttribute('#exp-step-0-7 .lb-chart', 'data-draws')) || 0);
+  assert.ok(draws > 0, 'the recording is drawn');
+
+  // Stop halts a run; Esc does too. Neither measures anything.
+  await page.click('#exp-sweep .lb-experiment-run');
+  await page.waitForSelector('#exp-sweep .lb-experiment-status[data-state="running"]');
+  await page.click('.lb-bench-stop');
+  await page.waitForSelector('#exp-sweep .lb-experiment-status[data-state="stopped"]');
+  await page.click('#exp-unity-feedback .lb-experiment-run');
+  await page.waitForSelector('#exp-unity-feedback .lb-experiment-status[data-state="running"]');
+  await page.keyboard.press('Escape');
+  await page.waitForSelector('#exp-unity-feedback .lb-experiment-status[data-state="stopped"]');
+  assert.equal(await page.getAttribute('tr[data-measurement="ess_p1"] .lb-measured', 'data-value'), null);
+
+  // A reload keeps what was measured, before any bench is connected.
+  await page.reload();
+  await page.waitForSelector('body[data-ready="true"]');
+  assert.ok(Math.abs((await measured(page, 'K_step_07')) - k) < 1e-12);
+  assert.match(await page.textContent('tr[data-measurement="V_dead_pos"] .lb-measured'), /^0\.3\d*/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('hexamotor-velocity.html: an experiment that needs an earlier measurement says so', async () => {
+  const { page, problems } = await open(site.browser.context, site.server.url + 'hexamotor-velocity.html', site.server.url);
+  await page.evaluate(() => localStorage.clear());
+  await page.reload();
+  await page.waitForSelector('body[data-ready="true"]');
+  await page.click('[data-bench-connect="virtual"]');
+  await page.waitForSelector('.lb-bench-state[data-state="ready"]', { timeout: 20000 });
+  await page.click('.lb-bench-arm');
+  await page.waitForSelector('.lb-bench-armed[data-armed="true"]');
+  await page.click('#exp-step-0-7 .lb-experiment-run');
+  await page.waitForSelector('#exp-step-0-7 .lb-experiment-status[data-state="refused"]');
+  assert.match(await page.textContent('#exp-step-0-7 .lb-experiment-status'), /V_dead_pos/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
