@@ -4,7 +4,7 @@
 // only on connecting; the measurements survive a reload; Stop and Esc halt a run.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { open, useSite } from './helpers.mjs';
+import { open, useSite, download } from './helpers.mjs';
 
 const site = useSite();
 // The virtual motor's numbers (crates/virtual-bench/src/hexamotor.rs).
@@ -59,6 +59,20 @@ test('hexamotor-velocity.html: the dead zone and a step measured on the virtual 
   assert.match(await page.textContent('#exp-step-0-7 .lb-experiment-status'), /K_step_07 = /);
   const draws = Number((await page.getAttribute('#exp-step-0-7 .lb-chart', 'data-draws')) || 0);
   assert.ok(draws > 0, 'the recording is drawn');
+
+  // The recording saves as CSV and as a MAT-file holding ScopeData (read back by scipy in the
+  // recording crate's tests), named after the lab and the experiment.
+  const csv = await download(page, () => page.click('#exp-step-0-7 [data-format="csv"]'));
+  assert.equal(csv.name, 'hexamotor-velocity-step-0-7.csv');
+  const text = csv.bytes.toString('utf8');
+  assert.match(text, /^# format: loopbook-recording\n/);
+  assert.match(text, /\n# experiment: step-0-7\n/);
+  assert.match(text, /\n# source: virtual\n/);
+  assert.match(text, /\nt_s,u_V,count,velocity_rad_s,setpoint,velocity_filtered_rad_s\n/);
+  const mat = await download(page, () => page.click('#exp-step-0-7 [data-format="mat"]'));
+  assert.equal(mat.name, 'hexamotor-velocity-step-0-7.mat');
+  assert.equal(mat.bytes.subarray(0, 19).toString('latin1'), 'MATLAB 5.0 MAT-file');
+  assert.ok(mat.bytes.includes(Buffer.from('ScopeData')), 'the MAT-file holds ScopeData');
 
   // Stop halts a run; Esc does too. Neither measures anything.
   await page.click('#exp-sweep .lb-experiment-run');

@@ -131,20 +131,48 @@ pub enum LoopKind {
 /// (in the unit of the loop: V, rad/s or rad).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Signal {
-    Constant { level: f64 },
-    Step { initial: f64, r#final: f64, t_step_s: f64 },
-    Sine { amplitude: f64, w_rad_s: f64, offset: f64 },
-    Square { amplitude: f64, period_s: f64, width_s: f64, delay_s: f64 },
-    Chirp { amplitude: f64, f0_hz: f64, f1_hz: f64, duration_s: f64 },
+    Constant {
+        level: f64,
+    },
+    Step {
+        initial: f64,
+        r#final: f64,
+        t_step_s: f64,
+    },
+    Sine {
+        amplitude: f64,
+        w_rad_s: f64,
+        offset: f64,
+    },
+    Square {
+        amplitude: f64,
+        period_s: f64,
+        width_s: f64,
+        delay_s: f64,
+    },
+    Chirp {
+        amplitude: f64,
+        f0_hz: f64,
+        f1_hz: f64,
+        duration_s: f64,
+    },
+    /// `start` until `t_start_s`, then `rate_per_s` per second until `end`, then held.
+    Ramp {
+        start: f64,
+        rate_per_s: f64,
+        t_start_s: f64,
+        end: f64,
+    },
 }
 
 /// Each signal's name and parameters, in the order of the protocol's table.
-const SIGNALS: [(&str, &[&str]); 5] = [
+const SIGNALS: [(&str, &[&str]); 6] = [
     ("constant", &["level"]),
     ("step", &["initial", "final", "t_step_s"]),
     ("sine", &["amplitude", "w_rad_s", "offset"]),
     ("square", &["amplitude", "period_s", "width_s", "delay_s"]),
     ("chirp", &["amplitude", "f0_hz", "f1_hz", "duration_s"]),
+    ("ramp", &["start", "rate_per_s", "t_start_s", "end"]),
 ];
 
 impl Signal {
@@ -165,6 +193,9 @@ impl Signal {
             Signal::Chirp { amplitude, f0_hz, f1_hz, duration_s } => {
                 ("chirp", vec![amplitude, f0_hz, f1_hz, duration_s])
             }
+            Signal::Ramp { start, rate_per_s, t_start_s, end } => {
+                ("ramp", vec![start, rate_per_s, t_start_s, end])
+            }
         }
     }
 
@@ -184,6 +215,9 @@ impl Signal {
             }
             ("chirp", &[amplitude, f0_hz, f1_hz, duration_s]) => {
                 Signal::Chirp { amplitude, f0_hz, f1_hz, duration_s }
+            }
+            ("ramp", &[start, rate_per_s, t_start_s, end]) => {
+                Signal::Ramp { start, rate_per_s, t_start_s, end }
             }
             _ => return None,
         })

@@ -45,8 +45,8 @@ fn date() -> impl Strategy<Value = String> {
 }
 
 fn signal() -> impl Strategy<Value = Signal> {
-    (0usize..5, proptest::collection::vec(finite(), 4)).prop_map(|(k, p)| {
-        let kind = ["constant", "step", "sine", "square", "chirp"][k];
+    (0usize..6, proptest::collection::vec(finite(), 4)).prop_map(|(k, p)| {
+        let kind = ["constant", "step", "sine", "square", "chirp", "ramp"][k];
         let n = Signal::names(kind).unwrap().len();
         Signal::from_parts(kind, &p[..n]).unwrap()
     })

@@ -15,14 +15,18 @@ use loopbook_labs::ExperimentSpec;
 use sim_core::expr::Env;
 use web_sys::Element;
 
+use super::experiment::Experiment;
+use super::export::{About, bytes, recording};
 use super::link::{Link, random_nonce, start_clocks};
 use super::procedure::{Measured, Outcome, Progress, Runner};
+use super::recording::Recording as Samples;
 use super::session::{Level, LinkState, Notice, Session, board_name};
 use crate::dom::{self, Fail, Res};
 use crate::plot::format::num;
 use crate::plot::{Axis, Chart, Colour, Series, Style};
 use crate::serial::{self, LinkEvent};
 use crate::view::{ChartView, ViewRef};
+use loopbook_recording::Format;
 
 struct ExpCtl {
     spec: ExperimentSpec,
@@ -30,6 +34,10 @@ struct ExpCtl {
     run: Element,
     status: Element,
     chart: ViewRef,
+    /// The export buttons (CSV, JSON, MAT), shown once there is a recording.
+    exports: Element,
+    /// The last recording and what its first run ran.
+    last: Option<(Samples, Option<Experiment>)>,
 }
 
 struct LabBench {
@@ -133,7 +141,18 @@ fn build() -> Res<AppRef> {
         controls.after_with_node_1(&chart_box)?;
         let chart = ChartView::new(&chart_box, &format!("exp-{}", spec.id), 0.4)?;
         chart.borrow().set_placeholder("The recording appears here after the run.");
-        experiments.push(ExpCtl { spec, root: el, run, status, chart });
+        let exports = dom::el("div", "lb-experiment-exports")?;
+        exports.append_child(dom::text_el("span", "", "Save the recording:")?.as_ref())?;
+        for (format, label) in
+            [(Format::Csv, "CSV"), (Format::Json, "JSON"), (Format::Mat, "MAT-file (ScopeData)")]
+        {
+            let b = dom::button(label, "lb-btn lb-experiment-export")?;
+            b.set_attribute("data-format", format.extension())?;
+            exports.append_child(&b)?;
+        }
+        dom::set_hidden(&exports, true)?;
+        chart_box.after_with_node_1(&exports)?;
+        experiments.push(ExpCtl { spec, root: el, run, status, chart, exports, last: None });
     }
     let measured = crate::store::load_measurements(&slug);
     let app: AppRef = Rc::new(App {
@@ -221,6 +240,20 @@ fn wire(app: &AppRef) -> Res<()> {
     on(app, &arm, |b, _| b.session.arm(random_nonce()))?;
     on(app, &stop, LabBench::stop)?;
     on(app, &disconnect, LabBench::disconnect)?;
+    let exports: Vec<Vec<Element>> = {
+        let b = app.bench.borrow();
+        b.experiments
+            .iter()
+            .map(|e| dom::query_all(&e.exports, "[data-format]").unwrap_or_default())
+            .collect()
+    };
+    for (i, buttons) in exports.into_iter().enumerate() {
+        for button in buttons {
+            let format = button.get_attribute("data-format").unwrap_or_default();
+            let a = app.clone();
+            dom::on(&button, "click", move |_| with(&a, |b, _| b.export(i, &format)))?;
+        }
+    }
     for (i, run) in runs.iter().enumerate() {
         let a = app.clone();
         dom::on(run, "click", move |_| {
@@ -364,8 +397,9 @@ impl LabBench {
 
     /// Ends a run early: its samples stay in the recording, nothing is measured.
     fn abandon(&mut self, why: &str) {
-        if let Some((i, _)) = self.running.take() {
+        if let Some((i, runner)) = self.running.take() {
             self.session.stop_recording();
+            self.keep(i, runner.first());
             self.set_status(i, "stopped", &format!("Not finished ({why}): nothing was measured."));
         }
     }
@@ -435,14 +469,63 @@ impl LabBench {
             }
             Progress::Done => {
                 let Some((_, runner)) = self.running.take() else { return };
+                let first = runner.first();
                 let result = runner.finish(&mut self.session);
                 self.flush();
+                self.keep(i, first);
                 self.draw(i);
                 match result {
                     Ok(out) => self.record(i, &out),
                     Err(e) => self.set_status(i, "failed", &format!("Recorded, but: {e}.")),
                 }
             }
+        }
+    }
+
+    /// Keeps the session's recording with experiment `i`, for export.
+    fn keep(&mut self, i: usize, first: Option<Experiment>) {
+        let rec = self.session.recording().cloned();
+        if let (Some(e), Some(rec)) = (self.experiments.get_mut(i), rec) {
+            e.last = Some((rec, first));
+            let _ = dom::set_hidden(&e.exports, false);
+        }
+    }
+
+    /// Downloads experiment `i`'s last recording as `format` (`csv`, `json`, `mat`).
+    fn export(&self, i: usize, format: &str) {
+        let Some(e) = self.experiments.get(i) else { return };
+        let Some((samples, first)) = &e.last else { return };
+        let Ok(fmt) = Format::from_name(&format!("x.{format}")) else { return };
+        let notes = if e.spec.frequencies.is_empty() {
+            String::new()
+        } else {
+            let ws: Vec<String> = e.spec.frequencies.iter().map(|w| format!("{w}")).collect();
+            format!("sine sweep at {} rad/s; the signal above is the first", ws.join(", "))
+        };
+        let about = About {
+            label: e.spec.title.clone(),
+            lab: self.slug.clone(),
+            experiment: e.spec.id.clone(),
+            date: String::from(js_sys::Date::new_0().to_iso_string()),
+            virtual_bench: matches!(self.link, Some(Link::Virtual(_))),
+            vel_filter_s: 0.05,
+            notes,
+        };
+        let file = format!("{}-{}.{}", self.slug, e.spec.id, fmt.extension());
+        let mime = match fmt {
+            Format::Csv => "text/csv",
+            Format::Json => "application/json",
+            Format::Mat => "application/octet-stream",
+        };
+        match recording(samples, first.as_ref(), self.session.hello(), &about)
+            .and_then(|r| bytes(&r, fmt))
+        {
+            Ok(b) => {
+                if let Err(err) = dom::download_bytes(&file, mime, &b) {
+                    self.say(Level::Error, &format!("The download did not start: {}.", err.0));
+                }
+            }
+            Err(err) => self.say(Level::Warn, &format!("Not saved: {err}.")),
         }
     }
 

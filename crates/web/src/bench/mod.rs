@@ -14,6 +14,7 @@
 //! sample received, and export keeps working; corrupt frames are counted and shown.
 
 pub mod experiment;
+pub mod export;
 mod lab;
 pub(crate) mod link;
 mod page;

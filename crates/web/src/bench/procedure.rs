@@ -210,6 +210,11 @@ impl Runner {
         Ok(Runner { spec: spec.clone(), runs, current: 0, starts: vec![0.0] })
     }
 
+    /// What the first run ran (the recording's signal and controller).
+    pub fn first(&self) -> Option<Experiment> {
+        self.runs.first().map(|r| r.experiment)
+    }
+
     /// The whole experiment's length, s.
     pub fn total_s(&self) -> f64 {
         self.runs.iter().map(|r| r.duration_s).sum()
