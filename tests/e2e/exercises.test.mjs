@@ -24,7 +24,20 @@ function wrong(x) {
 for (const file of labPages()) {
   test(`${file}: right and wrong answers`, async () => {
     const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
-    const vars = await values(page);
+    // Exercises that compare with the student's own bench data need measurements: store a
+    // plausible value for each (as the bench would) and reload.
+    const measured = await page.evaluate(() => {
+      const slug = document.querySelector('article.lb-lab').dataset.lab;
+      const names = [...document.querySelectorAll('tr[data-measurement]')].map((r) => r.dataset.measurement);
+      const m = Object.fromEntries(names.map((n, i) => [n, 0.3 + 0.01 * i]));
+      if (names.length) localStorage.setItem(`loopbook:v1:measured:${slug}`, JSON.stringify(m));
+      return m;
+    });
+    if (Object.keys(measured).length) {
+      await page.reload();
+      await page.waitForSelector('body[data-ready="true"]');
+    }
+    const vars = { ...(await values(page)), ...measured };
     const exercises = await page.$$('section.lb-exercise');
     for (const ex of exercises) {
       const id = await ex.getAttribute('id');

@@ -57,6 +57,14 @@ test('hexamotor-velocity.html: the dead zone and a step measured on the virtual 
   assert.ok(Math.abs(k - K) < 0.05 * K, `K = ${k}`);
   assert.ok(Math.abs(tau - TAU) < 0.05 * TAU, `τ = ${tau}`);
   assert.match(await page.textContent('#exp-step-0-7 .lb-experiment-status'), /K_step_07 = /);
+  // The exercise checks the student's theory against their own K, right away.
+  const ess = 15 / (1 + k);
+  await page.fill('#ex-own-ess-theory input.lb-answer-input', ess.toFixed(4));
+  await page.click('#ex-own-ess-theory button.lb-check');
+  assert.equal(await page.getAttribute('#ex-own-ess-theory', 'data-result'), 'right');
+  await page.fill('#ex-own-ess-theory input.lb-answer-input', (15 / (1 + K * 1.2)).toFixed(4));
+  await page.click('#ex-own-ess-theory button.lb-check');
+  assert.equal(await page.getAttribute('#ex-own-ess-theory', 'data-result'), 'wrong');
   const draws = Number((await page.getAttribute('#exp-step-0-7 .lb-chart', 'data-draws')) || 0);
   assert.ok(draws > 0, 'the recording is drawn');
 
@@ -106,6 +114,10 @@ test('hexamotor-velocity.html: an experiment that needs an earlier measurement s
   await page.click('#exp-step-0-7 .lb-experiment-run');
   await page.waitForSelector('#exp-step-0-7 .lb-experiment-status[data-state="refused"]');
   assert.match(await page.textContent('#exp-step-0-7 .lb-experiment-status'), /V_dead_pos/);
+  // So does an exercise that compares with a measurement not made yet.
+  await page.fill('#ex-own-ess-theory input.lb-answer-input', '4.4');
+  await page.click('#ex-own-ess-theory button.lb-check');
+  assert.match(await page.textContent('#ex-own-ess-theory .lb-feedback'), /your own measurement `K_step_07`: run its experiment/);
   assert.deepEqual(problems, []);
   await page.close();
 });

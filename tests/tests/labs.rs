@@ -260,11 +260,20 @@ fn every_figure_simulates_at_its_slider_ends() {
     }
 }
 
+/// The parameters and a plausible value for every measurement the lab's bench makes (the
+/// exercises that compare with the student's own data name them).
+fn with_measurements(lab: &RenderedLab, mut params: Env) -> Env {
+    for m in lab.experiments.iter().flat_map(|e| &e.measurements) {
+        params.insert(m.name.clone(), 0.3);
+    }
+    params
+}
+
 #[test]
 fn every_exercise_evaluates_and_every_design_is_feasible() {
     for lab in all_labs() {
         for seed in SEEDS {
-            let params = lab.lab.param_values(seed);
+            let params = with_measurements(&lab, lab.lab.param_values(seed));
             for e in &lab.exercises {
                 check_exercise(e, &params);
             }

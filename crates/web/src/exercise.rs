@@ -66,6 +66,21 @@ pub fn check_design(
     Ok(Verdict::Design(results))
 }
 
+/// Whether `expr` uses the identifier `name` (not as part of a longer one).
+///
+/// By bytes rather than `str::match_indices`, whose substring searcher would bring its panic
+/// path's text formatting into the lab module (see `Tolerance`'s split).
+fn mentions(expr: &str, name: &str) -> bool {
+    let (e, n) = (expr.as_bytes(), name.as_bytes());
+    let ident = |b: &u8| b.is_ascii_alphanumeric() || *b == b'_';
+    !n.is_empty()
+        && (0..e.len()).any(|i| {
+            e.get(i..).is_some_and(|rest| rest.starts_with(n))
+                && !i.checked_sub(1).and_then(|j| e.get(j)).is_some_and(ident)
+                && !e.get(i + n.len()).is_some_and(ident)
+        })
+}
+
 /// An exercise on the page.
 pub struct ExerciseWidget {
     spec: ExerciseSpec,
@@ -210,11 +225,34 @@ impl ExerciseWidget {
         Ok(())
     }
 
+    /// A bench measurement this exercise's answer names that has not been made yet: the names
+    /// are those of the page's measurement tables.
+    fn missing_measurement(&self) -> Option<String> {
+        let answer = self.spec.answer.as_deref()?;
+        let doc = self.root.owner_document()?;
+        let rows = doc.query_selector_all("tr[data-measurement]").ok()?;
+        (0..rows.length())
+            .filter_map(|i| rows.get(i))
+            .filter_map(|n| {
+                wasm_bindgen::JsCast::dyn_into::<Element>(n).ok()?.get_attribute("data-measurement")
+            })
+            .find(|name| mentions(answer, name) && !self.state.has_measured(name))
+    }
+
     /// Checks what is in the boxes; `count` records an attempt (false when restoring).
     fn run_check(&mut self, count: bool) -> Res<()> {
         let texts: Vec<(String, String)> =
             self.inputs.iter().map(|(n, i)| (n.clone(), i.value())).collect();
-        let env = &self.state.values;
+        if let Some(name) = self.missing_measurement() {
+            self.set_feedback(
+                "lb-error",
+                &format!(
+                    "This exercise compares with your own measurement `{name}`: run its experiment on the bench first."
+                ),
+            )?;
+            return Ok(());
+        }
+        let env = &self.state.answer_env();
         let verdict = if self.spec.is_design() {
             check_design(&self.spec, env, &texts)
         } else {
@@ -318,6 +356,20 @@ impl ExerciseWidget {
     /// The spec.
     pub fn spec(&self) -> &ExerciseSpec {
         &self.spec
+    }
+}
+
+#[cfg(test)]
+mod mention_tests {
+    use super::mentions;
+
+    #[test]
+    fn a_name_is_found_whole() {
+        assert!(mentions("15/(1 + K_step_07)", "K_step_07"));
+        assert!(mentions("ess_p1", "ess_p1"));
+        assert!(!mentions("15/(1 + K_step_07x)", "K_step_07"));
+        assert!(!mentions("xK_step_07", "K_step_07"));
+        assert!(!mentions("K", ""));
     }
 }
 

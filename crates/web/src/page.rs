@@ -66,6 +66,12 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
     let rows = dom::query_all(&article, "tr[data-measurement]")?;
     if !rows.is_empty() {
         let measured = store::load_measurements(&state.slug);
+        state.set_measured(measured.clone());
+        // The bench module says when it has measured (and saved) something new.
+        let s = state.clone();
+        dom::on(&article, "lb-measured", move |_| {
+            s.set_measured(store::load_measurements(&s.slug));
+        })?;
         for row in rows {
             let v = row.get_attribute("data-measurement").and_then(|n| measured.get(&n).copied());
             if let (Some(v), Some(cell)) = (v, row.query_selector(".lb-measured")?) {

@@ -28,6 +28,8 @@ pub struct LabState {
     pub student: String,
     progress: RefCell<LabProgress>,
     workbench: RefCell<Option<Expr>>,
+    /// What the lab's bench has measured (kept by the bench module, read from storage).
+    measured: RefCell<Env>,
     save: Saver,
 }
 
@@ -62,6 +64,7 @@ impl LabState {
             student,
             progress: RefCell::new(progress),
             workbench: RefCell::new(None),
+            measured: RefCell::new(Env::new()),
             save,
         }
     }
@@ -75,6 +78,25 @@ impl LabState {
     pub fn update(&self, f: impl FnOnce(&mut LabProgress)) {
         f(&mut self.progress.borrow_mut());
         (self.save)(&self.slug, &self.progress.borrow());
+    }
+
+    /// Replaces the bench's measurements (on loading the page, and each time the bench
+    /// measures).
+    pub fn set_measured(&self, m: Env) {
+        *self.measured.borrow_mut() = m;
+    }
+
+    /// Whether the bench has measured `name`.
+    pub fn has_measured(&self, name: &str) -> bool {
+        self.measured.borrow().contains_key(name)
+    }
+
+    /// The values an answer is checked with: the parameters in use and the bench's
+    /// measurements, so that an exercise can compare a student's numbers with their own data.
+    pub fn answer_env(&self) -> Env {
+        let mut env = self.values.clone();
+        env.extend(self.measured.borrow().iter().map(|(k, v)| (k.clone(), *v)));
+        env
     }
 
     /// Whether some parameter has per-student numbers.
@@ -147,6 +169,12 @@ mod tests {
         assert_eq!(saved[1].1.workbench, "2/(s+1)");
         assert_eq!(st.progress().workbench, "2/(s+1)");
         assert!(st.workbench().is_some());
+        // Measurements join the values answers are checked with.
+        assert!(!st.has_measured("V_dead_pos"));
+        st.set_measured([("V_dead_pos".to_string(), 0.34)].into_iter().collect());
+        assert!(st.has_measured("V_dead_pos"));
+        let env = st.answer_env();
+        assert_eq!((env["K"], env["V_dead_pos"]), (2.42, 0.34));
     }
 
     #[test]

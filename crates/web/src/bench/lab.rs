@@ -533,8 +533,16 @@ impl LabBench {
         for Measured { name, value, .. } in &out.measured {
             self.measured.insert(name.clone(), *value);
         }
-        if let Err(e) = crate::store::save_measurements(&self.slug, &self.measured) {
-            self.say(Level::Error, &format!("The measurements could not be saved: {e}."));
+        match crate::store::save_measurements(&self.slug, &self.measured) {
+            Ok(()) => {
+                // The lab module checks answers against them.
+                if let Ok(Some(article)) =
+                    dom::document().map(|d| d.query_selector("article.lb-lab").ok().flatten())
+                {
+                    let _ = dom::emit(&article, "lb-measured", &[]);
+                }
+            }
+            Err(e) => self.say(Level::Error, &format!("The measurements could not be saved: {e}.")),
         }
         self.show_measured(i);
         let text = if out.measured.is_empty() {
