@@ -35,9 +35,12 @@ test('a student ID changes the numbers and the checker follows', async () => {
   // An answer that depends on a changed parameter: the student's value is right, the default
   // one is wrong.
   let tested = 0;
+  // Exercises on the student's own bench data are checked in labbench.test.mjs.
+  const measurements = await page.$$eval('tr[data-measurement]', (rs) => rs.map((r) => r.dataset.measurement));
+  const ownData = (answer) => measurements.some((m) => new RegExp(`\\b${m}\\b`).test(answer));
   for (const ex of await page.$$('section.lb-exercise')) {
     const spec = JSON.parse(await ex.getAttribute('data-spec'));
-    if (!spec.answer) continue;
+    if (!spec.answer || ownData(spec.answer)) continue;
     const theirs = await evaluate(page, spec.answer, mine);
     const standard = await evaluate(page, spec.answer, defaults);
     if (accepts(spec.tolerance, theirs, standard)) continue;
