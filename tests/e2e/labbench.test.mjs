@@ -121,3 +121,33 @@ test('hexamotor-velocity.html: an experiment that needs an earlier measurement s
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('hexamotor-velocity.html: in the motor test the voltage moves while the motor turns', async () => {
+  const { page, problems } = await open(site.browser.context, site.server.url + 'hexamotor-velocity.html', site.server.url);
+  await page.click('[data-bench-connect="virtual"]');
+  await page.waitForSelector('.lb-bench-state[data-state="ready"]', { timeout: 20000 });
+  await page.click('.lb-bench-arm');
+  await page.waitForSelector('.lb-bench-armed[data-armed="true"]');
+  const slider = '#exp-full-forward input.lb-experiment-level-input';
+  assert.equal(await page.inputValue(slider), '12');
+  await page.click('#exp-full-forward .lb-experiment-run');
+  await page.waitForSelector('#exp-full-forward .lb-experiment-status[data-state="running"]');
+  await page.waitForTimeout(800);
+  await page.$eval(slider, (i) => {
+    i.value = '6';
+    i.dispatchEvent(new Event('input', { bubbles: true }));
+  });
+  assert.match(await page.textContent('#exp-full-forward .lb-experiment-level-value'), /^6 V$/);
+  await page.waitForSelector('#exp-full-forward .lb-experiment-status[data-state="done"]', { timeout: 20000 });
+  const csv = await download(page, () => page.click('#exp-full-forward [data-format="csv"]'));
+  const rows = csv.bytes.toString('utf8').split('\n').filter((l) => /^[0-9.]/.test(l)).map((l) => l.split(','));
+  const levels = new Set(rows.map((r) => Number(r[4])));
+  assert.ok(levels.has(12) && levels.has(6), `setpoints ${[...levels]}`);
+  // The last samples turn at the 6 V speed, K·(6 − 0.28) (8-bit PWM: 6.024 V).
+  const tail = rows.slice(-20).map((r) => Number(r[5]));
+  const mean = tail.reduce((a, b) => a + b, 0) / tail.length;
+  assert.ok(Math.abs(mean - K * (6.024 - 0.28)) < 0.1 * K * 6, `speed at 6 V: ${mean}`);
+  assert.ok((await measured(page, 'w_full_pos')) > 1.5 * mean, 'the largest speed is the 12 V one');
+  assert.deepEqual(problems, []);
+  await page.close();
+});

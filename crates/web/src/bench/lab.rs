@@ -38,6 +38,8 @@ struct ExpCtl {
     exports: Element,
     /// The last recording and what its first run ran.
     last: Option<(Samples, Option<Experiment>)>,
+    /// A constant signal's level, changeable while the run goes on.
+    level: Option<web_sys::HtmlInputElement>,
 }
 
 struct LabBench {
@@ -131,6 +133,33 @@ fn build() -> Res<AppRef> {
         status.set_attribute("role", "status")?;
         status.set_attribute("data-state", "idle")?;
         controls.append_child(&run)?;
+        let level = if spec.signal == loopbook_labs::SignalShape::Constant {
+            let unit = spec.loop_kind.unit();
+            let bound = if unit == "V" { 12.0 } else { 40.0 };
+            let label = dom::el("label", "lb-experiment-level")?;
+            label.append_child(dom::text_el("span", "", &format!("level ({unit})"))?.as_ref())?;
+            let input = dom::input(&dom::el("input", "lb-experiment-level-input")?)?;
+            input.set_type("range");
+            input.set_min(&format!("{}", -bound));
+            input.set_max(&format!("{bound}"));
+            input.set_step("0.1");
+            let start =
+                spec.level.as_ref().and_then(loopbook_labs::Scalar::as_number).unwrap_or(0.0);
+            input.set_value(&format!("{start}"));
+            let shown =
+                dom::text_el("output", "lb-experiment-level-value", &format!("{start} {unit}"))?;
+            label.append_child(&input)?;
+            label.append_child(&shown)?;
+            controls.append_child(&label)?;
+            let i2 = input.clone();
+            let unit = unit.to_string();
+            dom::on(&input, "input", move |_| {
+                shown.set_text_content(Some(&format!("{} {unit}", i2.value())));
+            })?;
+            Some(input)
+        } else {
+            None
+        };
         controls.append_child(&status)?;
         let plan = el.query_selector(".lb-experiment-plan")?;
         match plan {
@@ -152,7 +181,7 @@ fn build() -> Res<AppRef> {
         }
         dom::set_hidden(&exports, true)?;
         chart_box.after_with_node_1(&exports)?;
-        experiments.push(ExpCtl { spec, root: el, run, status, chart, exports, last: None });
+        experiments.push(ExpCtl { spec, root: el, run, status, chart, exports, last: None, level });
     }
     let measured = crate::store::load_measurements(&slug);
     let app: AppRef = Rc::new(App {
@@ -253,6 +282,21 @@ fn wire(app: &AppRef) -> Res<()> {
             let a = app.clone();
             dom::on(&button, "click", move |_| with(&a, |b, _| b.export(i, &format)))?;
         }
+    }
+    let levels: Vec<(usize, web_sys::HtmlInputElement)> = {
+        let b = app.bench.borrow();
+        b.experiments.iter().enumerate().filter_map(|(i, e)| Some((i, e.level.clone()?))).collect()
+    };
+    for (i, input) in levels {
+        let a = app.clone();
+        let inp = input.clone();
+        dom::on(&input, "input", move |_| {
+            let Ok(v) = inp.value().parse::<f32>() else { return };
+            with(&a, |b, app| {
+                b.set_level(i, v);
+                b.settle(app);
+            })
+        })?;
     }
     for (i, run) in runs.iter().enumerate() {
         let a = app.clone();
@@ -437,12 +481,30 @@ impl LabBench {
         v
     }
 
+    /// Moves experiment `i`'s level while it runs (the slider before a run sets where it starts).
+    fn set_level(&mut self, i: usize, level: f32) {
+        if let Some((j, runner)) = self.running.as_mut()
+            && *j == i
+        {
+            runner.set_level(level, &mut self.session);
+        }
+    }
+
     fn start(&mut self, i: usize) {
         if self.running.is_some() {
             self.say(Level::Warn, "Another experiment is running: stop it first.");
             return;
         }
-        let Some(spec) = self.experiments.get(i).map(|e| e.spec.clone()) else { return };
+        let Some(mut spec) = self.experiments.get(i).map(|e| e.spec.clone()) else { return };
+        // A constant signal starts where its slider is.
+        if let Some(v) = self
+            .experiments
+            .get(i)
+            .and_then(|e| e.level.as_ref())
+            .and_then(|l| l.value().parse::<f64>().ok())
+        {
+            spec.level = Some(loopbook_labs::Scalar::Number(v));
+        }
         let values = self.values();
         match Runner::start(&spec, &values, &mut self.session) {
             Ok(r) => {

@@ -210,6 +210,19 @@ impl Runner {
         Ok(Runner { spec: spec.clone(), runs, current: 0, starts: vec![0.0] })
     }
 
+    /// Changes the level of a running constant signal (the motor test's voltage, moved while
+    /// the motor turns): the device takes the new mode at once. Returns whether it applied
+    /// (not for other signals).
+    pub fn set_level(&mut self, level: f32, session: &mut Session) -> bool {
+        let Some(run) = self.runs.get_mut(self.current) else { return false };
+        if !matches!(run.experiment.shape, Shape::Constant { .. }) {
+            return false;
+        }
+        run.experiment.shape = Shape::Constant { level };
+        session.run(&run.experiment);
+        true
+    }
+
     /// What the first run ran (the recording's signal and controller).
     pub fn first(&self) -> Option<Experiment> {
         self.runs.first().map(|r| r.experiment)
@@ -554,6 +567,35 @@ mod tests {
         let e = get(&m, "ess_kp1");
         let theory = 15.0 / (1.0 + values["K_07"]);
         assert!((e - theory).abs() < 0.05 * theory, "e_ss = {e}, theory {theory}");
+    }
+
+    #[test]
+    fn the_motor_tests_voltage_moves_while_it_runs() {
+        let mut rig = armed();
+        let s = spec(
+            r#"{"id":"motor","title":"t","loop":"open","signal":"constant","level":12,
+                "duration":2,"analysis":"extremes",
+                "measurements":[{"output":"w_max","name":"w_top"}]}"#,
+        );
+        let mut runner = Runner::start(&s, &Env::new(), &mut rig.page).unwrap();
+        rig.flush();
+        rig.run_ms(1000.0);
+        assert!(runner.set_level(6.0, &mut rig.page));
+        rig.flush();
+        while runner.poll(&mut rig.page) != Progress::Done {
+            rig.flush();
+            rig.run_ms(20.0);
+        }
+        let rec = rig.page.recording().unwrap();
+        let levels: Vec<f32> = rec.points.iter().map(|p| p.setpoint).collect();
+        assert!(levels.contains(&12.0) && levels.contains(&6.0), "both levels ran");
+        // At the end the motor has slowed to the 6 V speed, K·(6 − Coulomb).
+        let last = f64::from(rec.points.last().unwrap().device_velocity_rad_s);
+        let expect = hm::K_RAD_S_PER_V * (6.0 - hm::COULOMB_V);
+        assert!((last - expect).abs() < 0.1 * expect, "{last} rad/s, model {expect}");
+        let out = runner.finish(&mut rig.page).unwrap();
+        let top = out.measured[0].value;
+        assert!(top > 1.5 * expect, "the largest speed was the 12 V one: {top}");
     }
 
     #[test]
