@@ -41,15 +41,15 @@ if (page === 'lab' && !/^loopbook_lab[a-z_]*$/.test(module)) {
 // first click on a connect button. The port chooser must open inside the click, so for the
 // Arduino the request is made here and handed over.
 const bar = document.querySelector('.lb-bench-bar');
+let bench = null;
+const load = () => {
+  bench ??= import('./pkg/loopbook_bench.js').then(async (m) => {
+    await m.default();
+    return m;
+  });
+  return bench;
+};
 if (bar) {
-  let bench = null;
-  const load = () => {
-    bench ??= import('./pkg/loopbook_bench.js').then(async (m) => {
-      await m.default();
-      return m;
-    });
-    return bench;
-  };
   for (const button of bar.querySelectorAll('[data-bench-connect]')) {
     button.addEventListener('click', () => {
       const kind = button.dataset.benchConnect;
@@ -61,12 +61,58 @@ if (bar) {
         }
         port = navigator.serial.requestPort();
       }
-      load()
-        .then((m) => m.lab_bench_mount(kind, port))
+      Promise.all([load(), import('./recordings.js')])
+        .then(([m, journal]) => m.lab_bench_mount(kind, port, journal))
         .catch((err) => {
           banner('The bench could not start: ' + String(err && err.message ? err.message : err));
           console.error(err);
         });
     });
   }
+}
+
+// Recordings that an earlier visit left unfinished (a reload, a crash, a closed tab mid-run):
+// offered under the bar until saved or discarded.
+if (bar && 'indexedDB' in window) {
+  const lab = document.querySelector('article.lb-lab')?.dataset.lab || '';
+  import('./recordings.js')
+    .then((journal) => journal.interrupted(lab).then((runs) => ({ journal, runs })))
+    .then(({ journal, runs }) => {
+      for (const run of runs) {
+        const samples = Math.floor(run.data.length / 7);
+        if (samples === 0) {
+          journal.remove(run.key);
+          continue;
+        }
+        const p = document.createElement('p');
+        p.className = 'lb-bench-recovered';
+        p.setAttribute('role', 'status');
+        p.dataset.key = run.key;
+        p.dataset.samples = String(samples);
+        p.append(`A recording was interrupted and kept: ${run.title} (${samples} samples, started ${run.date}). `);
+        const name = `${lab}-${run.exp}-recovered`;
+        for (const [format, label] of [['csv', 'Save as CSV'], ['json', 'JSON'], ['mat', 'MAT-file']]) {
+          const b = document.createElement('button');
+          b.type = 'button';
+          b.className = 'lb-btn';
+          b.dataset.format = format;
+          b.textContent = label;
+          b.addEventListener('click', () =>
+            load()
+              .then((m) => m.lab_bench_save_recovered(run.meta, run.data, format, name))
+              .catch((err) => banner('The recording could not be saved: ' + String(err && err.message ? err.message : err))),
+          );
+          p.append(b);
+        }
+        const drop = document.createElement('button');
+        drop.type = 'button';
+        drop.className = 'lb-btn';
+        drop.dataset.discard = '';
+        drop.textContent = 'Discard';
+        drop.addEventListener('click', () => journal.remove(run.key).then(() => p.remove()));
+        p.append(drop);
+        bar.after(p);
+      }
+    })
+    .catch((err) => banner('The recordings kept in this browser could not be read: ' + String(err && err.message ? err.message : err)));
 }

@@ -151,3 +151,40 @@ test('hexamotor-velocity.html: in the motor test the voltage moves while the mot
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('hexamotor-velocity.html: a run cut short by a reload is kept and offered again', async () => {
+  const { page, problems } = await open(site.browser.context, site.server.url + 'hexamotor-velocity.html', site.server.url);
+  await page.click('[data-bench-connect="virtual"]');
+  await page.waitForSelector('.lb-bench-state[data-state="ready"]', { timeout: 20000 });
+  await page.click('.lb-bench-arm');
+  await page.waitForSelector('.lb-bench-armed[data-armed="true"]');
+  await page.click('#exp-dead-zone-forward .lb-experiment-run');
+  await page.waitForSelector('#exp-dead-zone-forward .lb-experiment-status[data-state="running"]');
+  await page.waitForTimeout(3000);
+  // The tab goes away mid-run (here: a reload).
+  await page.reload();
+  await page.waitForSelector('body[data-ready="true"]');
+  await page.waitForSelector('.lb-bench-recovered', { timeout: 10000 });
+  const samples = Number(await page.getAttribute('.lb-bench-recovered', 'data-samples'));
+  // 3 s at 200 Hz, less at most the batch in flight (20 ms of pumping).
+  assert.ok(samples >= 540, `${samples} samples kept`);
+  assert.match(await page.textContent('.lb-bench-recovered'), /Dead zone forwards/);
+  const csv = await download(page, () => page.click('.lb-bench-recovered [data-format="csv"]'));
+  assert.equal(csv.name, 'hexamotor-velocity-dead-zone-forward-recovered.csv');
+  const text = csv.bytes.toString('utf8');
+  assert.match(text, /\n# notes: recovered from the browser's journal/);
+  assert.match(text, /\n# signal\.kind: ramp\n/);
+  const rows = text.split('\n').filter((l) => /^[0-9.]/.test(l));
+  assert.equal(rows.length, samples);
+  const mat = await download(page, () => page.click('.lb-bench-recovered [data-format="mat"]'));
+  assert.equal(mat.bytes.subarray(0, 19).toString('latin1'), 'MATLAB 5.0 MAT-file');
+  // Discarded, it is not offered again.
+  await page.click('.lb-bench-recovered [data-discard]');
+  await page.waitForSelector('.lb-bench-recovered', { state: 'detached' });
+  await page.reload();
+  await page.waitForSelector('body[data-ready="true"]');
+  await page.waitForTimeout(500);
+  assert.equal(await page.$('.lb-bench-recovered'), null);
+  assert.deepEqual(problems, []);
+  await page.close();
+});

@@ -85,9 +85,33 @@ mod serial;
 /// the click. Called by `main.js`, which loads this module only then.
 #[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
 #[wasm_bindgen]
-pub fn lab_bench_mount(kind: &str, port: Option<js_sys::Promise>) -> Result<(), JsError> {
+pub fn lab_bench_mount(
+    kind: &str,
+    port: Option<js_sys::Promise>,
+    journal: JsValue,
+) -> Result<(), JsError> {
     panic::install();
-    bench::mount_lab(kind, port).map_err(|e| JsError::new(&e.0))
+    bench::mount_lab(kind, port, Some(journal)).map_err(|e| JsError::new(&e.0))
+}
+
+/// Saves a recording that the browser's journal kept from an interrupted run (`meta` and
+/// `data` as `www/recordings.js` returns them) as a file in `format` (`csv`, `json`, `mat`),
+/// named after `name`.
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
+#[wasm_bindgen]
+pub fn lab_bench_save_recovered(
+    meta: &str,
+    data: &[f64],
+    format: &str,
+    name: &str,
+) -> Result<(), JsError> {
+    panic::install();
+    let fmt = loopbook_recording::Format::from_name(&format!("x.{format}"))
+        .map_err(|e| JsError::new(&e.to_string()))?;
+    let bytes = bench::export::recovered(meta, data, fmt).map_err(|e| JsError::new(&e))?;
+    let mime = if format == "mat" { "application/octet-stream" } else { "text/plain" };
+    dom::download_bytes(&format!("{name}.{}", fmt.extension()), mime, &bytes)
+        .map_err(|e| JsError::new(&e.0))
 }
 
 /// Brings the bench page to life: called once by `bench.js` after the module is loaded. Marks

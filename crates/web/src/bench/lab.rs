@@ -42,8 +42,56 @@ struct ExpCtl {
     level: Option<web_sys::HtmlInputElement>,
 }
 
+/// The browser's journal of recordings (`www/recordings.js`, IndexedDB): each batch of samples
+/// is written as it arrives.
+struct Journal {
+    js: wasm_bindgen::JsValue,
+    /// The recording being written, and how many of its samples are written.
+    key: Option<String>,
+    saved: usize,
+    /// Failures reported by the browser (a full disk), shown at the next settle.
+    errors: Rc<RefCell<Vec<String>>>,
+}
+
+impl Journal {
+    /// Calls `name(args…)` of the journal module; a rejection lands in `errors`.
+    fn call(&self, name: &str, args: &[wasm_bindgen::JsValue]) {
+        use wasm_bindgen::JsCast;
+        let f = js_sys::Reflect::get(&self.js, &name.into())
+            .ok()
+            .and_then(|f| f.dyn_into::<js_sys::Function>().ok());
+        let Some(f) = f else {
+            self.errors.borrow_mut().push(format!("the journal has no `{name}`"));
+            return;
+        };
+        let list = js_sys::Array::new();
+        for a in args {
+            list.push(a);
+        }
+        match f.apply(&wasm_bindgen::JsValue::NULL, &list) {
+            Ok(p) => {
+                if let Ok(p) = p.dyn_into::<js_sys::Promise>() {
+                    let errors = self.errors.clone();
+                    let on_err =
+                        wasm_bindgen::closure::Closure::once(move |e: wasm_bindgen::JsValue| {
+                            let text = js_sys::Reflect::get(&e, &"message".into())
+                                .ok()
+                                .and_then(|m| m.as_string())
+                                .unwrap_or_else(|| format!("{e:?}"));
+                            errors.borrow_mut().push(text);
+                        });
+                    let _ = p.catch(&on_err);
+                    on_err.forget();
+                }
+            }
+            Err(e) => self.errors.borrow_mut().push(format!("{e:?}")),
+        }
+    }
+}
+
 struct LabBench {
     slug: String,
+    journal: Option<Journal>,
     session: Session,
     link: Option<Link>,
     link_id: u32,
@@ -89,12 +137,16 @@ thread_local! {
 /// Brings the lab page's bench to life and connects: `kind` is `virtual` or `serial` (then
 /// `port` is the `requestPort()` promise that `main.js` made inside the click). A second call
 /// (the other button, after a disconnect) connects again on the same state.
-pub fn mount(kind: &str, port: Option<js_sys::Promise>) -> Res<()> {
+pub fn mount(
+    kind: &str,
+    port: Option<js_sys::Promise>,
+    journal: Option<wasm_bindgen::JsValue>,
+) -> Res<()> {
     let existing = APP.with(|a| a.borrow().clone());
     let app = match existing {
         Some(app) => app,
         None => {
-            let app = build()?;
+            let app = build(journal)?;
             APP.with(|a| *a.borrow_mut() = Some(app.clone()));
             app
         }
@@ -110,7 +162,7 @@ pub fn mount(kind: &str, port: Option<js_sys::Promise>) -> Res<()> {
     Ok(())
 }
 
-fn build() -> Res<AppRef> {
+fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
     let doc = dom::document()?;
     let article = doc.query_selector("article.lb-lab")?.ok_or("the page has no lab")?;
     let slug = article.get_attribute("data-lab").unwrap_or_default();
@@ -187,6 +239,12 @@ fn build() -> Res<AppRef> {
     let app: AppRef = Rc::new(App {
         bench: RefCell::new(LabBench {
             slug,
+            journal: journal.filter(|j| !j.is_undefined() && !j.is_null()).map(|js| Journal {
+                js,
+                key: None,
+                saved: 0,
+                errors: Rc::new(RefCell::new(Vec::new())),
+            }),
             session: Session::new(),
             link: None,
             link_id: 0,
@@ -443,6 +501,7 @@ impl LabBench {
     fn abandon(&mut self, why: &str) {
         if let Some((i, runner)) = self.running.take() {
             self.session.stop_recording();
+            self.journal_end("stopped");
             self.keep(i, runner.first());
             self.set_status(i, "stopped", &format!("Not finished ({why}): nothing was measured."));
         }
@@ -509,6 +568,7 @@ impl LabBench {
         match Runner::start(&spec, &values, &mut self.session) {
             Ok(r) => {
                 let total = r.total_s();
+                self.journal_begin(i, r.first());
                 self.running = Some((i, r));
                 self.set_status(i, "running", &format!("Running… 0 of {} s.", num(total, 3)));
             }
@@ -518,6 +578,7 @@ impl LabBench {
 
     /// Moves the running experiment on; at its end, analyses and shows the results.
     fn poll(&mut self) {
+        self.journal_write();
         let Some((i, runner)) = self.running.as_mut() else { return };
         let i = *i;
         match runner.poll(&mut self.session) {
@@ -533,6 +594,7 @@ impl LabBench {
                 let Some((_, runner)) = self.running.take() else { return };
                 let first = runner.first();
                 let result = runner.finish(&mut self.session);
+                self.journal_end("complete");
                 self.flush();
                 self.keep(i, first);
                 self.draw(i);
@@ -541,6 +603,69 @@ impl LabBench {
                     Err(e) => self.set_status(i, "failed", &format!("Recorded, but: {e}.")),
                 }
             }
+        }
+    }
+
+    /// Opens the journal's entry for experiment `i`'s recording.
+    fn journal_begin(&mut self, i: usize, first: Option<Experiment>) {
+        let Some(e) = self.experiments.get(i) else { return };
+        let date = String::from(js_sys::Date::new_0().to_iso_string());
+        let about = About {
+            label: e.spec.title.clone(),
+            lab: self.slug.clone(),
+            experiment: e.spec.id.clone(),
+            date: date.clone(),
+            virtual_bench: matches!(self.link, Some(Link::Virtual(_))),
+            vel_filter_s: 0.05,
+            notes: String::new(),
+        };
+        let meta = super::export::JournalMeta {
+            about,
+            device: self.session.hello().map(super::export::Device::from),
+            experiment: first.as_ref().map(super::export::encode_experiment),
+        };
+        let key = format!("{}/{}/{date}", self.slug, e.spec.id);
+        let (Some(j), Ok(meta)) = (self.journal.as_mut(), serde_json::to_string(&meta)) else {
+            return;
+        };
+        let run = js_sys::Object::new();
+        for (k, v) in [
+            ("key", key.as_str()),
+            ("lab", self.slug.as_str()),
+            ("exp", e.spec.id.as_str()),
+            ("title", e.spec.title.as_str()),
+            ("date", date.as_str()),
+            ("meta", meta.as_str()),
+        ] {
+            let _ = js_sys::Reflect::set(&run, &k.into(), &v.into());
+        }
+        j.call("begin", &[run.into()]);
+        j.key = Some(key);
+        j.saved = 0;
+    }
+
+    /// Writes the samples that arrived since the last write, as one batch.
+    fn journal_write(&mut self) {
+        let (Some(j), Some(rec)) = (self.journal.as_mut(), self.session.recording()) else {
+            return;
+        };
+        let Some(key) = j.key.clone() else { return };
+        let new = rec.points.get(j.saved..).unwrap_or_default();
+        if new.is_empty() {
+            return;
+        }
+        let data = js_sys::Float64Array::from(super::export::encode_points(new).as_slice());
+        j.saved = rec.points.len();
+        j.call("append", &[key.into(), data.into()]);
+    }
+
+    /// Writes the last samples and closes the entry as `state`.
+    fn journal_end(&mut self, state: &str) {
+        self.journal_write();
+        if let Some(j) = self.journal.as_mut()
+            && let Some(key) = j.key.take()
+        {
+            j.call("end", &[key.into(), state.into()]);
         }
     }
 
@@ -579,7 +704,8 @@ impl LabBench {
             Format::Json => "application/json",
             Format::Mat => "application/octet-stream",
         };
-        match recording(samples, first.as_ref(), self.session.hello(), &about)
+        let device = self.session.hello().map(super::export::Device::from);
+        match recording(samples, first.as_ref(), device.as_ref(), &about)
             .and_then(|r| bytes(&r, fmt))
         {
             Ok(b) => {
@@ -671,6 +797,17 @@ impl LabBench {
     /// After anything happened: send, show the messages and the controls.
     fn settle(&mut self, _app: &AppRef) {
         self.flush();
+        let failed: Vec<String> = self
+            .journal
+            .as_ref()
+            .map(|j| j.errors.borrow_mut().drain(..).collect())
+            .unwrap_or_default();
+        if let Some(e) = failed.last() {
+            self.say(
+                Level::Error,
+                &format!("The recording is not being kept in the browser ({e}): save it as a file when the run ends."),
+            );
+        }
         for Notice { level, text } in self.session.take_notices() {
             self.say(level, &text);
         }
