@@ -71,48 +71,14 @@ if (bar) {
   }
 }
 
-// Recordings that an earlier visit left unfinished (a reload, a crash, a closed tab mid-run):
-// offered under the bar until saved or discarded.
+// Recordings that an earlier visit left unfinished (a reload, a crash, a closed tab mid-run)
+// are offered under the bar; the journal's code loads only when this browser has one.
 if (bar && 'indexedDB' in window) {
   const lab = document.querySelector('article.lb-lab')?.dataset.lab || '';
-  import('./recordings.js')
-    .then((journal) => journal.interrupted(lab).then((runs) => ({ journal, runs })))
-    .then(({ journal, runs }) => {
-      for (const run of runs) {
-        const samples = Math.floor(run.data.length / 7);
-        if (samples === 0) {
-          journal.remove(run.key);
-          continue;
-        }
-        const p = document.createElement('p');
-        p.className = 'lb-bench-recovered';
-        p.setAttribute('role', 'status');
-        p.dataset.key = run.key;
-        p.dataset.samples = String(samples);
-        p.append(`A recording was interrupted and kept: ${run.title} (${samples} samples, started ${run.date}). `);
-        const name = `${lab}-${run.exp}-recovered`;
-        for (const [format, label] of [['csv', 'Save as CSV'], ['json', 'JSON'], ['mat', 'MAT-file']]) {
-          const b = document.createElement('button');
-          b.type = 'button';
-          b.className = 'lb-btn';
-          b.dataset.format = format;
-          b.textContent = label;
-          b.addEventListener('click', () =>
-            load()
-              .then((m) => m.lab_bench_save_recovered(run.meta, run.data, format, name))
-              .catch((err) => banner('The recording could not be saved: ' + String(err && err.message ? err.message : err))),
-          );
-          p.append(b);
-        }
-        const drop = document.createElement('button');
-        drop.type = 'button';
-        drop.className = 'lb-btn';
-        drop.dataset.discard = '';
-        drop.textContent = 'Discard';
-        drop.addEventListener('click', () => journal.remove(run.key).then(() => p.remove()));
-        p.append(drop);
-        bar.after(p);
-      }
-    })
+  const has = indexedDB.databases
+    ? indexedDB.databases().then((dbs) => dbs.some((d) => d.name === 'loopbook-recordings'))
+    : Promise.resolve(true);
+  has
+    .then((yes) => yes && import('./recordings.js').then((journal) => journal.offer(bar, lab, load)))
     .catch((err) => banner('The recordings kept in this browser could not be read: ' + String(err && err.message ? err.message : err)));
 }

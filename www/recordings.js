@@ -105,3 +105,44 @@ export async function interrupted(lab) {
   }
   return runs;
 }
+
+/// Offers each interrupted recording of `lab` after the bench bar: save as CSV, JSON or
+/// MAT-file (through the bench module, which `load()` brings), or discard.
+export async function offer(bar, lab, load) {
+  for (const run of await interrupted(lab)) {
+    const samples = Math.floor(run.data.length / 7);
+    if (samples === 0) {
+      await remove(run.key);
+      continue;
+    }
+    const p = document.createElement('p');
+    p.className = 'lb-bench-recovered';
+    p.setAttribute('role', 'status');
+    p.dataset.key = run.key;
+    p.dataset.samples = String(samples);
+    p.append(`A recording was interrupted and kept: ${run.title} (${samples} samples, started ${run.date}). `);
+    const said = document.createElement('span');
+    const name = `${lab}-${run.exp}-recovered`;
+    for (const [format, label] of [['csv', 'Save as CSV'], ['json', 'JSON'], ['mat', 'MAT-file']]) {
+      const b = document.createElement('button');
+      b.type = 'button';
+      b.className = 'lb-btn';
+      b.dataset.format = format;
+      b.textContent = label;
+      b.addEventListener('click', () =>
+        load()
+          .then((m) => m.lab_bench_save_recovered(run.meta, run.data, format, name))
+          .catch((err) => (said.textContent = ' Not saved: ' + String(err && err.message ? err.message : err))),
+      );
+      p.append(b);
+    }
+    const drop = document.createElement('button');
+    drop.type = 'button';
+    drop.className = 'lb-btn';
+    drop.dataset.discard = '';
+    drop.textContent = 'Discard';
+    drop.addEventListener('click', () => remove(run.key).then(() => p.remove()));
+    p.append(drop, said);
+    bar.after(p);
+  }
+}
