@@ -104,8 +104,8 @@ pub enum Analysis {
     Sweep,
     /// The mean error at the end of each plateau of a pulse train: output `e_ss`.
     SteadyError,
-    /// Peak and settling time of the last step of the reference: outputs `t_peak`, `t_settle`,
-    /// `overshoot_pct`.
+    /// Peak and settling time of the response to the first rise of the reference (a pulse
+    /// train's first pulse, or a step): outputs `t_peak`, `t_settle`, `overshoot_pct`.
     StepInfo,
 }
 

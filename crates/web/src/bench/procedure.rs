@@ -361,7 +361,17 @@ pub fn analyse(
         }
         Analysis::SteadyError => vec![("e_ss", steady_error(&t, &r, &w)?)],
         Analysis::StepInfo => {
-            return Err("the step-info analysis of a recording is not available yet".into());
+            let i = first_rise(&t, &r, &w)?;
+            vec![
+                ("t_peak", i.peak_time.ok_or("the response has no peak inside the first pulse")?),
+                (
+                    "t_settle",
+                    i.settling_time.ok_or(
+                        "the response does not settle within 2 % inside the first pulse: lengthen the pulse, or tune the loop",
+                    )?,
+                ),
+                ("overshoot_pct", i.overshoot_pct.unwrap_or(0.0)),
+            ]
         }
     };
     let measured = spec
@@ -376,6 +386,27 @@ pub fn analyse(
         })
         .collect();
     Ok(Outcome { measured, rows })
+}
+
+/// sim-core's step metrics of the response to the first rise of the reference to its largest
+/// level, up to where the reference leaves it (a pulse train's first pulse, or a step), with
+/// time from the rise and the speed at the rise as the initial value.
+fn first_rise(t: &[f64], r: &[f64], w: &[f64]) -> Result<sim_core::response::StepInfo, String> {
+    let top = r.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let start = (1..r.len())
+        .find(|&k| r.get(k) == Some(&top) && r.get(k - 1).is_some_and(|&p| p < top))
+        .ok_or("the reference never rises in this recording")?;
+    let end = (start..r.len()).find(|&k| r.get(k) != Some(&top)).unwrap_or(r.len());
+    let (Some(ts), Some(ws)) = (t.get(start..end), w.get(start..end)) else {
+        return Err("the rise lies outside the recording".into());
+    };
+    let t0 = ts.first().copied().unwrap_or(0.0);
+    let tt: Vec<f64> = ts.iter().map(|x| x - t0).collect();
+    let opts = sim_core::response::StepInfoOptions {
+        y_init: ws.first().copied(),
+        ..sim_core::response::StepInfoOptions::default()
+    };
+    sim_core::response::stepinfo_data(&tt, ws, &opts).map_err(|e| e.to_string())
 }
 
 /// The mean error `r − ω` over the last quarter of each plateau of the reference at its
@@ -596,6 +627,40 @@ mod tests {
         let out = runner.finish(&mut rig.page).unwrap();
         let top = out.measured[0].value;
         assert!(top > 1.5 * expect, "the largest speed was the 12 V one: {top}");
+    }
+
+    #[test]
+    fn the_pi_loops_step_metrics_match_the_model() {
+        // The bonus section's PI gains on the virtual bench, friction fed forward with the
+        // model's Coulomb value.
+        let mut rig = armed();
+        let s = spec(
+            r#"{"id":"pi","title":"t","loop":"velocity","signal":"square","amplitude":15,
+                "period":4,"width":2,"delay":1,"duration":3.5,"kp":0.5,"ki":12,
+                "ff-pos":0.3,"ff-neg":0.3,"analysis":"step-info",
+                "measurements":[{"output":"t_peak","name":"tp"},{"output":"t_settle","name":"ts"},
+                                {"output":"overshoot_pct","name":"os"}]}"#,
+        );
+        let m = run(&mut rig, &s, &Env::new()).measured;
+        // The model: PI around K/(τs + 1), the 0.05 s filter in the feedback path (sim-core).
+        // The virtual motor adds friction, PWM steps and the 200 Hz loop, hence the margins.
+        use sim_core::lti::tf;
+        let g = tf(&[hm::K_RAD_S_PER_V], &[hm::TAU_S, 1.0]).unwrap();
+        let c = tf(&[0.5, 12.0], &[1.0, 0.0]).unwrap();
+        let h = tf(&[1.0], &[0.05, 1.0]).unwrap();
+        let open = sim_core::lti::series(&c, &g).unwrap();
+        let closed = sim_core::lti::feedback(&open, &h, -1.0).unwrap();
+        // The recording is the filtered speed: the model's output through the filter too.
+        let seen = sim_core::lti::series(&closed, &h).unwrap();
+        let model =
+            sim_core::response::stepinfo(&seen, &sim_core::response::StepInfoOptions::default())
+                .unwrap();
+        let (tp, os) = (get(&m, "tp"), get(&m, "os"));
+        let tp_model = model.peak_time.unwrap();
+        let os_model = model.overshoot_pct.unwrap();
+        assert!((tp - tp_model).abs() < 0.2 * tp_model, "t_peak {tp} s, model {tp_model} s");
+        assert!((os - os_model).abs() < 5.0, "overshoot {os} %, model {os_model} %");
+        assert!(get(&m, "ts") > tp, "it settles after its peak");
     }
 
     #[test]
