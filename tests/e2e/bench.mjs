@@ -112,6 +112,17 @@ try {
     console.log(`\n${name} (${file}), cold cache: ${w.rows.length} requests, ${kb(w.raw)} raw, ${kb(w.gzip)} gzip (goal ≤ 300 KB gzip)`);
     for (const r of w.rows) console.log(`  ${r.url.padEnd(40)} ${String(r.raw).padStart(9)} B  ${String(r.gzip).padStart(8)} B gzip`);
   }
+  // sim-core's lsim in the bench module against the same call natively (cargo xtask bench-web
+  // runs crates/sim-core/examples/lsim_timing.rs first and passes its figure).
+  const native = Number(process.env.LOOPBOOK_NATIVE_LSIM_NS || NaN);
+  const { page: bp } = await open(browser.context, server.url + 'bench.html', server.url);
+  const wasmNs = await bp.evaluate(async () => {
+    const m = await import('./pkg/loopbook_bench.js');
+    return m.bench_lsim_ns_per_sample(200000, 7);
+  });
+  await bp.close();
+  const ratio = Number.isFinite(native) ? (wasmNs / native).toFixed(2) : 'n/a (run through cargo xtask bench-web)';
+  console.log(`\nlsim, 200 000 samples, best of 7: wasm ${wasmNs.toFixed(1)} ns/sample, native ${Number.isFinite(native) ? native.toFixed(1) : '?'} ns/sample, ratio ${ratio} (goal ≤ 2)`);
 } finally {
   await browser.close();
   await server.close();

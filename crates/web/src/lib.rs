@@ -114,6 +114,28 @@ pub fn lab_bench_save_recovered(
         .map_err(|e| JsError::new(&e.0))
 }
 
+/// `sim_core::response::lsim` timed in this module, for `cargo xtask bench-web`: the system,
+/// input and hold of `crates/sim-core/examples/lsim_timing.rs` (the native figure it is
+/// compared with in the same run), `samples` long, the best of `repetitions`, in ns per sample.
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
+#[wasm_bindgen]
+pub fn bench_lsim_ns_per_sample(samples: usize, repetitions: usize) -> Result<f64, JsError> {
+    use sim_core::response::{Hold, lsim};
+    let dt = 1e-4;
+    let g = sim_core::lti::tf(&[2.42], &[0.0705 * 0.05, 0.0705 + 0.05, 1.0])
+        .map_err(|e| JsError::new(&e.to_string()))?;
+    let t: Vec<f64> = (0..samples).map(|k| k as f64 * dt).collect();
+    let u: Vec<f64> = t.iter().map(|t| (std::f64::consts::TAU * 5.0 * t).sin()).collect();
+    let mut best = f64::INFINITY;
+    for _ in 0..repetitions.max(1) {
+        let start = dom::now_ms();
+        let r = lsim(&g, &t, &u, Hold::Foh).map_err(|e| JsError::new(&e.to_string()))?;
+        best = best.min(dom::now_ms() - start);
+        std::hint::black_box(&r);
+    }
+    Ok(best * 1e6 / samples.max(1) as f64)
+}
+
 /// Brings the bench page to life: called once by `bench.js` after the module is loaded. Marks
 /// the body with `data-ready="true"` when done.
 #[cfg(any(feature = "bench", not(target_arch = "wasm32")))]

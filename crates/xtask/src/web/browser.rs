@@ -115,11 +115,16 @@ pub fn test(args: &[String]) -> Result<(), String> {
 }
 
 fn run_node(args: &[String], dist: &str) -> Result<(), String> {
+    run_node_with(args, dist, &[])
+}
+
+fn run_node_with(args: &[String], dist: &str, env: &[(&str, &str)]) -> Result<(), String> {
     eprintln!("+ node {} (in tests/e2e, LOOPBOOK_DIST={dist})", args.join(" "));
     let status = std::process::Command::new("node")
         .args(args)
         .current_dir(e2e_dir())
         .env("LOOPBOOK_DIST", dist)
+        .envs(env.iter().copied())
         .status()
         .map_err(|e| format!("could not start node: {e}"))?;
     if status.success() {
@@ -136,9 +141,31 @@ pub fn bench(args: &[String]) -> Result<(), String> {
     let out = target_dir().join("site-bench");
     let dist = build_with(&BuildOptions { out, optimise: true })?;
     let dist_s = path_str(&dist)?.to_string();
+    // sim-core's lsim natively, for the wasm figure bench.mjs measures in the same run.
+    let native = sh::output(
+        "cargo",
+        &[
+            "run",
+            "--quiet",
+            "--release",
+            "-p",
+            "sim-core",
+            "--example",
+            "lsim_timing",
+            "--",
+            "200000",
+            "7",
+        ],
+    )?;
+    let native_ns = native
+        .split("\"lsim_ns_per_sample\":")
+        .nth(1)
+        .and_then(|r| r.split(',').next())
+        .map(str::to_string)
+        .ok_or_else(|| format!("the lsim_timing example printed no figure: {native}"))?;
     let mut node_args = vec!["bench.mjs".to_string()];
     node_args.extend(args.iter().cloned());
-    run_node(&node_args, &dist_s)
+    run_node_with(&node_args, &dist_s, &[("LOOPBOOK_NATIVE_LSIM_NS", native_ns.trim())])
 }
 
 #[cfg(test)]

@@ -74,11 +74,15 @@ pub fn build(args: &[String]) -> Result<PathBuf, String> {
     build_with(&opts)
 }
 
-/// The wasm modules of the site besides the lab pages' own, as (name, package, features): the
-/// in-lab bench page's (feature `bench`), so that a lab page does not download the bench, and
-/// the import module that a lab page loads only when a student imports a file.
-const MODULES: &[(&str, &str, &[&str])] =
-    &[("loopbook_bench", "loopbook-web", &["bench"]), ("loopbook_import", "loopbook-import", &[])];
+/// The wasm modules of the site besides the lab pages' own, as (name, package, features,
+/// fast): the in-lab bench page's (feature `bench`), so that a lab page does not download the
+/// bench, and the import module that a lab page loads only when a student imports a file.
+/// `fast` builds sim-core for speed rather than size: the bench module loads lazily, and its
+/// analyses and `lsim` run near native speed only that way (`cargo xtask bench-web` compares).
+const MODULES: &[(&str, &str, &[&str], bool)] = &[
+    ("loopbook_bench", "loopbook-web", &["bench"], true),
+    ("loopbook_import", "loopbook-import", &[], false),
+];
 
 pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
     let root = sh::root();
@@ -88,16 +92,20 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
     // without the web crate's defaults.
     for (name, features) in site::lab_modules(&root)? {
         let features: Vec<&str> = features.iter().map(String::as_str).collect();
-        built.push((name.clone(), build_wasm(&name, "loopbook-web", &features, false)?));
+        built.push((
+            name.clone(),
+            build_wasm(&name, "loopbook-web", &features, false, false)?,
+            false,
+        ));
     }
-    for (name, package, features) in MODULES {
-        built.push((name.to_string(), build_wasm(name, package, features, true)?));
+    for (name, package, features, fast) in MODULES {
+        built.push((name.to_string(), build_wasm(name, package, features, true, *fast)?, *fast));
     }
     prepare_out_dir(&opts.out)?;
     let pkg = opts.out.join("pkg");
     let pkg_s = path_str(&pkg)?;
     let mut sizes = Vec::new();
-    for (name, wasm) in &built {
+    for (name, wasm, fast) in &built {
         let wasm_s = path_str(wasm)?;
         sh::run(
             &bindgen,
@@ -106,7 +114,7 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
         let bg = pkg.join(format!("{name}_bg.wasm"));
         let raw = file_len(&bg)?;
         if opts.optimise {
-            optimise_wasm(&bg)?;
+            optimise_wasm(&bg, *fast)?;
         }
         let shipped = std::fs::read(&bg).map_err(|e| format!("could not read wasm: {e}"))?;
         sizes.push((name.clone(), raw, shipped.len(), gzip_len(&shipped)));

@@ -9,12 +9,14 @@ use crate::sh;
 
 /// Compiles `package` for wasm32 with `features` and returns a copy of the `.wasm` file named
 /// `<name>.module.wasm` (the lab and bench modules come out of cargo under the same name).
-/// `defaults` keeps the package's default features.
+/// `defaults` keeps the package's default features; `fast` builds sim-core at opt-level 3
+/// (everything else stays optimised for size).
 pub(super) fn build_wasm(
     name: &str,
     package: &str,
     features: &[&str],
     defaults: bool,
+    fast: bool,
 ) -> Result<PathBuf, String> {
     crate::test::ensure_wasm_target()?;
     let features = features.join(",");
@@ -29,6 +31,9 @@ pub(super) fn build_wasm(
         "--profile",
         WASM_PROFILE,
     ];
+    if fast {
+        args.extend_from_slice(&["--config", "profile.wasm-release.package.sim-core.opt-level=3"]);
+    }
     if !defaults {
         args.push("--no-default-features");
     }
@@ -127,7 +132,7 @@ pub fn ensure_wasm_bindgen() -> Result<String, String> {
 }
 
 /// `wasm-opt -Oz` in place, when binaryen is (or can be made) available.
-pub(super) fn optimise_wasm(wasm: &Path) -> Result<(), String> {
+pub(super) fn optimise_wasm(wasm: &Path, fast: bool) -> Result<(), String> {
     if !sh::have("wasm-opt")
         && let Err(e) = sh::apt_install(&["binaryen"])
     {
@@ -140,8 +145,12 @@ pub(super) fn optimise_wasm(wasm: &Path) -> Result<(), String> {
     // the stack comes first in memory and grows down towards address 0, so the lowest kilobyte
     // is only reached by a stack about to overflow. Together they take 2.6 KB off the gzipped
     // lab module.
-    let mut args =
-        vec!["-Oz", "--converge", "--low-memory-unused", "--strip-debug", "--strip-producers"];
+    // A `fast` module gets -O3 instead, which keeps the speed its sim-core was built for.
+    let mut args = if fast {
+        vec!["-O3", "--low-memory-unused", "--strip-debug", "--strip-producers"]
+    } else {
+        vec!["-Oz", "--converge", "--low-memory-unused", "--strip-debug", "--strip-producers"]
+    };
     args.extend_from_slice(WASM_FEATURES);
     let w = path_str(wasm)?;
     let t = path_str(&tmp)?;
