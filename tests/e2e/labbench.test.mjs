@@ -67,6 +67,10 @@ test('hexamotor-velocity.html: the dead zone and a step measured on the virtual 
   assert.equal(await page.getAttribute('#ex-own-ess-theory', 'data-result'), 'wrong');
   const draws = Number((await page.getAttribute('#exp-step-0-7 .lb-chart', 'data-draws')) || 0);
   assert.ok(draws > 0, 'the recording is drawn');
+  // With the fitted model over it, driven by the recorded voltage.
+  const alt = await page.getAttribute('#exp-step-0-7 canvas.lb-plot', 'aria-label');
+  assert.match(alt, /model K_step_07\/\(tau_step_07\*s \+ 1\)/, alt);
+  assert.doesNotMatch(await page.textContent('.lb-bench-message'), /not drawn/);
 
   // The recording saves as CSV and as a MAT-file holding ScopeData (read back by scipy in the
   // recording crate's tests), named after the lab and the experiment.

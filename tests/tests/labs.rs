@@ -467,6 +467,14 @@ fn every_experiment_plans_with_the_measurements_before_it() {
                 for r in &runs {
                     assert!(r.duration_s > 0.0, "{} `{}`", lab.slug(), e.id);
                 }
+                // Its overlays are systems once its own measurements are made too.
+                let mut after = values.clone();
+                for m in &e.measurements {
+                    after.insert(m.name.clone(), 0.3);
+                }
+                for o in &e.overlays {
+                    system(o, &after, &format!("{} `{}` overlay", lab.slug(), e.id));
+                }
                 // A plausible value for each measurement (a dead zone, a gain): what the
                 // experiments after it need is a number under that name.
                 for m in &e.measurements {

@@ -597,11 +597,12 @@ impl LabBench {
                 self.journal_end("complete");
                 self.flush();
                 self.keep(i, first);
-                self.draw(i);
                 match result {
                     Ok(out) => self.record(i, &out),
                     Err(e) => self.set_status(i, "failed", &format!("Recorded, but: {e}.")),
                 }
+                // After the measurements: an overlay may use what this run measured.
+                self.draw(i);
             }
         }
     }
@@ -784,6 +785,21 @@ impl LabBench {
             Axis { include_zero: true, ..Axis::linear("ω measured, and the signal", "") },
         );
         c.series.push(Series::line("ω (rad/s)", Colour::Blue, w));
+        let palette = [Colour::BluishGreen, Colour::Orange, Colour::ReddishPurple];
+        for (k, (src, pts)) in
+            super::procedure::overlays(&e.spec, &self.values(), rec).into_iter().enumerate()
+        {
+            match pts {
+                Ok(p) => c.series.push(Series::line(
+                    &format!("model {src}"),
+                    palette.get(k % palette.len()).copied().unwrap_or(Colour::BluishGreen),
+                    p,
+                )),
+                Err(why) => {
+                    self.say(Level::Warn, &format!("The overlay {src} is not drawn: {why}."))
+                }
+            }
+        }
         c.series.push(Series {
             name: format!("signal ({})", e.spec.loop_kind.unit()),
             colour: Colour::Vermillion,

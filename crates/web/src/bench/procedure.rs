@@ -288,6 +288,30 @@ impl Runner {
     }
 }
 
+/// One overlay: its expression, and its points or why it has none.
+pub type Overlay = (String, Result<Vec<(f64, f64)>, String>);
+
+/// The block's model overlays, each simulated with the recorded reference as its input
+/// (`lsim`, first-order hold, from rest at the recording's first sample): (the expression,
+/// the points over the recording's time). An overlay that does not evaluate or simulate is
+/// left out with its reason.
+pub fn overlays(spec: &ExperimentSpec, values: &Env, rec: &Recording) -> Vec<Overlay> {
+    let (t, r, _) = columns(rec);
+    spec.overlays
+        .iter()
+        .map(|src| {
+            let pts = loopbook_figures::model::Expr::parse(src)
+                .and_then(|e| e.system(values))
+                .and_then(|g| {
+                    sim_core::response::lsim(&g, &t, &r, sim_core::response::Hold::Foh)
+                        .map_err(|e| e.to_string())
+                })
+                .map(|resp| resp.t.iter().copied().zip(resp.y.iter().copied()).collect());
+            (src.clone(), pts)
+        })
+        .collect()
+}
+
 /// The recording's columns, s from its start: time, reference, the device's filtered speed.
 fn columns(rec: &Recording) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let t0 = rec.points.first().map_or(0.0, |p| p.t_s);
@@ -661,6 +685,37 @@ mod tests {
         assert!((tp - tp_model).abs() < 0.2 * tp_model, "t_peak {tp} s, model {tp_model} s");
         assert!((os - os_model).abs() < 5.0, "overshoot {os} %, model {os_model} %");
         assert!(get(&m, "ts") > tp, "it settles after its peak");
+    }
+
+    #[test]
+    fn an_overlay_is_the_model_driven_by_the_recorded_input() {
+        let mut rig = armed();
+        let s = spec(
+            r#"{"id":"s","title":"t","loop":"open","signal":"step","initial":2,"final":9,
+                "at":1,"duration":3,"ff-pos":0.3,"analysis":"step-fit",
+                "measurements":[{"output":"K","name":"Km"},{"output":"tau","name":"taum"}],
+                "overlays":["Km/(taum*s + 1)/(0.05*s + 1)", "nonsense("]}"#,
+        );
+        let m = run(&mut rig, &s, &Env::new()).measured;
+        let values: Env = m.iter().map(|x| (x.name.clone(), x.value)).collect();
+        let rec = rig.page.recording().unwrap();
+        let o = overlays(&s, &values, rec);
+        assert_eq!(o.len(), 2);
+        assert!(o[1].1.is_err(), "a bad overlay is reported, not drawn");
+        let pts = o[0].1.as_ref().unwrap();
+        assert_eq!(pts.len(), rec.points.len());
+        // The fitted model, fed the recorded 2 → 9 V reference, follows the recorded speed
+        // after its start-up from rest (the model starts at 0, the motor at its 2 V speed).
+        let w: Vec<f64> = rec.points.iter().map(|p| f64::from(p.device_velocity_rad_s)).collect();
+        let tail = pts.len() - 100..pts.len();
+        for i in tail {
+            assert!(
+                (pts[i].1 - w[i]).abs() < 0.05 * w[i].abs(),
+                "{i}: model {} recorded {}",
+                pts[i].1,
+                w[i]
+            );
+        }
     }
 
     #[test]
