@@ -17,10 +17,10 @@ use web_sys::Element;
 
 use super::experiment::Experiment;
 use super::export::{About, bytes, recording};
-use super::link::{Link, random_nonce, start_clocks};
+use super::link::{Link, apply_events, describe, random_nonce, start_clocks};
 use super::procedure::{Measured, Outcome, Progress, Runner};
 use super::recording::Recording as Samples;
-use super::session::{Level, LinkState, Notice, Session, board_name};
+use super::session::{Level, Notice, Session};
 use crate::dom::{self, Fail, Res};
 use crate::plot::format::num;
 use crate::plot::{Axis, Chart, Colour, Series, Style};
@@ -432,23 +432,8 @@ fn connect_serial(app: &AppRef, port: Option<js_sys::Promise>) {
 
 fn drain(app: &AppRef) {
     let Ok(mut b) = app.bench.try_borrow_mut() else { return };
-    let mut changed = false;
-    loop {
-        let next = app.inbox.borrow_mut().pop_front();
-        let Some((id, ev)) = next else { break };
-        if id != b.link_id {
-            continue;
-        }
-        changed = true;
-        match ev {
-            LinkEvent::Bytes(bytes) => b.session.on_bytes(&bytes),
-            LinkEvent::Lost(why) => {
-                b.session.link_lost(&why);
-                b.link = None;
-            }
-            LinkEvent::Closed => b.link = None,
-        }
-    }
+    let b = &mut *b;
+    let changed = apply_events(&app.inbox, b.link_id, &mut b.session, &mut b.link);
     if changed {
         b.poll();
         b.settle(app);
@@ -829,16 +814,7 @@ impl LabBench {
         }
         let s = &self.session;
         let linked = self.link.is_some() || self.connecting;
-        let (state, text) = match s.state() {
-            LinkState::Idle if self.connecting => ("waiting", "opening the port…".to_string()),
-            LinkState::Idle => ("idle", "not connected".to_string()),
-            LinkState::Waiting { .. } => ("waiting", "waiting for the device…".to_string()),
-            LinkState::Ready => (
-                "ready",
-                format!("connected to the {}", s.hello().map_or("device", |h| board_name(h.board))),
-            ),
-            LinkState::Lost(why) => ("lost", format!("lost ({why})")),
-        };
+        let (state, text) = describe(s, self.connecting);
         let b = &self.bar;
         let _ = b.state.set_attribute("data-state", state);
         b.state.set_text_content(Some(&text));

@@ -7,9 +7,9 @@ use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 use web_sys::{MessageEvent, Worker};
 
-use super::session::Session;
+use super::session::{LinkState, Session, board_name};
 use crate::dom::{self, Res};
-use crate::serial::SerialLink;
+use crate::serial::{LinkEvent, SerialLink};
 
 /// The virtual bench follows the wall clock, but never simulates more than this in one go
 /// (after a sleeping laptop, say), ms.
@@ -69,6 +69,51 @@ impl Link {
         if let Link::Serial(link) = self {
             link.close();
         }
+    }
+}
+
+/// Hands the queued link events of link `link_id` to `session`, in order (those of an earlier
+/// link are dropped); a lost or closed port leaves `link` empty. Returns whether any applied.
+pub fn apply_events(
+    inbox: &std::cell::RefCell<std::collections::VecDeque<(u32, LinkEvent)>>,
+    link_id: u32,
+    session: &mut Session,
+    link: &mut Option<Link>,
+) -> bool {
+    let mut changed = false;
+    loop {
+        let next = inbox.borrow_mut().pop_front();
+        let Some((id, ev)) = next else { break };
+        if id != link_id {
+            continue;
+        }
+        changed = true;
+        match ev {
+            LinkEvent::Bytes(bytes) => session.on_bytes(&bytes),
+            LinkEvent::Lost(why) => {
+                session.link_lost(&why);
+                *link = None;
+            }
+            LinkEvent::Closed => *link = None,
+        }
+    }
+    changed
+}
+
+/// The link's state for the page: a `data-state` value and the words shown.
+pub fn describe(session: &Session, connecting: bool) -> (&'static str, String) {
+    match session.state() {
+        LinkState::Idle if connecting => ("waiting", "opening the port…".to_string()),
+        LinkState::Idle => ("idle", "not connected".to_string()),
+        LinkState::Waiting { .. } => ("waiting", "waiting for the device to answer…".to_string()),
+        LinkState::Ready => (
+            "ready",
+            format!(
+                "connected to the {}",
+                session.hello().map_or("device", |h| board_name(h.board))
+            ),
+        ),
+        LinkState::Lost(why) => ("lost", format!("lost ({why})")),
     }
 }
 

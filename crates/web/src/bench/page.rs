@@ -14,9 +14,9 @@ use wasm_bindgen::JsCast;
 use web_sys::{Element, HtmlSelectElement};
 
 use super::experiment;
-use super::link::{Link, random_nonce, start_clocks as start_link_clocks};
+use super::link::{Link, apply_events, describe, random_nonce, start_clocks as start_link_clocks};
 use super::recording::{RecState, StepFit};
-use super::session::{Level, LinkState, Notice, Session, board_name};
+use super::session::{Level, Notice, Session, board_name};
 use crate::dom::{self, Fail, Res};
 use crate::plot::format::num;
 use crate::plot::{Annotation, Axis, Chart, Colour, Series, Shape, Style};
@@ -298,23 +298,8 @@ fn connect_serial(app: &AppRef) {
 /// then wait for the next event or tick.
 fn drain(app: &AppRef) {
     let Ok(mut b) = app.bench.try_borrow_mut() else { return };
-    let mut changed = false;
-    loop {
-        let next = app.inbox.borrow_mut().pop_front();
-        let Some((id, ev)) = next else { break };
-        if id != b.link_id {
-            continue;
-        }
-        changed = true;
-        match ev {
-            LinkEvent::Bytes(bytes) => b.session.on_bytes(&bytes),
-            LinkEvent::Lost(why) => {
-                b.session.link_lost(&why);
-                b.link = None;
-            }
-            LinkEvent::Closed => b.link = None,
-        }
-    }
+    let b = &mut *b;
+    let changed = apply_events(&app.inbox, b.link_id, &mut b.session, &mut b.link);
     if changed {
         b.settle(app);
     }
@@ -501,18 +486,7 @@ impl Bench {
         set_disabled("bench-export-csv", !has_data);
         set_disabled("bench-export-json", !has_data);
         set_disabled("bench-fit", !has_data || recording);
-        let (state, text) = match s.state() {
-            LinkState::Idle if self.connecting => ("waiting", "opening the port…".to_string()),
-            LinkState::Idle => ("idle", "not connected".to_string()),
-            LinkState::Waiting { .. } => {
-                ("waiting", "waiting for the device to answer…".to_string())
-            }
-            LinkState::Ready => (
-                "ready",
-                format!("connected to the {}", s.hello().map_or("device", |h| board_name(h.board))),
-            ),
-            LinkState::Lost(why) => ("lost", format!("lost ({why})")),
-        };
+        let (state, text) = describe(s, self.connecting);
         set_attr("bench-link", "data-state", state);
         set_text("bench-link", &text);
         set_attr("bench-armed", "data-armed", if s.armed() { "true" } else { "false" });
