@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -109,6 +110,47 @@ TEST(pid_shared_vectors) {
                 v.r.size(), worst, worst_k);
     CHECK(worst < 1e-4);
   }
+}
+
+// tests/vectors/retune_pi.csv: the gains change during the run (the kp, ki, kd, tf columns are
+// the gains in effect at each row); set_gains must keep the integral and filter state.
+TEST(pid_retune_keeps_state) {
+  const std::string path = t::repo_root() + "/tests/vectors/retune_pi.csv";
+  std::ifstream f(path);
+  std::string line;
+  CHECK(std::getline(f, line) && line.rfind("# ts=", 0) == 0);
+  float ts = 0, u_min = 0, u_max = 0;
+  CHECK(std::sscanf(line.c_str(), "# ts=%f u_min=%f u_max=%f", &ts, &u_min, &u_max) == 3);
+  CHECK(std::getline(f, line) && line == "r,y,u,kp,ki,kd,tf");
+  Pid pid;
+  PidGains g = {0.0f, 0.0f, 0.0f, 0.0f, ts, u_min, u_max};
+  bool first = true;
+  int rows = 0, changes = 0;
+  double worst = 0.0;
+  while (std::getline(f, line)) {
+    if (line.empty()) continue;
+    double r, y, u, kp, ki, kd, tf;
+    if (!CHECK(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &r, &y, &u, &kp, &ki, &kd, &tf) == 7)) break;
+    PidGains next = g;
+    next.kp = static_cast<float>(kp);
+    next.ki = static_cast<float>(ki);
+    next.kd = static_cast<float>(kd);
+    next.tf = static_cast<float>(tf);
+    if (first || next.kp != g.kp || next.ki != g.ki || next.kd != g.kd || next.tf != g.tf) {
+      CHECK(loopbook::pid_gains_valid(next));
+      pid.set_gains(next);
+      if (!first) ++changes;
+      g = next;
+      first = false;
+    }
+    const float got = pid.update(static_cast<float>(r), static_cast<float>(y));
+    worst = std::max(worst, std::fabs(got - u) / (1.0 + std::fabs(u)));
+    ++rows;
+  }
+  std::printf("  retune_pi.csv: %d samples, %d gain changes, worst relative error %.2e\n", rows, changes, worst);
+  CHECK(rows > 100);
+  CHECK(changes >= 3);
+  CHECK(worst < 1e-4);
 }
 
 TEST(pid_equations_by_hand) {

@@ -7,6 +7,10 @@ deterministic first-order plant, so that the error sequence exercises saturation
 the derivative filter the way a real run does. The CSV records the inputs (r, y) and the output u;
 the replays feed r and y and compare u, so the plant itself is not part of the contract.
 
+Live retuning (`retune_*.csv`): the gains change while the loop runs and the state (integral
+contribution, filtered derivative, previous error) is kept, as `Pid::set_gains` in the firmware
+and `Pid::retune` in sim-core promise. Those files carry the gains in effect at every row.
+
 Run from the repository root:  python3 tests/vectors/gen_pid.py
 """
 
@@ -126,11 +130,51 @@ CASES = [
 ]
 
 
+# Live tuning of a PI velocity loop, as a student drags the Kp and Ki sliders during a run: a
+# 15 rad/s step, then Ki raised (the output must not jump: the integral is a contribution to the
+# output), then Kp raised while saturated, then both lowered, with a 12 V limit.
+RETUNE = [
+    ("pi",
+     dict(kp=0.5, ki=5.0, kd=0.0, tf=0.0, ts=0.005, u_min=-12.0, u_max=12.0),
+     {300: dict(ki=30.0), 500: dict(kp=2.5), 700: dict(kp=0.3, ki=2.0), 850: dict(kd=0.02, tf=0.01)},
+     lambda k: 15.0 if k >= 20 else 0.0, 1000, 2.42, 0.0705, ripple),
+]
+
+
+def run_retune(params, schedule, reference, n, gain, tau, disturbance):
+    pid = Pid(**params)
+    a, b = plant(gain, tau, params["ts"])
+    y = 0.0
+    rows = []
+    for k in range(n):
+        for key, value in schedule.get(k, {}).items():
+            setattr(pid, key, value)  # set_gains: new values, the state kept
+        r = reference(k)
+        y_meas = y + disturbance(k)
+        u = pid.update(r, y_meas)
+        rows.append((r, y_meas, u, pid.kp, pid.ki, pid.kd, pid.tf))
+        y = a * y + b * u
+    return rows
+
+
+def write_retune(name, params, rows, folder):
+    path = os.path.join(folder, "retune_%s.csv" % name)
+    with open(path, "w", encoding="ascii", newline="\n") as f:
+        f.write("# ts=%s u_min=%s u_max=%s\n" % tuple(fmt(params[k]) for k in ("ts", "u_min", "u_max")))
+        f.write("r,y,u,kp,ki,kd,tf\n")
+        for row in rows:
+            f.write(",".join(fmt(x) for x in row) + "\n")
+    return path
+
+
 def main():
     folder = os.path.dirname(os.path.abspath(__file__))
     for name, params, reference, n, gain, tau, dist in CASES:
         rows = run(params, reference, n, gain, tau, dist)
         print(write(name, params, rows, folder))
+    for name, params, schedule, reference, n, gain, tau, dist in RETUNE:
+        rows = run_retune(params, schedule, reference, n, gain, tau, dist)
+        print(write_retune(name, params, rows, folder))
 
 
 if __name__ == "__main__":

@@ -42,6 +42,7 @@ pub mod markers;
 pub mod model;
 pub mod palette;
 pub mod plane;
+pub mod recording;
 pub mod sine;
 pub mod time;
 

@@ -239,6 +239,10 @@ pub struct ExperimentSpec {
     /// Velocity loop: the integral gain, V per rad (changeable while running; 0 when omitted).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ki: Option<Scalar>,
+    /// Velocity loop: the page offers Kp and Ki sliders that retune the running loop (the
+    /// controller keeps its integral, so the change is bumpless).
+    #[serde(default, rename = "live-gains", skip_serializing_if = "std::ops::Not::not")]
+    pub live_gains: bool,
     /// The friction feed-forward added for positive and negative speeds, V (0 when omitted;
     /// usually the dead zone measured earlier).
     #[serde(default, rename = "ff-pos", skip_serializing_if = "Option::is_none")]
@@ -351,8 +355,10 @@ impl ExperimentSpec {
         }
         match self.loop_kind {
             LoopKind::Open => {
-                if self.kp.is_some() || self.ki.is_some() {
-                    return err("`kp` and `ki` belong to `loop = \"velocity\"`".into());
+                if self.kp.is_some() || self.ki.is_some() || self.live_gains {
+                    return err(
+                        "`kp`, `ki` and `live-gains` belong to `loop = \"velocity\"`".into()
+                    );
                 }
             }
             LoopKind::Velocity => {
@@ -492,6 +498,9 @@ mod tests {
         let mut e = step();
         e.kp = Some(Scalar::Number(1.0));
         assert!(e.validate().unwrap_err().0.contains("belong to `loop = \"velocity\"`"));
+        let mut e = step();
+        e.live_gains = true;
+        assert!(e.validate().unwrap_err().0.contains("`live-gains` belong to"));
         let mut e = step();
         e.loop_kind = LoopKind::Velocity;
         assert!(e.validate().unwrap_err().0.contains("needs `kp`"));

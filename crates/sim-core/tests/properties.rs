@@ -754,6 +754,84 @@ fn pid_replays_the_shared_vectors() {
     }
 }
 
+/// `tests/vectors/retune_*.csv`: the gains change during the run (columns kp, ki, kd, tf give
+/// the gains in effect at each row) and `Pid::retune` must keep the state as the reference does.
+#[test]
+fn pid_retune_keeps_the_state_as_the_shared_vectors_do() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/vectors");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            name.starts_with("retune_") && name.ends_with(".csv")
+        })
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "expected a retune vector in {}", dir.display());
+    for path in files {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        let base = parse_params(lines.next().unwrap());
+        assert_eq!(lines.next().map(str::trim), Some("r,y,u,kp,ki,kd,tf"), "{}", path.display());
+        let mut c: Option<Pid> = None;
+        let mut changes = 0;
+        let mut rows = 0;
+        for (k, line) in lines.filter(|l| !l.trim().is_empty()).enumerate() {
+            let v: Vec<f64> = line.split(',').map(|x| x.trim().parse().unwrap()).collect();
+            let cfg = PidConfig { kp: v[3], ki: v[4], kd: v[5], tf: v[6], ..base };
+            match c.as_mut() {
+                None => c = Some(Pid::new(cfg).unwrap()),
+                Some(pid) if *pid.config() != cfg => {
+                    pid.retune(cfg).unwrap();
+                    changes += 1;
+                }
+                Some(_) => {}
+            }
+            let got = c.as_mut().unwrap().update(v[0], v[1]);
+            assert!(
+                (got - v[2]).abs() <= 1e-9 * v[2].abs().max(1.0),
+                "{} row {k}: u = {got}, vector says {}",
+                path.display(),
+                v[2]
+            );
+            rows += 1;
+        }
+        assert!(
+            changes >= 3 && rows > 100,
+            "{}: {changes} gain changes in {rows} rows",
+            path.display()
+        );
+    }
+}
+
+#[test]
+fn pid_retune_of_ki_does_not_move_the_output() {
+    // Mid-run, with a settled loop: raising ki changes the next output only by the new
+    // integration step, ki_new·ts·e, since the integral is kept as its contribution.
+    let cfg = PidConfig {
+        kp: 0.5,
+        ki: 5.0,
+        ts: 0.005,
+        u_min: -12.0,
+        u_max: 12.0,
+        ..PidConfig::default()
+    };
+    let mut a = Pid::new(cfg).unwrap();
+    for _ in 0..400 {
+        a.update(15.0, 14.0);
+    }
+    let mut b = a.clone();
+    let before = a.update(15.0, 14.0);
+    b.retune(PidConfig { ki: 50.0, ..cfg }).unwrap();
+    let after = b.update(15.0, 14.0);
+    assert!((after - before).abs() < 1e-12, "{before} then {after}");
+    // A refused configuration changes nothing.
+    let kept = b.clone();
+    assert!(b.retune(PidConfig { ts: 0.0, ..cfg }).is_err());
+    assert_eq!(b, kept);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Huge coefficients must not hang
 // ---------------------------------------------------------------------------------------------

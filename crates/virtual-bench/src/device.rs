@@ -472,13 +472,18 @@ impl VirtualDevice {
         self.pid = Pid::new(self.pid_config()).ok();
     }
 
-    /// New gains while running. The firmware keeps the controller's integral and filter state
-    /// across a `SetParams` (section 5.3); `sim_core::control::Pid` has no way to change its
-    /// gains in place, so here the controller restarts from rest with the new gains. The page
-    /// only sends `SetParams` before a `SetMode`, which restarts the controller anyway.
+    /// New gains while running: the controller keeps its integral and filter state (section
+    /// 5.3 of the protocol), exactly as the firmware's `Pid::set_gains` does.
     fn retune_pid(&mut self) {
-        if self.pid.as_ref().map(Pid::config) != Some(&self.pid_config()) {
-            self.build_pid();
+        let cfg = self.pid_config();
+        match self.pid.as_mut() {
+            Some(pid) if pid.config() != &cfg => {
+                if pid.retune(cfg).is_err() {
+                    self.pid = None;
+                }
+            }
+            Some(_) => {}
+            None => self.build_pid(),
         }
     }
 

@@ -48,9 +48,8 @@
 //! assert!(bench.device().armed());
 //! ```
 //!
-//! Known difference from the firmware: a `SetParams` that changes the gains while a loop runs
-//! restarts the controller from rest here (the firmware keeps its integral), because
-//! `sim_core::control::Pid` cannot change its gains in place.
+//! A `SetParams` while a loop runs retunes the controller in place, keeping its integral, as
+//! the firmware does (live tuning of the PI experiment).
 
 mod device;
 pub mod hexamotor;

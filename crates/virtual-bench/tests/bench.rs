@@ -197,6 +197,46 @@ fn pi_velocity_control_removes_the_error() {
 }
 
 #[test]
+fn pi_gains_change_while_running_without_a_bump() {
+    // Live tuning: Ki and then Kp change mid-run. The controller keeps its integral (the
+    // firmware's `Pid::set_gains`), so the applied voltage moves by about Δkp·e at the change and
+    // not by the whole integral, which a restart from rest would throw away (≈ 6.5 V here).
+    let mut h = Host::hexamotor();
+    h.stream();
+    let mut p = Params::boot_defaults(12.0);
+    p.kp = 0.5;
+    p.ki = 5.0;
+    h.ack(Command::SetParams(p));
+    h.arm();
+    h.ack(Command::SetMode(Mode {
+        loop_kind: LoopKind::Velocity,
+        signal: Signal::Constant { level: 15.0 },
+    }));
+    h.run_until(3_000_000);
+    let settled = h.samples();
+    let last = settled.last().map(|s| (f64::from(s.v_applied), f64::from(s.velocity))).unwrap();
+    assert!(last.0 > 5.0, "the integral should hold the voltage, u = {}", last.0);
+    let n_before = settled.len();
+    p.ki = 25.0;
+    h.ack(Command::SetParams(p));
+    h.run_until(3_100_000);
+    p.kp = 1.5;
+    h.ack(Command::SetParams(p));
+    h.run_until(5_000_000);
+    let s = h.samples();
+    let worst = s[n_before - 1..]
+        .windows(2)
+        .map(|w| (f64::from(w[1].v_applied) - f64::from(w[0].v_applied)).abs())
+        .fold(0.0, f64::max);
+    // Ripple and the velocity estimate move u a little from sample to sample; the kp change
+    // adds Δkp·e with |e| < 0.5 rad/s once settled.
+    assert!(worst < 0.8, "largest sample-to-sample voltage change after retuning: {worst} V");
+    let tail = &s[s.len() - 200..];
+    let mean_w = tail.iter().map(|s| f64::from(s.velocity)).sum::<f64>() / tail.len() as f64;
+    assert!((mean_w - 15.0).abs() < 0.2, "ω = {mean_w} after retuning");
+}
+
+#[test]
 fn the_watchdog_disarms_within_its_timeout() {
     let mut h = Host::hexamotor();
     h.stream();

@@ -317,7 +317,8 @@ fn plan(spec: &ExperimentSpec) -> String {
     let lp = match spec.loop_kind {
         crate::LoopKind::Open => "Open loop".to_string(),
         crate::LoopKind::Velocity => {
-            format!("Velocity loop with Kp = {}, Ki = {}", v(&spec.kp), v(&spec.ki))
+            let live = if spec.live_gains { " (both changeable while it runs)" } else { "" };
+            format!("Velocity loop with Kp = {}, Ki = {}{live}", v(&spec.kp), v(&spec.ki))
         }
     };
     match &spec.duration {

@@ -62,31 +62,21 @@ pub struct Pid {
 impl Pid {
     /// Checks the configuration and builds a controller at rest.
     pub fn new(cfg: PidConfig) -> Result<Self> {
-        for (name, v) in
-            [("kp", cfg.kp), ("ki", cfg.ki), ("kd", cfg.kd), ("tf", cfg.tf), ("ts", cfg.ts)]
-        {
-            crate::error::finite(name, v)?;
-        }
-        if cfg.ts <= 0.0 {
-            return Err(SimError::InvalidArgument(format!(
-                "the PID sample time must be positive, not {} s",
-                crate::fmt::num(cfg.ts)
-            )));
-        }
-        if cfg.tf < 0.0 {
-            return Err(SimError::InvalidArgument(format!(
-                "the derivative filter time constant cannot be negative ({} s); use 0 for no filter",
-                crate::fmt::num(cfg.tf)
-            )));
-        }
-        if cfg.u_min.is_nan() || cfg.u_max.is_nan() || cfg.u_min >= cfg.u_max {
-            return Err(SimError::InvalidArgument(format!(
-                "the output limits need u_min < u_max, not {} and {}",
-                crate::fmt::num(cfg.u_min),
-                crate::fmt::num(cfg.u_max)
-            )));
-        }
+        check(&cfg)?;
         Ok(Pid { cfg, i: 0.0, d: 0.0, e_prev: None })
+    }
+
+    /// New gains, filter, sample time or limits while running, the way the firmware's
+    /// `Pid::set_gains` takes them: the integral contribution `i`, the filtered derivative `d`
+    /// and the previous error are kept, so a change of `ki` moves the output only through the
+    /// integration that follows, and a change of `kp` only by `Δkp·e`. (The integral is stored
+    /// as its contribution to the output, not as ∫e, which is what makes that so.) An integral
+    /// outside new, narrower limits is clamped by the next update, as in the firmware. A refused
+    /// configuration changes nothing.
+    pub fn retune(&mut self, cfg: PidConfig) -> Result<()> {
+        check(&cfg)?;
+        self.cfg = cfg;
+        Ok(())
     }
 
     /// The configuration.
@@ -121,6 +111,35 @@ impl Pid {
         self.e_prev = Some(e);
         u
     }
+}
+
+/// The checks of [`Pid::new`] and [`Pid::retune`].
+fn check(cfg: &PidConfig) -> Result<()> {
+    for (name, v) in
+        [("kp", cfg.kp), ("ki", cfg.ki), ("kd", cfg.kd), ("tf", cfg.tf), ("ts", cfg.ts)]
+    {
+        crate::error::finite(name, v)?;
+    }
+    if cfg.ts <= 0.0 {
+        return Err(SimError::InvalidArgument(format!(
+            "the PID sample time must be positive, not {} s",
+            crate::fmt::num(cfg.ts)
+        )));
+    }
+    if cfg.tf < 0.0 {
+        return Err(SimError::InvalidArgument(format!(
+            "the derivative filter time constant cannot be negative ({} s); use 0 for no filter",
+            crate::fmt::num(cfg.tf)
+        )));
+    }
+    if cfg.u_min.is_nan() || cfg.u_max.is_nan() || cfg.u_min >= cfg.u_max {
+        return Err(SimError::InvalidArgument(format!(
+            "the output limits need u_min < u_max, not {} and {}",
+            crate::fmt::num(cfg.u_min),
+            crate::fmt::num(cfg.u_max)
+        )));
+    }
+    Ok(())
 }
 
 /// The continuous parallel PID `kp + ki/s + kd·s/(tf·s + 1)`.

@@ -23,7 +23,6 @@ use super::recording::Recording as Samples;
 use super::session::{Level, Notice, Session};
 use crate::dom::{self, Fail, Res};
 use crate::plot::format::num;
-use crate::plot::{Axis, Chart, Colour, Series, Style};
 use crate::serial::{self, LinkEvent};
 use crate::view::{ChartView, ViewRef};
 use loopbook_recording::Format;
@@ -40,6 +39,41 @@ struct ExpCtl {
     last: Option<(Samples, Option<Experiment>)>,
     /// A constant signal's level, changeable while the run goes on.
     level: Option<web_sys::HtmlInputElement>,
+    /// Kp and Ki of a `live-gains` velocity loop, changeable while the run goes on.
+    gains: Option<(web_sys::HtmlInputElement, web_sys::HtmlInputElement)>,
+    /// The last analysis (its marks are drawn; a sweep's rows are tabled and drawn on Bode axes).
+    outcome: Option<Outcome>,
+    /// A sweep's table and its two Bode charts, made at its first result.
+    sweep: Option<(Element, [ViewRef; 2])>,
+}
+
+/// A labelled range input with its value shown beside it, appended to `parent`.
+fn slider(
+    parent: &Element,
+    class: &str,
+    name: &str,
+    unit: &str,
+    (min, max, step): (f64, f64, f64),
+    start: f64,
+) -> Res<web_sys::HtmlInputElement> {
+    let label = dom::el("label", class)?;
+    label.append_child(dom::text_el("span", "", &format!("{name} ({unit})"))?.as_ref())?;
+    let input = dom::input(&dom::el("input", &format!("{class}-input"))?)?;
+    input.set_type("range");
+    input.set_min(&format!("{min}"));
+    input.set_max(&format!("{max}"));
+    input.set_step(&format!("{step}"));
+    input.set_value(&format!("{start}"));
+    let shown = dom::text_el("output", &format!("{class}-value"), &format!("{start} {unit}"))?;
+    label.append_child(&input)?;
+    label.append_child(&shown)?;
+    parent.append_child(&label)?;
+    let i2 = input.clone();
+    let unit = unit.to_string();
+    dom::on(&input, "input", move |_| {
+        shown.set_text_content(Some(&format!("{} {unit}", i2.value())));
+    })?;
+    Ok(input)
 }
 
 /// The browser's journal of recordings (`www/recordings.js`, IndexedDB): each batch of samples
@@ -188,27 +222,33 @@ fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
         let level = if spec.signal == loopbook_labs::SignalShape::Constant {
             let unit = spec.loop_kind.unit();
             let bound = if unit == "V" { 12.0 } else { 40.0 };
-            let label = dom::el("label", "lb-experiment-level")?;
-            label.append_child(dom::text_el("span", "", &format!("level ({unit})"))?.as_ref())?;
-            let input = dom::input(&dom::el("input", "lb-experiment-level-input")?)?;
-            input.set_type("range");
-            input.set_min(&format!("{}", -bound));
-            input.set_max(&format!("{bound}"));
-            input.set_step("0.1");
             let start =
                 spec.level.as_ref().and_then(loopbook_labs::Scalar::as_number).unwrap_or(0.0);
-            input.set_value(&format!("{start}"));
-            let shown =
-                dom::text_el("output", "lb-experiment-level-value", &format!("{start} {unit}"))?;
-            label.append_child(&input)?;
-            label.append_child(&shown)?;
-            controls.append_child(&label)?;
-            let i2 = input.clone();
-            let unit = unit.to_string();
-            dom::on(&input, "input", move |_| {
-                shown.set_text_content(Some(&format!("{} {unit}", i2.value())));
-            })?;
-            Some(input)
+            let class = "lb-experiment-level";
+            Some(slider(&controls, class, "level", unit, (-bound, bound, 0.1), start)?)
+        } else {
+            None
+        };
+        let gains = if spec.live_gains {
+            let kp0 = f64::from(super::procedure::value(&spec.kp, "kp", &params).unwrap_or(0.0));
+            let ki0 = f64::from(super::procedure::value(&spec.ki, "ki", &params).unwrap_or(0.0));
+            let kp = slider(
+                &controls,
+                "lb-experiment-kp",
+                "Kp",
+                "V·s/rad",
+                (0.0, (2.0 * kp0).max(3.0), 0.01),
+                kp0,
+            )?;
+            let ki = slider(
+                &controls,
+                "lb-experiment-ki",
+                "Ki",
+                "V/rad",
+                (0.0, (2.0 * ki0).max(60.0), 0.1),
+                ki0,
+            )?;
+            Some((kp, ki))
         } else {
             None
         };
@@ -233,7 +273,19 @@ fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
         }
         dom::set_hidden(&exports, true)?;
         chart_box.after_with_node_1(&exports)?;
-        experiments.push(ExpCtl { spec, root: el, run, status, chart, exports, last: None, level });
+        experiments.push(ExpCtl {
+            spec,
+            root: el,
+            run,
+            status,
+            chart,
+            exports,
+            last: None,
+            level,
+            gains,
+            outcome: None,
+            sweep: None,
+        });
     }
     let measured = crate::store::load_measurements(&slug);
     let app: AppRef = Rc::new(App {
@@ -355,6 +407,25 @@ fn wire(app: &AppRef) -> Res<()> {
                 b.settle(app);
             })
         })?;
+    }
+    let gains: Vec<(usize, [web_sys::HtmlInputElement; 2])> = {
+        let b = app.bench.borrow();
+        b.experiments
+            .iter()
+            .enumerate()
+            .filter_map(|(i, e)| Some((i, e.gains.clone().map(|(p, q)| [p, q])?)))
+            .collect()
+    };
+    for (i, inputs) in gains {
+        for input in inputs {
+            let a = app.clone();
+            dom::on(&input, "input", move |_| {
+                with(&a, |b, app| {
+                    b.set_gains(i);
+                    b.settle(app);
+                })
+            })?;
+        }
     }
     for (i, run) in runs.iter().enumerate() {
         let a = app.clone();
@@ -534,6 +605,23 @@ impl LabBench {
         }
     }
 
+    /// Kp and Ki of experiment `i` from its sliders, when it has them and they read.
+    fn gains(&self, i: usize) -> Option<(f32, f32)> {
+        let (kp, ki) = self.experiments.get(i)?.gains.as_ref()?;
+        Some((kp.value().parse().ok()?, ki.value().parse().ok()?))
+    }
+
+    /// Retunes experiment `i`'s loop while it runs (before a run the sliders set where it starts).
+    fn set_gains(&mut self, i: usize) {
+        let Some((kp, ki)) = self.gains(i) else { return };
+        if let Some((j, runner)) = self.running.as_mut()
+            && *j == i
+            && runner.set_gains(kp, ki, &mut self.session)
+        {
+            self.poll();
+        }
+    }
+
     fn start(&mut self, i: usize) {
         if self.running.is_some() {
             self.say(Level::Warn, "Another experiment is running: stop it first.");
@@ -548,6 +636,11 @@ impl LabBench {
             .and_then(|l| l.value().parse::<f64>().ok())
         {
             spec.level = Some(loopbook_labs::Scalar::Number(v));
+        }
+        // A live-tuned loop starts with its sliders' gains.
+        if let Some((kp, ki)) = self.gains(i) {
+            spec.kp = Some(loopbook_labs::Scalar::Number(f64::from(kp)));
+            spec.ki = Some(loopbook_labs::Scalar::Number(f64::from(ki)));
         }
         let values = self.values();
         match Runner::start(&spec, &values, &mut self.session) {
@@ -569,11 +662,16 @@ impl LabBench {
         match runner.poll(&mut self.session) {
             Progress::Running(f) => {
                 let total = runner.total_s();
-                self.set_status(
-                    i,
-                    "running",
-                    &format!("Running… {} of {} s.", num(f * total, 2), num(total, 3)),
-                );
+                let mut text = format!("Running… {} of {} s.", num(f * total, 2), num(total, 3));
+                if let Some((t, kp, ki)) = runner.retunes().last() {
+                    text.push_str(&format!(
+                        " Kp = {} V·s/rad, Ki = {} V/rad since t = {} s.",
+                        num(f64::from(*kp), 3),
+                        num(f64::from(*ki), 3),
+                        num(*t, 2)
+                    ));
+                }
+                self.set_status(i, "running", &text);
             }
             Progress::Done => {
                 let Some((_, runner)) = self.running.take() else { return };
@@ -719,6 +817,12 @@ impl LabBench {
             Err(e) => self.say(Level::Error, &format!("The measurements could not be saved: {e}.")),
         }
         self.show_measured(i);
+        if let Some(e) = self.experiments.get_mut(i) {
+            e.outcome = Some(out.clone());
+        }
+        if let Err(e) = self.show_sweep(i) {
+            self.say(Level::Warn, &format!("The sweep's table could not be shown: {e:?}."));
+        }
         let text = if out.measured.is_empty() {
             "Done: the recording is drawn below.".to_string()
         } else {
@@ -727,6 +831,69 @@ impl LabBench {
             format!("Done: {}.", parts.join(", "))
         };
         self.set_status(i, "done", &text);
+    }
+
+    /// A sweep's rows as the handout tables them (frequency, input amplitude, largest speed,
+    /// delay, gain, gain in dB, phase), and drawn on Bode axes over the fitted model.
+    fn show_sweep(&mut self, i: usize) -> Res<()> {
+        let Some(e) = self.experiments.get_mut(i) else { return Ok(()) };
+        let Some(out) = e.outcome.as_ref().filter(|o| !o.rows.is_empty()) else { return Ok(()) };
+        if e.sweep.is_none() {
+            let wrap = dom::el("div", "lb-experiment-sweep")?;
+            let table = dom::el("div", "lb-freq-table")?;
+            wrap.append_child(&table)?;
+            let charts = dom::el("div", "lb-experiment-bode")?;
+            wrap.append_child(&charts)?;
+            e.chart.borrow().root.after_with_node_1(&wrap)?;
+            let id = format!("exp-{}", e.spec.id);
+            let mag = ChartView::new(&charts, &format!("{id}-gain"), 0.45)?;
+            let phase = ChartView::new(&charts, &format!("{id}-phase"), 0.45)?;
+            e.sweep = Some((table, [mag, phase]));
+        }
+        let Some((table, [mag, phase])) = e.sweep.as_ref() else { return Ok(()) };
+        let head = [
+            "ω (rad/s)",
+            "input amplitude (V)",
+            "largest speed (rad/s)",
+            "delay (s)",
+            "gain (rad/s per V)",
+            "gain (dB)",
+            "phase (°)",
+        ];
+        let mut html = String::from(
+            "<table class=\"lb-table lb-sweep-rows\"><caption>The sweep, one row per frequency</caption><thead><tr>",
+        );
+        for h in head {
+            html.push_str(&format!("<th scope=\"col\">{h}</th>"));
+        }
+        html.push_str("</tr></thead><tbody>");
+        let mut phases: Vec<f64> = out.rows.iter().map(|p| p.phase_deg).collect();
+        sim_core::ident::unwrap_phase_deg(&mut phases);
+        for (p, ph) in out.rows.iter().zip(phases) {
+            html.push_str(&format!(
+                "<tr data-w=\"{}\" data-gain-db=\"{}\" data-phase-deg=\"{}\"><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                p.w_rad_s,
+                p.gain_db,
+                ph,
+                num(p.w_rad_s, 3),
+                num(p.amp_in, 3),
+                num(p.max_out, 3),
+                num(p.delay_s, 3),
+                num(p.gain, 3),
+                num(p.gain_db, 3),
+                num(ph, 3)
+            ));
+        }
+        html.push_str("</tbody></table>");
+        table.set_inner_html(&html);
+        match loopbook_figures::recording::sweep_charts(&out.rows, out.sweep_fit) {
+            Ok([m, p]) => {
+                ChartView::set_chart(mag, m);
+                ChartView::set_chart(phase, p);
+            }
+            Err(why) => mag.borrow().set_placeholder(&why),
+        }
+        Ok(())
     }
 
     fn show_measured(&self, i: usize) {
@@ -764,34 +931,24 @@ impl LabBench {
             rec.points.iter().map(|p| (p.t_s - t0, f64::from(p.device_velocity_rad_s))).collect();
         let r: Vec<(f64, f64)> =
             rec.points.iter().map(|p| (p.t_s - t0, f64::from(p.setpoint))).collect();
-        let mut c = Chart::new(
-            &e.spec.title,
-            Axis::linear("time t", "s"),
-            Axis { include_zero: true, ..Axis::linear("ω measured, and the signal", "") },
-        );
-        c.series.push(Series::line("ω (rad/s)", Colour::Blue, w));
-        let palette = [Colour::BluishGreen, Colour::Orange, Colour::ReddishPurple];
-        for (k, (src, pts)) in
-            super::procedure::overlays(&e.spec, &self.values(), rec).into_iter().enumerate()
-        {
+        let mut overlays = Vec::new();
+        for (src, pts) in super::procedure::overlays(&e.spec, &self.values(), rec) {
             match pts {
-                Ok(p) => c.series.push(Series::line(
-                    &format!("model {src}"),
-                    palette.get(k % palette.len()).copied().unwrap_or(Colour::BluishGreen),
-                    p,
-                )),
+                Ok(p) => overlays.push((src, p)),
                 Err(why) => {
                     self.say(Level::Warn, &format!("The overlay {src} is not drawn: {why}."))
                 }
             }
         }
-        c.series.push(Series {
-            name: format!("signal ({})", e.spec.loop_kind.unit()),
-            colour: Colour::Vermillion,
-            style: Style::Dashed,
-            points: r,
-            legend: true,
-        });
+        let marks = e.outcome.as_ref().map_or(&[][..], |o| &o.marks[..]);
+        let c = loopbook_figures::recording::run_chart(
+            &e.spec.title,
+            e.spec.loop_kind.unit(),
+            w,
+            r,
+            overlays,
+            marks,
+        );
         ChartView::set_chart(&e.chart, c);
     }
 

@@ -11,6 +11,7 @@
 //! HexaMotor procedure on the virtual bench.
 
 use loopbook_figures::model::Num;
+use loopbook_figures::recording::{Mark, SweepFit};
 use loopbook_labs::{Analysis, ExperimentSpec, LoopKind as SpecLoop, Scalar, SignalShape};
 use loopbook_protocol::LoopKind;
 use sim_core::expr::Env;
@@ -38,6 +39,12 @@ pub struct Outcome {
     pub measured: Vec<Measured>,
     /// One row per frequency of a sweep (the handout's table), in the order run.
     pub rows: Vec<sim_core::ident::FreqPoint>,
+    /// Every output of the analysis by its name, measured or not (the result table).
+    pub outputs: Vec<(&'static str, f64)>,
+    /// A sweep's fitted first-order model, for its Bode figure.
+    pub sweep_fit: Option<SweepFit>,
+    /// What the analysis marks on the recording (the peak, the settling instant).
+    pub marks: Vec<Mark>,
 }
 
 /// A measurement made: the block's name for it and its value.
@@ -48,7 +55,8 @@ pub struct Measured {
     pub value: f64,
 }
 
-fn value(s: &Option<Scalar>, field: &str, values: &Env) -> Result<f32, String> {
+/// The number a spec field gives with `values` (0 when the field is absent).
+pub(super) fn value(s: &Option<Scalar>, field: &str, values: &Env) -> Result<f32, String> {
     match s {
         None => Ok(0.0),
         Some(s) => {
@@ -183,6 +191,10 @@ pub struct Runner {
     current: usize,
     /// Recording time at which each run started, s.
     starts: Vec<f64>,
+    /// What the first run started with (kept when the gains change later).
+    first: Option<Experiment>,
+    /// Live gain changes: recording time (s), Kp, Ki.
+    retunes: Vec<(f64, f32, f32)>,
 }
 
 impl Runner {
@@ -207,7 +219,15 @@ impl Runner {
         if session.running().is_none() {
             return Err("the bench did not start the run (see the messages)".into());
         }
-        Ok(Runner { spec: spec.clone(), runs, current: 0, starts: vec![0.0] })
+        let first = Some(first.experiment);
+        Ok(Runner {
+            spec: spec.clone(),
+            runs,
+            current: 0,
+            starts: vec![0.0],
+            first,
+            retunes: vec![],
+        })
     }
 
     /// Changes the level of a running constant signal (the motor test's voltage, moved while
@@ -223,9 +243,34 @@ impl Runner {
         true
     }
 
-    /// What the first run ran (the recording's signal and controller).
+    /// New Kp and Ki for the running velocity loop (the PI tuning experiment): sent at once,
+    /// without restarting the signal or the controller. Returns whether it applied (not in open
+    /// loop); later runs of a sweep keep the new gains.
+    pub fn set_gains(&mut self, kp: f32, ki: f32, session: &mut Session) -> bool {
+        let Some(run) = self.runs.get(self.current) else { return false };
+        if run.experiment.loop_kind != LoopKind::Velocity {
+            return false;
+        }
+        for r in self.runs.iter_mut().skip(self.current) {
+            r.experiment.kp = kp;
+            r.experiment.ki = ki;
+        }
+        if let Some(run) = self.runs.get(self.current) {
+            session.retune(&run.experiment);
+        }
+        let t = session.recording().map_or(0.0, Recording::duration_s);
+        self.retunes.push((t, kp, ki));
+        true
+    }
+
+    /// The live gain changes so far: recording time (s), Kp, Ki.
+    pub fn retunes(&self) -> &[(f64, f32, f32)] {
+        &self.retunes
+    }
+
+    /// What the first run started with (the recording's signal and controller).
     pub fn first(&self) -> Option<Experiment> {
-        self.runs.first().map(|r| r.experiment)
+        self.first
     }
 
     /// The whole experiment's length, s.
@@ -340,6 +385,8 @@ pub fn analyse(
 ) -> Result<Outcome, String> {
     let (t, r, w) = columns(rec);
     let mut rows = Vec::new();
+    let mut sweep_fit = None;
+    let mut marks = Vec::new();
     if t.len() < 10 {
         return Err("the recording has too few samples to analyse".into());
     }
@@ -381,11 +428,22 @@ pub fn analyse(
             let filter = tf(&[1.0], &[filter_s, 1.0]).map_err(|e| e.to_string())?;
             let opts = FrfFitOptions { known_factor: Some(filter), ..FrfFitOptions::default() };
             let f = fit_first_order_frf(&ws, &hs, &opts).map_err(|e| e.to_string())?;
+            sweep_fit = Some(SweepFit { k: f.k, tau_s: f.tau_s, filter_s });
             vec![("K", f.k), ("tau", f.tau_s), ("w_cutoff", f.w_cutoff_rad_s)]
         }
         Analysis::SteadyError => vec![("e_ss", steady_error(&t, &r, &w)?)],
         Analysis::StepInfo => {
-            let i = first_rise(&t, &r, &w)?;
+            let (i, t0) = first_rise(&t, &r, &w)?;
+            if let Some(tp) = i.peak_time {
+                let at = t.iter().position(|&x| x >= t0 + tp);
+                let y = at.and_then(|k| w.get(k).copied());
+                let label = format!("peak at {} s", crate::plot::format::num(tp, 3));
+                marks.push(Mark { label, t_s: t0 + tp, y });
+            }
+            if let Some(ts) = i.settling_time {
+                let label = format!("settled (2 %) at {} s", crate::plot::format::num(ts, 3));
+                marks.push(Mark { label, t_s: t0 + ts, y: None });
+            }
             vec![
                 ("t_peak", i.peak_time.ok_or("the response has no peak inside the first pulse")?),
                 (
@@ -409,13 +467,17 @@ pub fn analyse(
             })
         })
         .collect();
-    Ok(Outcome { measured, rows })
+    Ok(Outcome { measured, rows, outputs, sweep_fit, marks })
 }
 
 /// sim-core's step metrics of the response to the first rise of the reference to its largest
 /// level, up to where the reference leaves it (a pulse train's first pulse, or a step), with
 /// time from the rise and the speed at the rise as the initial value.
-fn first_rise(t: &[f64], r: &[f64], w: &[f64]) -> Result<sim_core::response::StepInfo, String> {
+fn first_rise(
+    t: &[f64],
+    r: &[f64],
+    w: &[f64],
+) -> Result<(sim_core::response::StepInfo, f64), String> {
     let top = r.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let start = (1..r.len())
         .find(|&k| r.get(k) == Some(&top) && r.get(k - 1).is_some_and(|&p| p < top))
@@ -430,7 +492,7 @@ fn first_rise(t: &[f64], r: &[f64], w: &[f64]) -> Result<sim_core::response::Ste
         y_init: ws.first().copied(),
         ..sim_core::response::StepInfoOptions::default()
     };
-    sim_core::response::stepinfo_data(&tt, ws, &opts).map_err(|e| e.to_string())
+    sim_core::response::stepinfo_data(&tt, ws, &opts).map(|i| (i, t0)).map_err(|e| e.to_string())
 }
 
 /// The mean error `r − ω` over the last quarter of each plateau of the reference at its
@@ -651,6 +713,48 @@ mod tests {
         let out = runner.finish(&mut rig.page).unwrap();
         let top = out.measured[0].value;
         assert!(top > 1.5 * expect, "the largest speed was the 12 V one: {top}");
+    }
+
+    #[test]
+    fn pi_gains_retune_the_running_loop_without_a_bump() {
+        // The PI tuning experiment: Kp and Ki moved while the loop holds 15 rad/s. The device
+        // keeps its integral, so the applied voltage moves by about Δkp·e, not by the integral.
+        let mut rig = armed();
+        let s = spec(
+            r#"{"id":"pi","title":"t","loop":"velocity","signal":"square","amplitude":15,
+                "period":4,"width":2,"delay":1,"duration":4,"kp":0.5,"ki":12,"live-gains":true,
+                "ff-pos":0.3,"ff-neg":0.3,"analysis":"step-info",
+                "measurements":[{"output":"t_peak","name":"tp"}]}"#,
+        );
+        let mut runner = Runner::start(&s, &Env::new(), &mut rig.page).unwrap();
+        rig.flush();
+        rig.run_ms(2500.0);
+        runner.poll(&mut rig.page);
+        let before = rig.page.recording().unwrap().points.len();
+        assert!(runner.set_gains(0.8, 20.0, &mut rig.page));
+        rig.flush();
+        assert_eq!(rig.page.running().map(|e| (e.kp, e.ki)), Some((0.8, 20.0)));
+        while runner.poll(&mut rig.page) != Progress::Done {
+            rig.flush();
+            rig.run_ms(20.0);
+        }
+        let rec = rig.page.recording().unwrap();
+        let around = &rec.points[before - 20..before + 40];
+        assert!(around[0].u_v > 5.0, "the integral holds the voltage: {} V", around[0].u_v);
+        let jump = around.windows(2).map(|w| (w[1].u_v - w[0].u_v).abs()).fold(0.0, f32::max);
+        assert!(jump < 0.8, "largest voltage step around the retune: {jump} V");
+        // The plateau is still held, the pulse still ends on time, and the first run's gains
+        // stay what the recording started with.
+        let near: Vec<f32> = rec
+            .points
+            .iter()
+            .filter(|p| (2.8..3.0).contains(&p.t_s))
+            .map(|p| p.device_velocity_rad_s)
+            .collect();
+        assert!(near.iter().all(|w| (w - 15.0).abs() < 1.0), "{near:?}");
+        assert_eq!(runner.first().map(|e| (e.kp, e.ki)), Some((0.5, 12.0)));
+        assert_eq!(runner.retunes().len(), 1);
+        assert!(runner.finish(&mut rig.page).is_ok());
     }
 
     #[test]

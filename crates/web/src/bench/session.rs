@@ -669,6 +669,23 @@ impl Session {
         }
     }
 
+    /// New gains (and feed-forward) for the running loop, sent as one `SetParams` without a new
+    /// `SetMode`: the device keeps the controller's integral (protocol section 5.3), so the
+    /// change is bumpless and the signal goes on where it is.
+    pub fn retune(&mut self, e: &Experiment) {
+        let Some(hello) = self.hello.filter(|_| self.ready()) else { return };
+        if self.nonce.is_none() || self.running.is_none() {
+            return;
+        }
+        match e.commands(&hello) {
+            Ok([params, _]) => {
+                self.send(&params);
+                self.running = Some(*e);
+            }
+            Err(why) => self.notice(Level::Warn, format!("Gains not changed: {why}.")),
+        }
+    }
+
     /// Starts a new recording (the previous one is replaced).
     pub fn start_recording(&mut self) {
         let label =

@@ -1,0 +1,219 @@
+//! Figures of bench recordings: a recorded run with its signal, the models simulated with the
+//! recorded input and the marks of its analysis; and a frequency sweep's measured rows on Bode
+//! axes over the first-order model fitted to them.
+//!
+//! The numbers come from sim-core (the analyses, `bode`, `unwrap_phase_deg`); this module only
+//! arranges them into charts, so the lab page, its report and the native tests draw the same.
+
+use sim_core::ident::{FreqPoint, unwrap_phase_deg};
+use sim_core::lti::tf;
+use sim_core::response::{bode, logspace};
+
+use crate::chart::{Annotation, Axis, Chart, Series, Shape, Style};
+use crate::palette::Colour;
+
+/// A mark an analysis puts on its recording (a peak, a settling instant).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mark {
+    pub label: String,
+    /// Time from the start of the recording, s.
+    pub t_s: f64,
+    /// The value at that time, when the mark is a point rather than an instant.
+    pub y: Option<f64>,
+}
+
+/// A recorded run: the measured speed, the signal (dashed), each model overlay (its source and
+/// its simulated points, or why it could not be simulated, which is left out) and the marks.
+pub fn run_chart(
+    title: &str,
+    unit: &str,
+    speed: Vec<(f64, f64)>,
+    signal: Vec<(f64, f64)>,
+    overlays: Vec<(String, Vec<(f64, f64)>)>,
+    marks: &[Mark],
+) -> Chart {
+    let mut c = Chart::new(
+        title,
+        Axis::linear("time t", "s"),
+        Axis { include_zero: true, ..Axis::linear("ω measured, and the signal", "") },
+    );
+    c.series.push(Series::line("ω (rad/s)", Colour::Blue, speed));
+    let palette = [Colour::BluishGreen, Colour::Orange, Colour::ReddishPurple];
+    for (k, (src, pts)) in overlays.into_iter().enumerate() {
+        let colour = palette.get(k % palette.len()).copied().unwrap_or(Colour::BluishGreen);
+        c.series.push(Series::line(&format!("model {src}"), colour, pts));
+    }
+    c.series.push(Series {
+        name: format!("signal ({unit})"),
+        colour: Colour::Vermillion,
+        style: Style::Dashed,
+        points: signal,
+        legend: true,
+    });
+    for m in marks {
+        c.annotations.push(match m.y {
+            Some(y) => {
+                Annotation::Point { x: m.t_s, y, colour: Colour::Black, label: m.label.clone() }
+            }
+            None => Annotation::VLine { x: m.t_s, colour: Colour::Grey, label: m.label.clone() },
+        });
+    }
+    c
+}
+
+/// The first-order model fitted to a sweep, as the sweep analysis found it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepFit {
+    /// Gain, rad/s per V.
+    pub k: f64,
+    /// Time constant, s.
+    pub tau_s: f64,
+    /// The measurement filter's time constant, s (the recorded speed is filtered on the board).
+    pub filter_s: f64,
+}
+
+/// A sweep on Bode axes: the gain (dB) and the phase (°) of each measured row as points, over
+/// the fitted `K/(τs + 1)` seen through the measurement filter `1/(T_f s + 1)` (what the rows
+/// measure) and the fitted plant alone (dashed), with the cutoff `1/τ` marked.
+///
+/// # Errors
+/// No rows, or a fit that sim-core cannot evaluate (a non-positive τ), in words for a student.
+pub fn sweep_charts(rows: &[FreqPoint], fit: Option<SweepFit>) -> Result<[Chart; 2], String> {
+    if rows.is_empty() {
+        return Err("the sweep has no measured frequencies".into());
+    }
+    let ws: Vec<f64> = rows.iter().map(|p| p.w_rad_s).collect();
+    let mut phase: Vec<f64> = rows.iter().map(|p| p.phase_deg).collect();
+    unwrap_phase_deg(&mut phase);
+    let x = || Axis::log("frequency ω", "rad/s");
+    let mut mag =
+        Chart::new("Measured gain, and the fitted model", x(), Axis::linear("gain", "dB"));
+    let mut ph =
+        Chart::new("Measured phase, and the fitted model", x(), Axis::linear("phase", "°"));
+    mag.series.push(Series::points(
+        "measured",
+        Colour::Blue,
+        Shape::Circle,
+        ws.iter().copied().zip(rows.iter().map(|p| p.gain_db)).collect(),
+    ));
+    ph.series.push(Series::points(
+        "measured",
+        Colour::Blue,
+        Shape::Circle,
+        ws.iter().copied().zip(phase).collect(),
+    ));
+    if let Some(f) = fit {
+        let lo = ws.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = ws.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let grid = logspace(lo / 3.0, hi * 3.0, 200).map_err(|e| e.to_string())?;
+        let plant = tf(&[f.k], &[f.tau_s, 1.0]).map_err(|e| e.to_string())?;
+        let seen = tf(&[f.k], &[f.tau_s * f.filter_s, f.tau_s + f.filter_s, 1.0])
+            .map_err(|e| e.to_string())?;
+        for (g, name, style, colour) in [
+            (&seen, "fitted model × filter", Style::Line, Colour::Orange),
+            (&plant, "fitted model K/(τs + 1)", Style::Dashed, Colour::BluishGreen),
+        ] {
+            let b = bode(g, &grid).map_err(|e| e.to_string())?;
+            let pts = |v: &[f64]| grid.iter().copied().zip(v.iter().copied()).collect();
+            let series = |points| Series { name: name.into(), colour, style, points, legend: true };
+            mag.series.push(series(pts(&b.mag_db)));
+            ph.series.push(series(pts(&b.phase_deg)));
+        }
+        if f.tau_s > 0.0 {
+            let label = format!("ω_c = {} rad/s", crate::format::num(1.0 / f.tau_s, 3));
+            mag.annotations.push(Annotation::VLine {
+                x: 1.0 / f.tau_s,
+                colour: Colour::Grey,
+                label,
+            });
+        }
+    }
+    Ok([mag, ph])
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+    use super::*;
+    use sim_core::Complex64;
+
+    /// Rows as a perfect sweep of K/(τs + 1)·1/(T_f s + 1) would measure them.
+    fn rows(k: f64, tau: f64, tf_s: f64, ws: &[f64]) -> Vec<FreqPoint> {
+        ws.iter()
+            .map(|&w| {
+                let s = Complex64::new(0.0, w);
+                let h = k / ((s * tau + 1.0) * (s * tf_s + 1.0));
+                let fit = sim_core::ident::SineFit {
+                    w_rad_s: w,
+                    amplitude: 1.0,
+                    phase_rad: 0.0,
+                    offset: 0.0,
+                    residual_rms: 0.0,
+                    t_start: 0.0,
+                    t_end: 1.0,
+                    samples: 100,
+                };
+                FreqPoint {
+                    w_rad_s: w,
+                    amp_in: 7.0,
+                    amp_out: 7.0 * h.norm(),
+                    max_out: 7.0 * h.norm(),
+                    gain: h.norm(),
+                    gain_db: 20.0 * h.norm().log10(),
+                    phase_deg: h.arg().to_degrees(),
+                    delay_s: -h.arg() / w,
+                    input: fit,
+                    output: fit,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_fitted_curve_passes_through_rows_of_its_own_model() {
+        let ws = [2.0, 4.0, 7.0, 10.0, 15.0, 20.0, 30.0];
+        let fit = SweepFit { k: 2.42, tau_s: 0.0705, filter_s: 0.05 };
+        let [mag, ph] = sweep_charts(&rows(2.42, 0.0705, 0.05, &ws), Some(fit)).unwrap();
+        assert_eq!(mag.series.len(), 3);
+        assert_eq!(mag.series[0].points.len(), ws.len());
+        // Each measured point lies on the "× filter" curve (interpolated on the log grid).
+        for (series_pts, curve) in [
+            (&mag.series[0].points, &mag.series[1].points),
+            (&ph.series[0].points, &ph.series[1].points),
+        ] {
+            for &(w, y) in series_pts {
+                let k = curve.iter().position(|&(x, _)| x >= w).unwrap();
+                let ((x0, y0), (x1, y1)) = (curve[k - 1], curve[k]);
+                let f = (w.ln() - x0.ln()) / (x1.ln() - x0.ln());
+                let on = y0 + f * (y1 - y0);
+                assert!((on - y).abs() < 0.05, "at {w} rad/s: point {y}, curve {on}");
+            }
+        }
+        // The phase is continuous and lags; the cutoff mark is at 1/τ.
+        assert!(ph.series[0].points.iter().all(|&(_, p)| (-180.0..0.0).contains(&p)));
+        assert!(
+            matches!(mag.annotations[0], Annotation::VLine { x, .. } if (x - 1.0 / 0.0705).abs() < 1e-9)
+        );
+    }
+
+    #[test]
+    fn an_empty_sweep_is_explained() {
+        assert!(sweep_charts(&[], None).unwrap_err().contains("no measured frequencies"));
+        let [mag, _] = sweep_charts(&rows(1.0, 0.1, 0.05, &[3.0]), None).unwrap();
+        assert_eq!(mag.series.len(), 1, "without a fit only the points are drawn");
+    }
+
+    #[test]
+    fn marks_become_points_and_instants() {
+        let marks = [
+            Mark { label: "peak".into(), t_s: 1.2, y: Some(16.0) },
+            Mark { label: "settled".into(), t_s: 1.6, y: None },
+        ];
+        let c = run_chart("t", "rad/s", vec![(0.0, 0.0)], vec![(0.0, 0.0)], vec![], &marks);
+        assert!(
+            matches!(c.annotations[0], Annotation::Point { x, y, .. } if x == 1.2 && y == 16.0)
+        );
+        assert!(matches!(c.annotations[1], Annotation::VLine { x, .. } if x == 1.6));
+        assert_eq!(c.series.last().unwrap().style, Style::Dashed);
+    }
+}
