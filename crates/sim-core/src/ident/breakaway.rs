@@ -4,7 +4,9 @@
 //!
 //! ## Method
 //! 1. The speed's noise at rest is the RMS of the speed over the samples where the input is
-//!    within 10 % of its largest magnitude (the start of the ramp, well inside the dead zone).
+//!    between 5 % and 10 % of its largest magnitude (early in the ramp, well inside the dead
+//!    zone, after the very start, when the shaft may still coast from an earlier run), leaving
+//!    out samples above four robust standard deviations (1.4826 × the median of |ω|).
 //! 2. The shaft is *moving* where the speed, in the ramp's direction, is above the threshold:
 //!    [`BreakawayOptions::threshold_rad_s`], or by default the larger of four times the noise
 //!    and 2 % of the largest speed in the record. It has *broken away* at the first sample from
@@ -114,12 +116,13 @@ pub fn find_breakaway(
         return Err(IdentError::ZeroStep { u: 0.0 });
     }
     let direction = u_peak.signum();
-    let (sum_sq, n) = u
+    let at_rest: Vec<f64> = u
         .iter()
         .zip(w)
-        .filter(|(uk, _)| uk.abs() <= 0.1 * u_peak.abs())
-        .fold((0.0, 0usize), |(s, n), (_, wk)| (s + wk * wk, n + 1));
-    let noise = if n > 0 { (sum_sq / n as f64).sqrt() } else { 0.0 };
+        .filter(|(uk, _)| (0.05..=0.1).contains(&(uk.abs() / u_peak.abs())))
+        .map(|(_, wk)| *wk)
+        .collect();
+    let noise = robust_rms(&at_rest);
     let w_peak = w.iter().fold(0.0_f64, |a, b| a.max(direction * b));
     let threshold = opts.threshold_rad_s.unwrap_or((4.0 * noise).max(0.02 * w_peak));
     let moving = |k: usize| matches!((u.get(k), w.get(k)), (Some(uk), Some(wk)) if direction * uk > 0.0 && direction * wk > threshold);
@@ -171,6 +174,24 @@ pub fn find_breakaway(
     }
 }
 
+/// The RMS of a speed that is zero on average, after leaving out the samples above four
+/// robust standard deviations (1.4826 × the median of |ω|): noise and encoder steps stay in,
+/// a shaft still coasting from an earlier run for part of the window does not. A plain RMS
+/// would raise the threshold by the coasting speed and date the breakaway late.
+fn robust_rms(w: &[f64]) -> f64 {
+    let mut abs: Vec<f64> = w.iter().map(|x| x.abs()).collect();
+    abs.sort_by(f64::total_cmp);
+    let n = abs.len();
+    let median = match (abs.get(n.saturating_sub(1) / 2), abs.get(n / 2)) {
+        (Some(a), Some(b)) => 0.5 * (a + b),
+        _ => return 0.0,
+    };
+    let cut = 4.0 * 1.4826 * median;
+    let (sum, count) =
+        abs.iter().filter(|&&x| x <= cut).fold((0.0, 0usize), |(s, c), x| (s + x * x, c + 1));
+    if count == 0 { 0.0 } else { (sum / count as f64).sqrt() }
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
@@ -218,6 +239,28 @@ mod tests {
             // Within two samples of the ramp.
             assert!((b.u.abs() - 0.32).abs() <= 2.0 * 0.005 * rate.abs() + 1e-12, "{rate}: {b:?}");
         }
+    }
+
+    #[test]
+    fn a_shaft_still_coasting_from_an_earlier_run_does_not_delay_the_breakaway() {
+        // The motor test ends at −12 V and the forward ramp starts at once: for the first few
+        // tenths of a second the speed decays from −28 rad/s (τ = 0.0705 s, through the filter)
+        // while the ramp is still far inside the dead zone. The breakaway stays at 0.32 V.
+        let (t, u, mut w) = ramp(0.1, 0.32, 0.28, 10.0);
+        let (tau, filt) = (0.0705_f64, 0.05_f64);
+        for (ti, wi) in t.iter().zip(w.iter_mut()) {
+            // The coasting speed seen through the filter (difference of the two decays).
+            let coast =
+                -28.0 * (tau * (-ti / tau).exp() - filt * (-ti / filt).exp()) / (tau - filt);
+            *wi += coast;
+        }
+        assert!(
+            w[0] < -27.0 && w[100] < -0.05 && w[200].abs() < 1e-3,
+            "the shaft coasts, then stops"
+        );
+        let b = find_breakaway(&t, &u, &w, &BreakawayOptions::default()).unwrap();
+        // Within 5 mV (the lab asks for 0.05 V); a plain RMS of that window said 0.46 V.
+        assert!((b.u - 0.32).abs() <= 0.005, "{b:?}");
     }
 
     #[test]

@@ -666,6 +666,14 @@ mod tests {
             assert!(db.abs() < 0.5, "{} rad/s: {db} dB off", p.w_rad_s);
             assert!(dphase.abs() < 5.0, "{} rad/s: {dphase}° off", p.w_rad_s);
         }
+        // The Bode figure is drawn from the same fit: K and τ as measured, the board's filter.
+        let fit = out.sweep_fit.unwrap();
+        assert_eq!(
+            (fit.k, fit.tau_s, fit.filter_s),
+            (get(&out.measured, "K_frf"), get(&out.measured, "tau_frf"), f64::from(0.05_f32))
+        );
+        assert_eq!(out.outputs.iter().map(|o| o.0).collect::<Vec<_>>(), ["K", "tau", "w_cutoff"]);
+        assert!(loopbook_figures::recording::sweep_charts(&out.rows, out.sweep_fit).is_ok());
         let m = out.measured;
         let (k, tau) = (get(&m, "K_frf"), get(&m, "tau_frf"));
         assert!((k - hm::K_RAD_S_PER_V).abs() < 0.05 * hm::K_RAD_S_PER_V, "sweep: K = {k}");
@@ -769,7 +777,15 @@ mod tests {
                 "measurements":[{"output":"t_peak","name":"tp"},{"output":"t_settle","name":"ts"},
                                 {"output":"overshoot_pct","name":"os"}]}"#,
         );
-        let m = run(&mut rig, &s, &Env::new()).measured;
+        let out = run(&mut rig, &s, &Env::new());
+        // The peak and the settling instant are marked on the recording, after the pulse's
+        // start at 1 s, in that order, the peak at the largest speed of the first pulse.
+        let marks = &out.marks;
+        assert_eq!(marks.len(), 2, "{marks:?}");
+        assert!(marks[0].y.is_some_and(|y| y > 15.0) && marks[1].y.is_none());
+        assert!(1.0 < marks[0].t_s && marks[0].t_s < marks[1].t_s && marks[1].t_s < 3.0);
+        let m = out.measured;
+        assert!((marks[0].t_s - 1.0 - get(&m, "tp")).abs() < 0.01);
         // The model: PI around K/(τs + 1), the 0.05 s filter in the feedback path (sim-core).
         // The virtual motor adds friction, PWM steps and the 200 Hz loop, hence the margins.
         use sim_core::lti::tf;
