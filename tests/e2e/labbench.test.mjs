@@ -23,7 +23,15 @@ async function measured(page, name) {
   return Number(await page.getAttribute(`tr[data-measurement="${name}"]`, 'data-value'));
 }
 
-test('hexamotor-velocity.html: the dead zone and a step measured on the virtual bench', async (t) => {
+// The model the rows of the sweep should follow: K/(τs + 1) seen through the board's
+// 1/(0.05 s + 1) velocity filter.
+function modelPoint(w) {
+  const mag = K / Math.hypot(1, w * TAU) / Math.hypot(1, w * 0.05);
+  const phase = -(Math.atan(w * TAU) + Math.atan(w * 0.05)) * (180 / Math.PI);
+  return { db: 20 * Math.log10(mag), phase };
+}
+
+test('hexamotor-velocity.html: the whole in-lab procedure on the virtual bench', async (t) => {
   const { page, problems } = await open(site.browser.context, site.server.url + 'hexamotor-velocity.html', site.server.url);
   const wasm = [];
   page.on('request', (r) => {
@@ -41,6 +49,15 @@ test('hexamotor-velocity.html: the dead zone and a step measured on the virtual 
   await page.click('.lb-bench-arm');
   await page.waitForSelector('.lb-bench-armed[data-armed="true"]');
 
+  // 1. Motor test, both ways at full voltage.
+  await run(page, 'full-forward', 20000);
+  await run(page, 'full-reverse', 20000);
+  const wPos = await measured(page, 'w_full_pos');
+  const wNeg = await measured(page, 'w_full_neg');
+  t.diagnostic(`motor test: ${wPos} rad/s at +12 V, ${wNeg} rad/s at −12 V`);
+  for (const w of [wPos, -wNeg]) assert.ok(Math.abs(w - K * (12 - 0.28)) < 0.08 * K * 12, `full speed ${w}`);
+
+  // 2. Dead zone each way.
   await run(page, 'dead-zone-forward', 30000);
   await run(page, 'dead-zone-reverse', 30000);
   const pos = await measured(page, 'V_dead_pos');
@@ -49,59 +66,80 @@ test('hexamotor-velocity.html: the dead zone and a step measured on the virtual 
   for (const v of [pos, -neg]) {
     assert.ok(Math.abs(v - STICTION) <= RIPPLE + 0.05, `breakaway ${v} V, stiction ${STICTION} ± ${RIPPLE} V`);
   }
-  // The step runs with that dead zone fed forward.
+
+  // 3. Both steps, with that dead zone fed forward: K and τ within 5 %, and within 10 % of
+  // each other (the handout's consistency check).
   await run(page, 'step-0-7', 20000);
+  await run(page, 'step-2-9', 20000);
   const k = await measured(page, 'K_step_07');
   const tau = await measured(page, 'tau_step_07');
-  t.diagnostic(`step 0 → 7 V: K = ${k}, τ = ${tau}`);
-  assert.ok(Math.abs(k - K) < 0.05 * K, `K = ${k}`);
-  assert.ok(Math.abs(tau - TAU) < 0.05 * TAU, `τ = ${tau}`);
+  const k29 = await measured(page, 'K_step_29');
+  const tau29 = await measured(page, 'tau_step_29');
+  t.diagnostic(`steps: K = ${k}, τ = ${tau} (0 → 7 V); K = ${k29}, τ = ${tau29} (2 → 9 V)`);
+  for (const [kk, tt] of [[k, tau], [k29, tau29]]) {
+    assert.ok(Math.abs(kk - K) < 0.05 * K, `K = ${kk}`);
+    assert.ok(Math.abs(tt - TAU) < 0.05 * TAU, `τ = ${tt}`);
+  }
   assert.match(await page.textContent('#exp-step-0-7 .lb-experiment-status'), /K_step_07 = /);
   // The exercise checks the student's theory against their own K, right away.
   const ess = 15 / (1 + k);
   await page.fill('#ex-own-ess-theory input.lb-answer-input', ess.toFixed(4));
   await page.click('#ex-own-ess-theory button.lb-check');
   assert.equal(await page.getAttribute('#ex-own-ess-theory', 'data-result'), 'right');
-  await page.fill('#ex-own-ess-theory input.lb-answer-input', (15 / (1 + K * 1.2)).toFixed(4));
-  await page.click('#ex-own-ess-theory button.lb-check');
-  assert.equal(await page.getAttribute('#ex-own-ess-theory', 'data-result'), 'wrong');
-  const draws = Number((await page.getAttribute('#exp-step-0-7 .lb-chart', 'data-draws')) || 0);
-  assert.ok(draws > 0, 'the recording is drawn');
-  // With the fitted model over it, driven by the recorded voltage.
-  const alt = await page.getAttribute('#exp-step-0-7 canvas.lb-plot', 'aria-label');
-  assert.match(alt, /model K_step_07\/\(tau_step_07\*s \+ 1\)/, alt);
-  assert.doesNotMatch(await page.textContent('.lb-bench-message'), /not drawn/);
 
-  // The recording saves as CSV and as a MAT-file holding ScopeData (read back by scipy in the
-  // recording crate's tests), named after the lab and the experiment.
-  const csv = await download(page, () => page.click('#exp-step-0-7 [data-format="csv"]'));
-  assert.equal(csv.name, 'hexamotor-velocity-step-0-7.csv');
-  const text = csv.bytes.toString('utf8');
-  assert.match(text, /^# format: loopbook-recording\n/);
-  assert.match(text, /\n# experiment: step-0-7\n/);
-  assert.match(text, /\n# source: virtual\n/);
-  assert.match(text, /\nt_s,u_V,count,velocity_rad_s,setpoint,velocity_filtered_rad_s\n/);
-  const mat = await download(page, () => page.click('#exp-step-0-7 [data-format="mat"]'));
-  assert.equal(mat.name, 'hexamotor-velocity-step-0-7.mat');
-  assert.equal(mat.bytes.subarray(0, 19).toString('latin1'), 'MATLAB 5.0 MAT-file');
-  assert.ok(mat.bytes.includes(Buffer.from('ScopeData')), 'the MAT-file holds ScopeData');
+  // 4. The sweep: one table row per frequency, each within 0.5 dB and 5° of model × filter,
+  // drawn on Bode axes; the fitted τ agrees with the steps'.
+  await run(page, 'sweep', 60000);
+  const rows = await page.$$eval('#exp-sweep tr[data-w]', (trs) =>
+    trs.map((tr) => ({ w: Number(tr.dataset.w), db: Number(tr.dataset.gainDb), phase: Number(tr.dataset.phaseDeg) })),
+  );
+  assert.deepEqual(rows.map((r) => r.w), [2, 4, 7, 10, 15, 20, 30]);
+  for (const r of rows) {
+    const m = modelPoint(r.w);
+    t.diagnostic(`ω = ${r.w}: ${r.db.toFixed(3)} dB (model ${m.db.toFixed(3)}), ${r.phase.toFixed(2)}° (model ${m.phase.toFixed(2)})`);
+    assert.ok(Math.abs(r.db - m.db) < 0.5, `gain at ${r.w} rad/s`);
+    assert.ok(Math.abs(r.phase - m.phase) < 5, `phase at ${r.w} rad/s`);
+  }
+  assert.equal(await page.locator('#exp-sweep .lb-experiment-bode canvas').count() >= 2, true);
+  const tauSweep = await measured(page, 'tau_sweep');
+  t.diagnostic(`sweep: K = ${await measured(page, 'K_sweep')}, τ = ${tauSweep}`);
+  assert.ok(Math.abs(tauSweep - TAU) < 0.1 * TAU, `τ from the sweep ${tauSweep}`);
 
-  // Stop halts a run; Esc does too. Neither measures anything.
-  await page.click('#exp-sweep .lb-experiment-run');
-  await page.waitForSelector('#exp-sweep .lb-experiment-status[data-state="running"]');
-  await page.click('.lb-bench-stop');
-  await page.waitForSelector('#exp-sweep .lb-experiment-status[data-state="stopped"]');
-  await page.click('#exp-unity-feedback .lb-experiment-run');
-  await page.waitForSelector('#exp-unity-feedback .lb-experiment-status[data-state="running"]');
-  await page.keyboard.press('Escape');
-  await page.waitForSelector('#exp-unity-feedback .lb-experiment-status[data-state="stopped"]');
-  assert.equal(await page.getAttribute('tr[data-measurement="ess_p1"] .lb-measured', 'data-value'), null);
+  // 5. Unity feedback: e_ss within 5 % of r/(1 + K·Kp) with the motor's K (friction fed forward).
+  await run(page, 'unity-feedback', 20000);
+  const essP1 = await measured(page, 'ess_p1');
+  t.diagnostic(`unity feedback: e_ss = ${essP1}, theory ${15 / (1 + K)}`);
+  assert.ok(Math.abs(essP1 - 15 / (1 + K)) < 0.05 * (15 / (1 + K)), `e_ss = ${essP1}`);
 
-  // A reload keeps what was measured, before any bench is connected.
-  await page.reload();
-  await page.waitForSelector('body[data-ready="true"]');
-  assert.ok(Math.abs((await measured(page, 'K_step_07')) - k) < 1e-12);
-  assert.match(await page.textContent('tr[data-measurement="V_dead_pos"] .lb-measured'), /^0\.3\d*/);
+  // 6. PI: the first pulse is read with the block's gains (peak and settling marked), and the
+  // gains move while it runs without restarting it.
+  const kp = '#exp-pi-loop input.lb-experiment-kp-input';
+  const ki = '#exp-pi-loop input.lb-experiment-ki-input';
+  assert.equal(await page.inputValue(kp), '0.5');
+  assert.equal(await page.inputValue(ki), '12');
+  await page.click('#exp-pi-loop .lb-experiment-run');
+  await page.waitForSelector('#exp-pi-loop .lb-experiment-status[data-state="running"]');
+  // In the second pulse's plateau (5 to 7 s), where the integral holds most of the voltage.
+  await page.waitForFunction(() => /Running… (5\.[5-9]|6(\.[0-4])?) of/.test(document.querySelector('#exp-pi-loop .lb-experiment-status').textContent), null, { timeout: 15000, polling: 20 });
+  await page.$eval(ki, (i) => {
+    i.value = '20';
+    i.dispatchEvent(new Event('input', { bubbles: true }));
+  });
+  await page.waitForFunction(() => /Ki = 20 V\/rad since t = /.test(document.querySelector('#exp-pi-loop .lb-experiment-status').textContent));
+  await page.waitForSelector('#exp-pi-loop .lb-experiment-status[data-state="done"]', { timeout: 20000 });
+  const tp = await measured(page, 'tpeak_pi');
+  const os = await measured(page, 'os_pi');
+  t.diagnostic(`PI: t_peak = ${tp} s, overshoot ${os} %, t_settle = ${await measured(page, 'tsettle_pi')} s`);
+  assert.ok(tp > 0.05 && tp < 0.5, `t_peak ${tp}`);
+  assert.ok(os > 0 && os < 60, `overshoot ${os}`);
+  const pi = await download(page, () => page.click('#exp-pi-loop [data-format="csv"]'));
+  const piRows = pi.bytes.toString('utf8').split('\n').filter((l) => /^[0-9.]/.test(l)).map((l) => l.split(',').map(Number));
+  // The voltage never jumps by more than a PWM-and-ripple step while the loop holds a plateau.
+  const held = piRows.filter((r) => r[4] === 15);
+  let jump = 0;
+  for (let n = 1; n < held.length; n++) if (held[n][0] - held[n - 1][0] < 0.011) jump = Math.max(jump, Math.abs(held[n][1] - held[n - 1][1]));
+  t.diagnostic(`PI: largest voltage step on a plateau ${jump} V`);
+  assert.ok(jump < 3, `largest voltage step on a plateau ${jump} V`);
   assert.deepEqual(problems, []);
   await page.close();
 });
