@@ -33,6 +33,7 @@ pub mod expr;
 pub mod fmt;
 pub mod ident;
 pub mod lti;
+pub mod nonlinear;
 pub mod ode;
 pub mod poly;
 pub mod response;
