@@ -754,6 +754,65 @@ fn pid_replays_the_shared_vectors() {
     }
 }
 
+/// The PID vectors were made in closed loop around the exact ZOH discretisation of
+/// K/(τs + 1) with a deterministic measurement ripple (`tests/vectors/gen_pid.py`). The
+/// sampled-data simulation of the *continuous* plant under the discrete `Pid`, held for each
+/// sample, must reproduce their measurements and outputs.
+#[test]
+fn a_discrete_pid_around_the_continuous_plant_reproduces_the_vectors() {
+    use sim_core::nonlinear::sampled_loop;
+    use sim_core::ode::Dopri5Options;
+    let ripple = |k: usize| {
+        let k = k as f64;
+        0.05 * (0.7 * k).sin() + 0.02 * (2.3 * k + 0.4).sin()
+    };
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/vectors");
+    // The plant of each case, as gen_pid.py lists them.
+    for (name, gain, tau) in [
+        ("p_only", 2.42, 0.0705),
+        ("pi_windup", 2.42, 0.0705),
+        ("pid_filtered", 1.5, 0.3),
+        ("pid_tf0", 2.42, 0.0705),
+        ("pi_unlimited", 2.42, 0.0705),
+        ("pid_negative", 2.42, 0.0705),
+    ] {
+        let text = std::fs::read_to_string(dir.join(format!("pid_{name}.csv"))).unwrap();
+        let mut lines = text.lines();
+        let cfg = parse_params(lines.next().unwrap());
+        lines.next();
+        let rows: Vec<Vec<f64>> = lines
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| l.split(',').map(|x| x.trim().parse().unwrap()).collect())
+            .collect();
+        let mut pid = Pid::new(cfg).unwrap();
+        let mut measured = Vec::new();
+        let opts = Dopri5Options { rtol: 1e-12, atol: 1e-14, ..Dopri5Options::default() };
+        let run = sampled_loop(
+            |_t, x, u, dx| dx[0] = (gain * u - x[0]) / tau,
+            &[0.0],
+            cfg.ts,
+            rows.len(),
+            |k, _t, x| {
+                let y = x[0] + ripple(k);
+                measured.push(y);
+                pid.update(rows[k][0], y)
+            },
+            opts,
+        )
+        .unwrap();
+        for (k, (s, row)) in run.iter().zip(&rows).enumerate() {
+            let scale = row[2].abs().max(1.0);
+            assert!(
+                (measured[k] - row[1]).abs() < 1e-9 * scale,
+                "{name} row {k}: y {} vs {}",
+                measured[k],
+                row[1]
+            );
+            assert!((s.u - row[2]).abs() < 1e-9 * scale, "{name} row {k}: u {} vs {}", s.u, row[2]);
+        }
+    }
+}
+
 /// `tests/vectors/retune_*.csv`: the gains change during the run (columns kp, ki, kd, tf give
 /// the gains in effect at each row) and `Pid::retune` must keep the state as the reference does.
 #[test]
