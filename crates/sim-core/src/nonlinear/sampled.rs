@@ -49,10 +49,11 @@ pub fn sampled_loop(
                 positive: false,
             });
         }
-        out.push(Sample { t, x: it.x().to_vec(), u });
+        let x = it.x().to_vec();
         // A new held input is a discontinuity of the right-hand side: start the step history
         // afresh so no derivative of the old input is reused.
-        it.restart(&it.x().to_vec())?;
+        it.restart(&x)?;
+        out.push(Sample { t, x, u });
         let mut f = |t: f64, x: &[f64], dx: &mut [f64]| plant(t, x, u, dx);
         it.advance_to(&mut f, (k + 1) as f64 * dt, &mut NoEvents, &[], &mut |_, _| {})?;
     }
