@@ -29,10 +29,12 @@
 pub mod analysis;
 pub mod control;
 pub mod error;
+pub mod estimate;
 pub mod expr;
 pub mod fmt;
 pub mod ident;
 pub mod lti;
+pub mod noise;
 pub mod nonlinear;
 pub mod ode;
 pub mod poly;
