@@ -188,7 +188,7 @@ fn model(k: f64, tau: f64, delay: f64, w: f64) -> Complex64 {
 }
 
 /// The plant's points and their weights `1/|G_i|`, checked.
-fn plant_points(
+pub(super) fn plant_points(
     w: &[f64],
     h: &[Complex64],
     known: Option<&TransferFunction>,

@@ -49,6 +49,7 @@
 mod breakaway;
 mod first_order;
 mod frf;
+mod frf_tf;
 mod regress;
 mod sine;
 mod step;
@@ -56,6 +57,7 @@ mod step;
 pub use breakaway::{Breakaway, BreakawayOptions, find_breakaway};
 pub use first_order::{FirstOrderFit, FirstOrderGuess, StepData, StepFitOptions, fit_first_order};
 pub use frf::{FrfFit, FrfFitOptions, FrfGuess, fit_first_order_frf, frd_points};
+pub use frf_tf::{TfFit, fit_tf_frf};
 pub use regress::{Arx, LinearFit, MotorParams, arx, dc_motor, least_squares};
 pub use sine::{FreqPoint, SineFit, SineOptions, fit_sine, measure_sine, unwrap_phase_deg};
 pub use step::{StepEdge, find_step, find_steps};
