@@ -97,3 +97,23 @@ fn rk4_with_a_small_step_agrees_too() {
         assert!(e < 1e-6, "{}: {e}", c.name);
     }
 }
+
+#[test]
+fn an_ode_block_written_as_text_agrees_with_scipy() {
+    // The same nonlinear ball and beam as the reference, as a student writes it in a model
+    // file: (J/R² + m) r̈ = m r α̇² − m g sin α with α = 0.05 sin 2t.
+    let c = load().cases.into_iter().find(|c| c.name == "ball_beam").unwrap();
+    let spec: sim_core::model::ModelSpec = serde_json::from_str(
+        r#"{"params": {"m": 0.111, "Rb": 0.015, "g": 9.81, "J": 9.99e-6},
+            "simulation": {"t_final": 3.0, "dt": 0.05, "rtol": 1e-10, "atol": 1e-12},
+            "block": [{"kind": "ode", "name": "ball", "states": ["r", "v"], "initial": [0.1, 0],
+                       "derivatives": ["v", "(m*r*(0.1*cos(2*t))^2 - m*g*sin(0.05*sin(2*t)))/(J/Rb^2 + m)"]}]}"#,
+    )
+    .unwrap();
+    let sim = sim_core::model::simulate(&spec).unwrap();
+    assert_eq!(sim.t.len(), c.t.len());
+    let got: Vec<Vec<f64>> = (0..sim.t.len()).map(|k| vec![sim.signals["ball.r"][k], sim.signals["ball.v"][k]]).collect();
+    let e = worst(&c, &got);
+    println!("ball and beam as an ode block: worst relative error {e:.2e}");
+    assert!(e < 1e-6, "{e}");
+}

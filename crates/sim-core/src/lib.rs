@@ -34,6 +34,7 @@ pub mod expr;
 pub mod fmt;
 pub mod ident;
 pub mod lti;
+pub mod model;
 pub mod noise;
 pub mod nonlinear;
 pub mod ode;

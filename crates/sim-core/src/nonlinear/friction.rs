@@ -31,7 +31,7 @@ pub struct Friction {
 
 impl Friction {
     /// The friction's magnitude while sliding at speed `v` (without the viscous part's sign).
-    fn sliding(&self, v: f64) -> f64 {
+    pub(crate) fn sliding_force(&self, v: f64) -> f64 {
         let extra = match self.stribeck_speed {
             Some(vs) => (self.stiction - self.coulomb) * (-(v / vs).powi(2)).exp(),
             None => 0.0,
@@ -193,10 +193,10 @@ pub fn stick_slip(
             let (dx, dv) = match m {
                 Motion::Stuck => (0.0, 0.0),
                 Motion::Forwards => {
-                    (v, (force(t, p, v) - friction.sliding(v) - friction.viscous * v) / mass)
+                    (v, (force(t, p, v) - friction.sliding_force(v) - friction.viscous * v) / mass)
                 }
                 Motion::Backwards => {
-                    (v, (force(t, p, v) + friction.sliding(v) - friction.viscous * v) / mass)
+                    (v, (force(t, p, v) + friction.sliding_force(v) - friction.viscous * v) / mass)
                 }
             };
             if let [a, b, ..] = ds {
@@ -307,7 +307,7 @@ mod tests {
         // A force that oscillates below 0.5 N: nothing happens.
         let run = stick_slip(1.0, fr, |t, _, _| 0.49 * t.sin(), (0.0, 0.0), &t, opts()).unwrap();
         assert!(run.changes.is_empty() && run.x.iter().all(|&x| x == 0.0));
-        assert!((fr.sliding(0.0) - 0.5).abs() < 1e-15 && (fr.sliding(1.0) - 0.3).abs() < 1e-12);
+        assert!((fr.sliding_force(0.0) - 0.5).abs() < 1e-15 && (fr.sliding_force(1.0) - 0.3).abs() < 1e-12);
         // Refused settings.
         let bad = Friction { stiction: 0.2, ..fr };
         assert!(stick_slip(1.0, bad, |_, _, _| 0.0, (0.0, 0.0), &t, opts()).is_err());
