@@ -149,6 +149,33 @@ Examples:
     /// Recordings of bench runs: convert between CSV, JSON and MAT-file, or describe one.
     #[command(subcommand, after_help = RECORDING_HELP)]
     Recording(RecordingCommand),
+
+    /// Simulate a block model (nonlinear, sampled-data): {"t":[…],"signals":{"name":[…],…}}.
+    #[command(after_help = "\
+MODEL is a TOML file of [params], [simulation] (t_final, dt, method, rtol, atol) and [[block]]
+tables: sources, sums, gains, continuous tf blocks, saturation, dead zones, quantisers, PWM, the
+firmware's discrete PID, sampled sensors with seeded noise, the DC motor from R, L, Ke, J with
+stick-slip friction, and equations written as text. Every block's output is a signal; the DC
+motor adds name.theta and name.i, an ode block name.<state>. -p NAME=VALUE overrides a
+parameter. The format is described in docs/models.md.
+
+Examples:
+  loopbook simulate motor-pi.toml
+  loopbook simulate ball-beam.toml --t-final 5 --dt 0.01 -p m=0.111")]
+    Simulate(SimulateArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The model file (TOML).
+    #[arg(value_name = "MODEL")]
+    pub model: PathBuf,
+    /// End time, s (overrides the model's `t_final`).
+    #[arg(long, value_name = "T")]
+    pub t_final: Option<f64>,
+    /// Output sample period, s (overrides the model's `dt`).
+    #[arg(long, value_name = "DT")]
+    pub dt: Option<f64>,
 }
 
 const RECORDING_HELP: &str = "\

@@ -325,6 +325,31 @@ fn warn(warnings: &[response::Warning]) {
     }
 }
 
+#[derive(Serialize)]
+struct SimulateOut<'a> {
+    t: &'a [f64],
+    signals: &'a std::collections::BTreeMap<String, Vec<f64>>,
+}
+
+/// `loopbook simulate`: a model file, the command line's parameters and times over it.
+fn simulate<W: Write>(a: &args::SimulateArgs, env: &Env, out: &mut W) -> Result<(), Emit> {
+    let name = a.model.display();
+    let text = std::fs::read_to_string(&a.model)
+        .map_err(|e| Failure(format!("cannot read the model {name}: {e}")))?;
+    let mut spec: sim_core::model::ModelSpec = toml::from_str(&text).map_err(|e| {
+        Failure(format!("the model {name} is not valid: {}", one_line(&e.to_string())))
+    })?;
+    spec.params.extend(env.iter().map(|(k, v)| (k.clone(), *v)));
+    if let Some(t) = a.t_final {
+        spec.simulation.t_final = t;
+    }
+    if let Some(dt) = a.dt {
+        spec.simulation.dt = dt;
+    }
+    let sim = sim_core::model::simulate(&spec)?;
+    json(out, &SimulateOut { t: &sim.t, signals: &sim.signals })
+}
+
 fn command<W: Write>(cmd: &Command, env: &Env, out: &mut W) -> Result<(), Emit> {
     match cmd {
         Command::Tf(a) => {
@@ -356,6 +381,7 @@ fn command<W: Write>(cmd: &Command, env: &Env, out: &mut W) -> Result<(), Emit> 
         Command::Rlocus(a) => rlocus(a, env, out),
         Command::Recording(RecordingCommand::Convert(a)) => json(out, &recording::convert(a)?),
         Command::Recording(RecordingCommand::Info(a)) => json(out, &recording::info(a)?),
+        Command::Simulate(a) => simulate(a, env, out),
         Command::Bandwidth(a) => {
             let b = response::bandwidth(&system(&a.expr, env)?)?;
             json(out, &BandwidthOut { bandwidth: finite(b) })

@@ -918,6 +918,11 @@ fn every_example_in_the_help_texts_runs() {
     .unwrap();
     std::fs::write(dir.join("volts.csv"), format!("t,u\n{}", rows(&|_| 7.0))).unwrap();
     std::fs::write(dir.join("input.csv"), format!("t,u\n{}", rows(&|t| (3.0 * t).sin()))).unwrap();
+    // The model files of `loopbook simulate`, as docs/models has them.
+    let models = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/models");
+    for m in ["motor-pi.toml", "ball-beam.toml"] {
+        std::fs::copy(models.join(m), dir.join(m)).unwrap();
+    }
     let rec = motor_step();
     for f in [Format::Csv, Format::Mat] {
         std::fs::write(dir.join(format!("motor-step.{f}")), f.write(&rec).unwrap()).unwrap();
@@ -937,6 +942,7 @@ fn every_example_in_the_help_texts_runs() {
         "recording",
         "recording convert",
         "recording info",
+        "simulate",
     ];
     let mut ran = 0;
     let helps = subs.iter().map(|s| s.split(' ').chain(["--help"]).collect::<Vec<_>>());
@@ -960,6 +966,45 @@ fn every_example_in_the_help_texts_runs() {
         }
     }
     assert!(ran >= 32, "only {ran} examples found");
+}
+
+#[test]
+fn simulate_prints_every_signal_of_a_model_file() {
+    let models = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/models");
+    let path = models.join("motor-pi.toml");
+    let v = ok(&["simulate", path.to_str().unwrap(), "--t-final", "1", "--dt", "0.01"]);
+    assert_eq!(keys(&v), ["signals", "t"]);
+    let t = floats(&v["t"]);
+    assert_eq!(t.len(), 101);
+    let sig = v["signals"].as_object().unwrap();
+    for name in ["r", "e", "u", "v", "v_net", "w", "w_meas"] {
+        assert_eq!(floats(&sig[name]).len(), 101, "{name}");
+    }
+    // The PWM output is a multiple of 12/255 V within the supply.
+    for u in floats(&sig["v"]) {
+        let steps = u / (12.0 / 255.0);
+        assert!((steps - steps.round()).abs() < 1e-9 && u.abs() <= 12.0, "{u}");
+    }
+    // The PI loop follows the first pulse: near 15 rad/s at its end (t = 1.2 s is past 1 s, so
+    // look at 0.9 to 1.0 s).
+    let w = floats(&sig["w"]);
+    assert!(w[90..100].iter().all(|x| (x - 15.0).abs() < 0.5), "{:?}", &w[90..100]);
+    // -p overrides a parameter: a gain twice as large makes the open-loop part faster, not the
+    // tracked level.
+    let v2 =
+        ok(&["simulate", path.to_str().unwrap(), "--t-final", "1", "--dt", "0.01", "-p", "K=4.84"]);
+    assert_ne!(floats(&v2["signals"]["w"]), w);
+    // Bad files and models are errors with exit code 2.
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let bad = dir.join("bad-model.toml");
+    std::fs::write(&bad, "[[block]]\nkind = \"gain\"\nname = \"y\"\ninput = \"x\"\nk = 1\n")
+        .unwrap();
+    let o = loopbook(&["simulate", bad.to_str().unwrap()]);
+    assert_eq!(outcome(&o), Outcome::BadInput, "{}", stderr(&o));
+    assert!(stderr(&o).contains("reads `x`, but no block gives that signal"), "{}", stderr(&o));
+    let o = loopbook(&["simulate", "no-such-model.toml"]);
+    assert_eq!(outcome(&o), Outcome::BadInput);
+    assert!(stderr(&o).contains("cannot read the model"), "{}", stderr(&o));
 }
 
 #[test]

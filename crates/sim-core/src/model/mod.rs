@@ -58,7 +58,9 @@ impl Source {
                     final_value
                 }
             }
-            Source::Sine { amplitude, omega, offset, phase } => offset + amplitude * (omega * t + phase).sin(),
+            Source::Sine { amplitude, omega, offset, phase } => {
+                offset + amplitude * (omega * t + phase).sin()
+            }
             Source::Constant(v) => v,
             Source::Ramp { slope, start, at } => start + slope * (t - at).max(0.0),
             Source::Square { amplitude, period, width, delay, low } => {
@@ -176,7 +178,11 @@ fn opt(params: &Env, v: &Option<Num>, what: &str, default: f64) -> Result<f64> {
 }
 
 fn positive(x: f64, what: &str) -> Result<f64> {
-    if x > 0.0 { Ok(x) } else { Err(err(format!("{what} must be positive, not {}", crate::fmt::num(x)))) }
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(err(format!("{what} must be positive, not {}", crate::fmt::num(x))))
+    }
 }
 
 impl Compiled {
@@ -188,7 +194,9 @@ impl Compiled {
         for b in &spec.blocks {
             let name = b.name();
             if name.is_empty() || name.contains(char::is_whitespace) || name.starts_with('-') {
-                return Err(err(format!("a block needs a name without spaces that does not start with `-`, not `{name}`")));
+                return Err(err(format!(
+                    "a block needs a name without spaces that does not start with `-`, not `{name}`"
+                )));
             }
             first_signal.push(signal_names.len());
             signal_names.push(name.to_string());
@@ -197,14 +205,18 @@ impl Compiled {
                     signal_names.push(format!("{name}.theta"));
                     signal_names.push(format!("{name}.i"));
                 }
-                Block::Ode { states, .. } => signal_names.extend(states.iter().map(|s| format!("{name}.{s}"))),
+                Block::Ode { states, .. } => {
+                    signal_names.extend(states.iter().map(|s| format!("{name}.{s}")))
+                }
                 _ => {}
             }
         }
         let mut seen = std::collections::BTreeSet::new();
         for n in &signal_names {
             if !seen.insert(n.as_str()) {
-                return Err(err(format!("two blocks give the signal `{n}`: every name must be unique")));
+                return Err(err(format!(
+                    "two blocks give the signal `{n}`: every name must be unique"
+                )));
             }
         }
         let find = |block: &str, input: &str| -> Result<usize> {
@@ -234,7 +246,9 @@ impl Compiled {
                     offset: opt(&params, offset, &w("offset"), 0.0)?,
                     phase: opt(&params, phase, &w("phase"), 0.0)?,
                 }),
-                Block::Constant { value, .. } => Node::Source(Source::Constant(num(&params, value, &w("value"))?)),
+                Block::Constant { value, .. } => {
+                    Node::Source(Source::Constant(num(&params, value, &w("value"))?))
+                }
                 Block::Ramp { slope, start, at, .. } => Node::Source(Source::Ramp {
                     slope: num(&params, slope, &w("slope"))?,
                     start: opt(&params, start, &w("start"), 0.0)?,
@@ -244,7 +258,10 @@ impl Compiled {
                     let period = positive(num(&params, period, &w("period"))?, &w("period"))?;
                     let width = num(&params, width, &w("width"))?;
                     if !(0.0..=period).contains(&width) {
-                        return Err(err(format!("{} must lie between 0 and the period", w("width"))));
+                        return Err(err(format!(
+                            "{} must lie between 0 and the period",
+                            w("width")
+                        )));
                     }
                     Node::Source(Source::Square {
                         amplitude: num(&params, amplitude, &w("amplitude"))?,
@@ -268,17 +285,28 @@ impl Compiled {
                     }
                     Node::Sum(terms)
                 }
-                Block::Gain { input, k, .. } => Node::Gain(find(name, input)?, num(&params, k, &w("k"))?),
+                Block::Gain { input, k, .. } => {
+                    Node::Gain(find(name, input)?, num(&params, k, &w("k"))?)
+                }
                 Block::Tf { input, expr, .. } => {
                     let g = eval(expr, &params)
                         .map_err(|e| err(format!("{}: {e}", w("expr"))))?
                         .to_system()?;
                     if g.domain() != crate::lti::Domain::Continuous {
-                        return Err(err(format!("block `{name}`: a `tf` block takes a continuous transfer function; sample it with a `pid` or `sensor` block instead")));
+                        return Err(err(format!(
+                            "block `{name}`: a `tf` block takes a continuous transfer function; sample it with a `pid` or `sensor` block instead"
+                        )));
                     }
                     let ss = g.to_ss().map_err(|e| err(format!("block `{name}`: {e}")))?;
                     let n = ss.a.nrows();
-                    let node = Node::Tf { input: find(name, input)?, state: n_states, a: ss.a, b: ss.b, c: ss.c, d: ss.d };
+                    let node = Node::Tf {
+                        input: find(name, input)?,
+                        state: n_states,
+                        a: ss.a,
+                        b: ss.b,
+                        c: ss.c,
+                        d: ss.d,
+                    };
                     n_states += n;
                     x0.extend(std::iter::repeat_n(0.0, n));
                     node
@@ -294,9 +322,12 @@ impl Compiled {
                     Node::Saturation { input, min, max }
                 }
                 Block::DeadZone { input, lower, upper, .. } => {
-                    let (lower, upper) = (num(&params, lower, &w("lower"))?, num(&params, upper, &w("upper"))?);
+                    let (lower, upper) =
+                        (num(&params, lower, &w("lower"))?, num(&params, upper, &w("upper"))?);
                     if lower > upper {
-                        return Err(err(format!("block `{name}`: `lower` must not be above `upper`")));
+                        return Err(err(format!(
+                            "block `{name}`: `lower` must not be above `upper`"
+                        )));
                     }
                     let input = find(name, input)?;
                     events.push(EventRef::Kink { input, level: lower });
@@ -309,7 +340,9 @@ impl Compiled {
                 },
                 Block::Pwm { input, bits, supply, .. } => {
                     if !(1..=24).contains(bits) {
-                        return Err(err(format!("block `{name}`: `bits` must be 1 to 24, not {bits}")));
+                        return Err(err(format!(
+                            "block `{name}`: `bits` must be 1 to 24, not {bits}"
+                        )));
                     }
                     let supply = positive(num(&params, supply, &w("supply"))?, &w("supply"))?;
                     let levels = f64::from((1u32 << bits) - 1);
@@ -323,8 +356,12 @@ impl Compiled {
                         kd: opt(&params, kd, &w("kd"), 0.0)?,
                         tf: opt(&params, tf, &w("tf"), 0.0)?,
                         ts: dt,
-                        u_min: u_min.as_ref().map_or(Ok(f64::NEG_INFINITY), |n| num(&params, n, &w("u_min")))?,
-                        u_max: u_max.as_ref().map_or(Ok(f64::INFINITY), |n| num(&params, n, &w("u_max")))?,
+                        u_min: u_min
+                            .as_ref()
+                            .map_or(Ok(f64::NEG_INFINITY), |n| num(&params, n, &w("u_min")))?,
+                        u_max: u_max
+                            .as_ref()
+                            .map_or(Ok(f64::INFINITY), |n| num(&params, n, &w("u_max")))?,
                     };
                     let pid = Pid::new(cfg).map_err(|e| err(format!("block `{name}`: {e}")))?;
                     holds += 1;
@@ -355,16 +392,28 @@ impl Compiled {
                         friction: match friction {
                             None => None,
                             Some(f) => {
-                                let coulomb = opt(&params, &f.coulomb, &w("friction.coulomb"), 0.0)?;
-                                let stiction = opt(&params, &f.stiction, &w("friction.stiction"), coulomb)?;
+                                let coulomb =
+                                    opt(&params, &f.coulomb, &w("friction.coulomb"), 0.0)?;
+                                let stiction =
+                                    opt(&params, &f.stiction, &w("friction.stiction"), coulomb)?;
                                 let stribeck_speed = match &f.stribeck_speed {
                                     None => None,
-                                    Some(v) => Some(positive(num(&params, v, &w("friction.stribeck_speed"))?, &w("friction.stribeck_speed"))?),
+                                    Some(v) => Some(positive(
+                                        num(&params, v, &w("friction.stribeck_speed"))?,
+                                        &w("friction.stribeck_speed"),
+                                    )?),
                                 };
                                 if coulomb < 0.0 || stiction < coulomb {
-                                    return Err(err(format!("block `{name}`: the friction needs 0 ≤ coulomb ≤ stiction")));
+                                    return Err(err(format!(
+                                        "block `{name}`: the friction needs 0 ≤ coulomb ≤ stiction"
+                                    )));
                                 }
-                                (stiction > 0.0).then_some(Friction { coulomb, stiction, viscous: 0.0, stribeck_speed })
+                                (stiction > 0.0).then_some(Friction {
+                                    coulomb,
+                                    stiction,
+                                    viscous: 0.0,
+                                    stribeck_speed,
+                                })
                             }
                         },
                         mode: motors,
@@ -381,23 +430,37 @@ impl Compiled {
                     Node::Motor(m)
                 }
                 Block::Ode { states, initial, derivatives, inputs, .. } => {
-                    if states.is_empty() || states.len() != initial.len() || states.len() != derivatives.len() {
-                        return Err(err(format!("block `{name}`: `states`, `initial` and `derivatives` need one entry per state")));
+                    if states.is_empty()
+                        || states.len() != initial.len()
+                        || states.len() != derivatives.len()
+                    {
+                        return Err(err(format!(
+                            "block `{name}`: `states`, `initial` and `derivatives` need one entry per state"
+                        )));
                     }
                     for s in states {
-                        if crate::expr::reserved(s).is_some() || s == "t" || params.contains_key(s) {
-                            return Err(err(format!("block `{name}`: the state name `{s}` is taken (a built-in, `t` or a parameter)")));
+                        if crate::expr::reserved(s).is_some() || s == "t" || params.contains_key(s)
+                        {
+                            return Err(err(format!(
+                                "block `{name}`: the state name `{s}` is taken (a built-in, `t` or a parameter)"
+                            )));
                         }
                     }
                     let mut programs = Vec::new();
                     for (k, d) in derivatives.iter().enumerate() {
-                        programs.push(parse(d).map_err(|e| err(format!("block `{name}`, derivative {}: {}", k + 1, e.render(d))))?);
+                        programs.push(parse(d).map_err(|e| {
+                            err(format!("block `{name}`, derivative {}: {}", k + 1, e.render(d)))
+                        })?);
                     }
                     for v in initial {
                         x0.push(num(&params, v, &w("initial"))?);
                     }
-                    let ins = inputs.iter().map(|i| Ok((i.clone(), find(name, i)?))).collect::<Result<Vec<_>>>()?;
-                    let node = Node::Ode { inputs: ins, state: n_states, names: states.clone(), programs };
+                    let ins = inputs
+                        .iter()
+                        .map(|i| Ok((i.clone(), find(name, i)?)))
+                        .collect::<Result<Vec<_>>>()?;
+                    let node =
+                        Node::Ode { inputs: ins, state: n_states, names: states.clone(), programs };
                     n_states += states.len();
                     node
                 }
@@ -438,8 +501,11 @@ impl Compiled {
             match state.get(k) {
                 Some(2) => return Ok(()),
                 Some(1) => {
-                    let name = nodes.get(k).and_then(|(_, s)| names.get(*s)).cloned().unwrap_or_default();
-                    return Err(err(format!("the signal `{name}` depends on itself at the same instant (an algebraic loop): put a dynamic block (a strictly proper `tf`, a motor, a `pid` or a `sensor`) in the loop")));
+                    let name =
+                        nodes.get(k).and_then(|(_, s)| names.get(*s)).cloned().unwrap_or_default();
+                    return Err(err(format!(
+                        "the signal `{name}` depends on itself at the same instant (an algebraic loop): put a dynamic block (a strictly proper `tf`, a motor, a `pid` or a `sensor`) in the loop"
+                    )));
                 }
                 _ => {}
             }
@@ -483,7 +549,9 @@ impl Compiled {
             }
         };
         let disc: Vec<usize> = (0..self.nodes.len())
-            .filter(|&k| matches!(self.nodes.get(k), Some((Node::Pid { .. } | Node::Sensor { .. }, _))))
+            .filter(|&k| {
+                matches!(self.nodes.get(k), Some((Node::Pid { .. } | Node::Sensor { .. }, _)))
+            })
             .collect();
         // For each discrete block, the discrete blocks upstream of its input.
         let upstream = |k: usize| -> Vec<usize> {
@@ -510,7 +578,9 @@ impl Compiled {
         let mut done: Vec<usize> = Vec::new();
         let mut left = disc.clone();
         while !left.is_empty() {
-            let ready = left.iter().position(|&k| upstream(k).iter().all(|u| *u == k || done.contains(u) || !left.contains(u)));
+            let ready = left.iter().position(|&k| {
+                upstream(k).iter().all(|u| *u == k || done.contains(u) || !left.contains(u))
+            });
             let pick = ready.unwrap_or(0);
             if pick < left.len() {
                 done.push(left.remove(pick));
@@ -530,7 +600,8 @@ impl Compiled {
                 Node::Gain(i, k) => k * g(sig, *i),
                 Node::Tf { input, state, c, d, .. } => {
                     let n = c.len();
-                    let y: f64 = (0..n).map(|j| c.get(j).copied().unwrap_or(0.0) * g(x, state + j)).sum();
+                    let y: f64 =
+                        (0..n).map(|j| c.get(j).copied().unwrap_or(0.0) * g(x, state + j)).sum();
                     y + d * g(sig, *input)
                 }
                 Node::Saturation { input, min, max } => g(sig, *input).clamp(*min, *max),
@@ -545,7 +616,9 @@ impl Compiled {
                     }
                 }
                 Node::Quantizer { input, step } => (g(sig, *input) / step).round() * step,
-                Node::Pwm { input, step, supply } => ((g(sig, *input) / step).round() * step).clamp(-supply, *supply),
+                Node::Pwm { input, step, supply } => {
+                    ((g(sig, *input) / step).round() * step).clamp(-supply, *supply)
+                }
                 Node::Pid { hold, .. } | Node::Sensor { hold, .. } => g(holds, *hold),
                 Node::Motor(m) => {
                     if let Some(s) = sig.get_mut(out + 1) {
@@ -617,7 +690,10 @@ impl Compiled {
                         env.insert(n.clone(), g(sig, *s));
                     }
                     for (j, p) in programs.iter().enumerate() {
-                        let v = eval_program(p, &env).ok().and_then(|v| v.as_number()).unwrap_or(f64::NAN);
+                        let v = eval_program(p, &env)
+                            .ok()
+                            .and_then(|v| v.as_number())
+                            .unwrap_or(f64::NAN);
                         set(state + j, v);
                     }
                 }
@@ -665,7 +741,9 @@ impl Events for SegmentEvents<'_> {
         self.model.signals(t, x, self.holds, self.modes, &mut self.sig);
         for (e, out) in self.model.events.iter().zip(g.iter_mut()) {
             *out = match *e {
-                EventRef::Kink { input, level } => self.sig.get(input).copied().unwrap_or(0.0) - level,
+                EventRef::Kink { input, level } => {
+                    self.sig.get(input).copied().unwrap_or(0.0) - level
+                }
                 EventRef::Motor(node) => match self.model.motor(node) {
                     Some(m) => match (self.modes.get(m.mode), m.friction) {
                         (Some(Motion::Stuck), Some(f)) => {
@@ -680,11 +758,13 @@ impl Events for SegmentEvents<'_> {
     }
     fn crossing(&self, i: usize) -> Crossing {
         match self.model.events.get(i) {
-            Some(EventRef::Motor(node)) => match self.model.motor(*node).and_then(|m| self.modes.get(m.mode)) {
-                Some(Motion::Forwards) => Crossing::Falling,
-                Some(Motion::Backwards) | Some(Motion::Stuck) => Crossing::Rising,
-                None => Crossing::Either,
-            },
+            Some(EventRef::Motor(node)) => {
+                match self.model.motor(*node).and_then(|m| self.modes.get(m.mode)) {
+                    Some(Motion::Forwards) => Crossing::Falling,
+                    Some(Motion::Backwards) | Some(Motion::Stuck) => Crossing::Rising,
+                    None => Crossing::Either,
+                }
+            }
             _ => Crossing::Either,
         }
     }
@@ -714,7 +794,10 @@ pub fn simulate(spec: &ModelSpec) -> Result<Simulation> {
     let t_final = positive(s.t_final, "`t_final`")?;
     let dt = positive(s.dt, "`dt`")?;
     if t_final / dt > 2e6 {
-        return Err(err(format!("{} output samples are too many: raise `dt` or shorten `t_final`", (t_final / dt).round())));
+        return Err(err(format!(
+            "{} output samples are too many: raise `dt` or shorten `t_final`",
+            (t_final / dt).round()
+        )));
     }
     let mut model = Compiled::new(spec)?;
     // Every instant the integration lands on: the outputs, the discrete samples, the sources'
@@ -727,11 +810,15 @@ pub fn simulate(spec: &ModelSpec) -> Result<Simulation> {
             Node::Pid { dt: d, .. } | Node::Sensor { dt: d, .. } => {
                 let n = (t_final / d + 1e-9).floor() as usize;
                 if n > 2_000_000 {
-                    return Err(err("a discrete block samples more than 2 000 000 times: raise its `dt`".into()));
+                    return Err(err(
+                        "a discrete block samples more than 2 000 000 times: raise its `dt`".into(),
+                    ));
                 }
                 instants.extend((0..=n).map(|k| k as f64 * d));
             }
-            Node::Source(src) => instants.extend(src.jumps(t_final).into_iter().filter(|&t| t > 0.0 && t < t_final)),
+            Node::Source(src) => {
+                instants.extend(src.jumps(t_final).into_iter().filter(|&t| t > 0.0 && t < t_final))
+            }
             _ => {}
         }
     }
@@ -739,11 +826,25 @@ pub fn simulate(spec: &ModelSpec) -> Result<Simulation> {
     instants.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1.0));
     let mut integrator: Box<dyn Integrator> = match s.method.as_str() {
         "dopri5" => Box::new(
-            Dopri5::new(0.0, &model.x0, Dopri5Options { rtol: s.rtol, atol: s.atol, h_max: f64::INFINITY, h_init: None, max_steps: 20_000_000 })
-                .map_err(|e| err(e.to_string()))?,
+            Dopri5::new(
+                0.0,
+                &model.x0,
+                Dopri5Options {
+                    rtol: s.rtol,
+                    atol: s.atol,
+                    h_max: f64::INFINITY,
+                    h_init: None,
+                    max_steps: 20_000_000,
+                },
+            )
+            .map_err(|e| err(e.to_string()))?,
         ),
-        "rk4" => Box::new(Rk4::new(0.0, &model.x0, s.h.unwrap_or(dt)).map_err(|e| err(e.to_string()))?),
-        other => return Err(err(format!("`method` must be \"dopri5\" or \"rk4\", not \"{other}\""))),
+        "rk4" => {
+            Box::new(Rk4::new(0.0, &model.x0, s.h.unwrap_or(dt)).map_err(|e| err(e.to_string()))?)
+        }
+        other => {
+            return Err(err(format!("`method` must be \"dopri5\" or \"rk4\", not \"{other}\"")));
+        }
     };
     let n_sig = model.signal_names.len();
     let mut holds = vec![0.0; model.holds];
@@ -761,12 +862,23 @@ pub fn simulate(spec: &ModelSpec) -> Result<Simulation> {
         while integrator.t() < tk {
             guard += 1;
             if guard > 100_000 {
-                return Err(err(format!("the model switches too often near t = {} s (friction or saturation chattering)", crate::fmt::num(integrator.t()))));
+                return Err(err(format!(
+                    "the model switches too often near t = {} s (friction or saturation chattering)",
+                    crate::fmt::num(integrator.t())
+                )));
             }
             let reached = {
-                let mut rhs = Segment { model: &model, holds: &holds, modes: &modes, sig: vec![0.0; n_sig] };
-                let mut ev = SegmentEvents { model: &model, holds: &holds, modes: &modes, sig: vec![0.0; n_sig] };
-                integrator.advance_to(&mut rhs, tk, &mut ev, &[], &mut |_, _| {}).map_err(|e| err(e.to_string()))?
+                let mut rhs =
+                    Segment { model: &model, holds: &holds, modes: &modes, sig: vec![0.0; n_sig] };
+                let mut ev = SegmentEvents {
+                    model: &model,
+                    holds: &holds,
+                    modes: &modes,
+                    sig: vec![0.0; n_sig],
+                };
+                integrator
+                    .advance_to(&mut rhs, tk, &mut ev, &[], &mut |_, _| {})
+                    .map_err(|e| err(e.to_string()))?
             };
             if let Reached::Event { index, t } = reached {
                 x.copy_from_slice(integrator.x());
@@ -830,7 +942,9 @@ pub fn simulate(spec: &ModelSpec) -> Result<Simulation> {
         if changed {
             integrator.restart(&x).map_err(|e| err(e.to_string()))?;
         }
-        if next_out < out_times.len() && out_times.get(next_out).is_some_and(|&to| (to - tk).abs() <= 1e-12 * tk.max(1.0)) {
+        if next_out < out_times.len()
+            && out_times.get(next_out).is_some_and(|&to| (to - tk).abs() <= 1e-12 * tk.max(1.0))
+        {
             model.signals(tk, &x, &holds, &modes, &mut sig);
             for (col, v) in signals.iter_mut().zip(&sig) {
                 col.push(*v);

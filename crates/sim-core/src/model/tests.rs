@@ -71,7 +71,10 @@ fn a_motor_with_friction_stays_stuck_below_breakaway_and_turns_above() {
     };
     // Breakaway needs Kt V/R > 4e-5 N·m: V > 0.335 V.
     let stuck = simulate(&model(0.3)).unwrap();
-    assert!(stuck.signals["m"].iter().all(|&w| w == 0.0), "a stuck rotor does not creep or chatter");
+    assert!(
+        stuck.signals["m"].iter().all(|&w| w == 0.0),
+        "a stuck rotor does not creep or chatter"
+    );
     let turning = simulate(&model(1.5)).unwrap();
     // Steady state (the mechanical time constant is 0.18 s): Kt (V − Ke ω)/R = b ω + Tc.
     let (kt, r, b, tc) = (3.1e-4, 2.6, 5.3e-7, 3.3e-5);
@@ -88,7 +91,10 @@ fn without_anti_windup_a_saturated_pi_overshoots_more() {
         let (limits, sat) = if windup {
             ("", r#"{"kind": "saturation", "name": "v", "input": "u", "min": -6, "max": 6},"#)
         } else {
-            (r#", "u_min": -6, "u_max": 6"#, r#"{"kind": "gain", "name": "v", "input": "u", "k": 1},"#)
+            (
+                r#", "u_min": -6, "u_max": 6"#,
+                r#"{"kind": "gain", "name": "v", "input": "u", "k": 1},"#,
+            )
         };
         let m = spec(&format!(
             r#"{{"simulation": {{"t_final": 6.0, "dt": 0.005}},
@@ -115,18 +121,16 @@ fn models_that_cannot_run_are_explained() {
     let bad = |json: &str| simulate(&spec(json)).unwrap_err().to_string();
     let e = bad(r#"{"block": [{"kind": "gain", "name": "y", "input": "x", "k": 1}]}"#);
     assert!(e.contains("reads `x`, but no block gives"), "{e}");
-    let e = bad(
-        r#"{"block": [{"kind": "constant", "name": "r", "value": 1},
+    let e = bad(r#"{"block": [{"kind": "constant", "name": "r", "value": 1},
                       {"kind": "sum", "name": "e", "inputs": ["r", "-y"]},
-                      {"kind": "gain", "name": "y", "input": "e", "k": 2}]}"#,
-    );
+                      {"kind": "gain", "name": "y", "input": "e", "k": 2}]}"#);
     assert!(e.contains("algebraic loop"), "{e}");
-    let e = bad(r#"{"block": [{"kind": "constant", "name": "r", "value": 1}, {"kind": "constant", "name": "r", "value": 2}]}"#);
-    assert!(e.contains("unique"), "{e}");
     let e = bad(
-        r#"{"block": [{"kind": "constant", "name": "r", "value": 1},
-                      {"kind": "tf", "name": "y", "input": "r", "expr": "c2d(1/(s+1), 0.1)"}]}"#,
+        r#"{"block": [{"kind": "constant", "name": "r", "value": 1}, {"kind": "constant", "name": "r", "value": 2}]}"#,
     );
+    assert!(e.contains("unique"), "{e}");
+    let e = bad(r#"{"block": [{"kind": "constant", "name": "r", "value": 1},
+                      {"kind": "tf", "name": "y", "input": "r", "expr": "c2d(1/(s+1), 0.1)"}]}"#);
     assert!(e.contains("continuous"), "{e}");
     let e = bad(
         r#"{"block": [{"kind": "ode", "name": "x", "states": ["p"], "initial": [1], "derivatives": ["p*p"]}],

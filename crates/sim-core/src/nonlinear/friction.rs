@@ -307,7 +307,10 @@ mod tests {
         // A force that oscillates below 0.5 N: nothing happens.
         let run = stick_slip(1.0, fr, |t, _, _| 0.49 * t.sin(), (0.0, 0.0), &t, opts()).unwrap();
         assert!(run.changes.is_empty() && run.x.iter().all(|&x| x == 0.0));
-        assert!((fr.sliding_force(0.0) - 0.5).abs() < 1e-15 && (fr.sliding_force(1.0) - 0.3).abs() < 1e-12);
+        assert!(
+            (fr.sliding_force(0.0) - 0.5).abs() < 1e-15
+                && (fr.sliding_force(1.0) - 0.3).abs() < 1e-12
+        );
         // Refused settings.
         let bad = Friction { stiction: 0.2, ..fr };
         assert!(stick_slip(1.0, bad, |_, _, _| 0.0, (0.0, 0.0), &t, opts()).is_err());
