@@ -55,11 +55,11 @@ pub struct About {
 /// An `f32` from the wire as the decimal it was written as (its shortest digits), so that
 /// 979.62 counts per revolution stays 979.62 and not 979.6199951171875 (the page's CSV writes
 /// the same digits).
-fn wide(x: f32) -> f64 {
+pub fn wide(x: f32) -> f64 {
     format!("{x}").parse().unwrap_or(f64::from(x))
 }
 
-fn signal(shape: Shape) -> Signal {
+pub fn signal(shape: Shape) -> Signal {
     let f = wide;
     match shape {
         Shape::Constant { level } => Signal::Constant { level: f(level) },

@@ -16,6 +16,7 @@
 pub mod experiment;
 pub mod export;
 mod lab;
+pub mod library;
 pub(crate) mod link;
 mod page;
 pub mod procedure;
