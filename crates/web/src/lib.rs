@@ -114,6 +114,97 @@ pub fn lab_bench_save_recovered(
         .map_err(|e| JsError::new(&e.0))
 }
 
+/// A recording of the lab's library (`www/recordings.js`): the journal's `meta` and `data` of a
+/// run, or the `recording` JSON of a loaded file.
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
+fn library_entry(
+    meta: &str,
+    data: &[f64],
+    recording: &str,
+) -> Result<loopbook_recording::Recording, JsError> {
+    bench::library::from_entry(meta, data, recording).map_err(|e| JsError::new(&e))
+}
+
+/// What the library lists of a recording: a JSON array of `[what, value]` pairs.
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
+#[wasm_bindgen]
+pub fn lab_bench_describe(meta: &str, data: &[f64], recording: &str) -> Result<String, JsError> {
+    let rec = library_entry(meta, data, recording)?;
+    serde_json::to_string(&bench::library::describe(&rec)).map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// Saves a recording of the library as a file in `format` (`csv`, `json`, `mat`) named
+/// `name`, labelled `title` (the name the student gave it).
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
+#[wasm_bindgen]
+pub fn lab_bench_export(
+    meta: &str,
+    data: &[f64],
+    recording: &str,
+    title: &str,
+    format: &str,
+    name: &str,
+) -> Result<(), JsError> {
+    panic::install();
+    let fmt = loopbook_recording::Format::from_name(&format!("x.{format}"))
+        .map_err(|e| JsError::new(&e.to_string()))?;
+    let mut rec = library_entry(meta, data, recording)?;
+    if !title.is_empty() {
+        let m = loopbook_recording::Meta { label: Some(title.into()), ..rec.meta().clone() };
+        rec.set_meta(m).map_err(|e| JsError::new(&e.to_string()))?;
+    }
+    let bytes = bench::export::bytes(&rec, fmt).map_err(|e| JsError::new(&e))?;
+    let mime = if format == "mat" { "application/octet-stream" } else { "text/plain" };
+    dom::download_bytes(&format!("{name}.{}", fmt.extension()), mime, &bytes)
+        .map_err(|e| JsError::new(&e.0))
+}
+
+/// Shows a recording of the library in its experiment (drawn, analysed, its measurements
+/// filled in), without connecting a bench.
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
+#[wasm_bindgen]
+pub fn lab_bench_show(
+    journal: JsValue,
+    meta: &str,
+    data: &[f64],
+    recording: &str,
+    title: &str,
+) -> Result<(), JsError> {
+    panic::install();
+    let rec = library_entry(meta, data, recording)?;
+    bench::lab_show(Some(journal), &rec, title).map_err(|e| JsError::new(&e.0))
+}
+
+/// Loads the recording file `name` (its bytes) into experiment `exp`: the recording's JSON for
+/// the library, or `undefined` when the file was refused (the experiment says why).
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
+#[wasm_bindgen]
+pub fn lab_bench_import(
+    journal: JsValue,
+    exp: &str,
+    name: &str,
+    bytes: &[u8],
+) -> Result<Option<String>, JsError> {
+    panic::install();
+    bench::lab_import(Some(journal), exp, name, bytes).map_err(|e| JsError::new(&e.0))
+}
+
+/// Prepares the lab report's part for a recording of the library, for an experiment not shown
+/// on this visit (no measurement changes).
+#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
+#[wasm_bindgen]
+pub fn lab_bench_fragment(
+    journal: JsValue,
+    meta: &str,
+    data: &[f64],
+    recording: &str,
+    title: &str,
+) -> Result<(), JsError> {
+    panic::install();
+    let rec = library_entry(meta, data, recording)?;
+    bench::lab_fragment(Some(journal), &rec, title).map_err(|e| JsError::new(&e.0))
+}
+
 /// `sim_core::response::lsim` timed in this module, for `cargo xtask bench-web`: the system,
 /// input and hold of `crates/sim-core/examples/lsim_timing.rs` (the native figure it is
 /// compared with in the same run), `samples` long, the best of `repetitions`, in ns per sample.

@@ -40,6 +40,8 @@ pub struct Answers {
     student_id: String,
     exported_at: String,
     params: BTreeMap<String, f64>,
+    /// What the lab's bench experiments measured (`store::load_measurements`).
+    measurements: BTreeMap<String, f64>,
     exercises: Vec<ExerciseRecord>,
     figures: Vec<FigureRecord>,
 }
@@ -62,6 +64,7 @@ crate::json::json_object!(Answers {
     student_id,
     exported_at,
     params,
+    measurements,
     exercises,
     figures,
 });
@@ -115,6 +118,7 @@ fn answers(page: &Page) -> Answers {
         student_id: page.state.student.clone(),
         exported_at: String::from(js_sys::Date::new_0().to_iso_string()),
         params: page.state.values.clone(),
+        measurements: crate::store::load_measurements(&page.state.slug),
         exercises,
         figures,
     }
@@ -235,6 +239,15 @@ fn show_report(page: &Rc<Page>, a: &Answers) -> Res<()> {
         }
         fig.append_child(&notes)?;
         report.append_child(&fig)?;
+    }
+    // Each bench experiment with a recording: its part, which the bench module prepared in the
+    // experiment's section (the plot, the results, the measurements).
+    let parts = dom::query_all(&page.article, ".lb-experiment-report")?;
+    if !parts.is_empty() {
+        report.append_child(dom::text_el("h2", "", "Experiments")?.as_ref())?;
+    }
+    for p in parts {
+        report.append_child(&p.clone_node_with_deep(true)?)?;
     }
     let main = doc.get_element_by_id("lb-main").ok_or("no main")?;
     main.append_child(&report)?;

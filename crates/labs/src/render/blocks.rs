@@ -263,7 +263,9 @@ fn render_experiment(
     let html = format!(
         "<section class=\"lb-experiment\" id=\"{}\" data-spec=\"{}\">\
          <h3 class=\"lb-experiment-title\">{}</h3>\
-         <p class=\"lb-experiment-plan\">{}</p>{caption}{table}</section>\n",
+         <p class=\"lb-experiment-plan\">{}</p>{caption}{table}\
+         <p class=\"lb-experiment-import\"><label>Load a recording file (CSV, JSON or MAT-file): \
+         <input type=\"file\" accept=\".csv,.json,.mat\" data-recording-import></label></p></section>\n",
         escape(&id),
         escape(&spec.page_json()),
         escape(&spec.title),

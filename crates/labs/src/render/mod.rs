@@ -253,11 +253,13 @@ pub fn render_lab(dir: &Path) -> Result<RenderedLab, LabError> {
 }
 
 /// The bench bar of a lab with experiments, as the page has it before the bench module loads:
-/// the two ways to connect (`main.js` loads the module on a click and hands it the choice).
+/// the two ways to connect (`main.js` loads the module on a click and hands it the choice) and
+/// the recordings kept in this browser (`www/recordings.js` opens the list).
 const BENCH_BAR: &str = "<section class=\"lb-bench-bar\" aria-label=\"Lab bench\">\
 <span class=\"lb-bench-title\">Lab bench</span>\
 <button type=\"button\" class=\"lb-btn\" data-bench-connect=\"virtual\">Use the virtual bench</button>\
 <button type=\"button\" class=\"lb-btn\" data-bench-connect=\"serial\">Connect the Arduino</button>\
+<button type=\"button\" class=\"lb-btn\" data-bench-library aria-expanded=\"false\" aria-controls=\"lb-recordings\">Recordings</button>\
 <span class=\"lb-bench-state\" data-state=\"idle\">not connected: the experiments below run on a connected bench</span>\
 </section>\n";
 

@@ -28,6 +28,9 @@ use crate::serial::{self, LinkEvent};
 use crate::view::{ChartView, ViewRef};
 use loopbook_recording::Format;
 
+mod recordings;
+pub use recordings::{fragment, import, show};
+
 struct ExpCtl {
     spec: ExperimentSpec,
     root: Element,
@@ -142,15 +145,7 @@ pub fn mount(
     port: Option<js_sys::Promise>,
     journal: Option<wasm_bindgen::JsValue>,
 ) -> Res<()> {
-    let existing = APP.with(|a| a.borrow().clone());
-    let app = match existing {
-        Some(app) => app,
-        None => {
-            let app = build(journal)?;
-            APP.with(|a| *a.borrow_mut() = Some(app.clone()));
-            app
-        }
-    };
+    let app = app(journal)?;
     match kind {
         "virtual" => with(&app, |b, app| {
             b.connect_virtual();
@@ -160,6 +155,17 @@ pub fn mount(
         other => return Err(Fail(format!("unknown bench `{other}`"))),
     }
     Ok(())
+}
+
+/// The lab page's bench, brought to life on first use (a connect, the recordings library, a
+/// recording file loaded, the report) without connecting.
+fn app(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
+    if let Some(app) = APP.with(|a| a.borrow().clone()) {
+        return Ok(app);
+    }
+    let app = build(journal)?;
+    APP.with(|a| *a.borrow_mut() = Some(app.clone()));
+    Ok(app)
 }
 
 fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
@@ -582,12 +588,13 @@ impl LabBench {
                 self.journal_end("complete");
                 self.flush();
                 self.keep(i, first);
-                match result {
-                    Ok(out) => self.record(i, &out),
+                match &result {
+                    Ok(out) => self.record(i, out),
                     Err(e) => self.set_status(i, "failed", &format!("Recorded, but: {e}.")),
                 }
                 // After the measurements: an overlay may use what this run measured.
                 self.draw(i);
+                self.report_live(i, result.as_ref().ok());
             }
         }
     }
@@ -756,9 +763,20 @@ impl LabBench {
 
     /// The recording of experiment `i`: the speed and the reference over time.
     fn draw(&self, i: usize) {
-        let (Some(e), Some(rec)) = (self.experiments.get(i), self.session.recording()) else {
-            return;
-        };
+        if let Some(c) = self.session.recording().and_then(|rec| self.chart(i, rec)) {
+            self.draw_chart(i, c);
+        }
+    }
+
+    fn draw_chart(&self, i: usize, c: Chart) {
+        if let Some(e) = self.experiments.get(i) {
+            ChartView::set_chart(&e.chart, c);
+        }
+    }
+
+    /// The chart of recording `rec` in experiment `i`.
+    fn chart(&self, i: usize, rec: &Samples) -> Option<Chart> {
+        let e = self.experiments.get(i)?;
         let t0 = rec.points.first().map_or(0.0, |p| p.t_s);
         let w: Vec<(f64, f64)> =
             rec.points.iter().map(|p| (p.t_s - t0, f64::from(p.device_velocity_rad_s))).collect();
@@ -792,7 +810,7 @@ impl LabBench {
             points: r,
             legend: true,
         });
-        ChartView::set_chart(&e.chart, c);
+        Some(c)
     }
 
     /// After anything happened: send, show the messages and the controls.

@@ -45,6 +45,19 @@ pub fn from_journal(meta_json: &str, data: &[f64]) -> Result<Recording, String> 
     export::recording(&samples, what.as_ref(), meta.device.as_ref(), &meta.about)
 }
 
+/// The recording a library entry holds: a loaded file's `recording` (JSON), else the journal's
+/// `meta` and `data`.
+///
+/// # Errors
+/// What [`from_journal`] or the JSON reader refuses.
+pub fn from_entry(meta_json: &str, data: &[f64], recording: &str) -> Result<Recording, String> {
+    if recording.is_empty() {
+        from_journal(meta_json, data)
+    } else {
+        Format::Json.read(recording.as_bytes()).map_err(|e| e.to_string())
+    }
+}
+
 /// A wire `f32` back from the decimal the export wrote for it ([`export::wide`]).
 fn narrow(x: f64) -> f32 {
     format!("{x}").parse().unwrap_or(x as f32)

@@ -23,5 +23,7 @@ pub mod procedure;
 pub mod recording;
 pub mod session;
 
-pub use lab::mount as mount_lab;
+pub use lab::{
+    fragment as lab_fragment, import as lab_import, mount as mount_lab, show as lab_show,
+};
 pub use page::mount;

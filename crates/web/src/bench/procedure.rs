@@ -38,6 +38,8 @@ pub struct Outcome {
     pub measured: Vec<Measured>,
     /// One row per frequency of a sweep (the handout's table), in the order run.
     pub rows: Vec<sim_core::ident::FreqPoint>,
+    /// Every output of the analysis (also those the block does not keep), in its order.
+    pub outputs: Vec<(&'static str, f64)>,
 }
 
 /// A measurement made: the block's name for it and its value.
@@ -409,7 +411,7 @@ pub fn analyse(
             })
         })
         .collect();
-    Ok(Outcome { measured, rows })
+    Ok(Outcome { measured, rows, outputs })
 }
 
 /// sim-core's step metrics of the response to the first rise of the reference to its largest
