@@ -260,20 +260,26 @@ fn filter_s(rec: &Recording) -> f64 {
     f64::from(loopbook_protocol::Params::boot_defaults(v_max as f32).vel_filter_s)
 }
 
-/// What a recording gives as experiment `spec`: its samples, the analysis's outcome (or why
-/// there is none) and the notes of [`samples`].
+/// What a recording gives as an experiment.
+#[derive(Debug, Clone)]
+pub struct Analysed {
+    /// The page's samples.
+    pub samples: Samples,
+    /// The analysis's outcome, or why there is none.
+    pub outcome: Result<Outcome, String>,
+    /// The note of [`samples`].
+    pub note: Option<String>,
+}
+
+/// What a recording gives as experiment `spec` with `values`.
 ///
 /// # Errors
 /// A recording without a speed to analyse.
-pub fn analyse(
-    rec: &Recording,
-    spec: &ExperimentSpec,
-    values: &Env,
-) -> Result<(Samples, Result<Outcome, String>, Option<String>), String> {
-    let (s, note) = samples(rec)?;
-    let segs = segments(spec, values, s.duration_s());
-    let out = procedure::analyse(spec, &s, &segs, filter_s(rec));
-    Ok((s, out, note))
+pub fn analyse(rec: &Recording, spec: &ExperimentSpec, values: &Env) -> Result<Analysed, String> {
+    let (samples, note) = samples(rec)?;
+    let segs = segments(spec, values, samples.duration_s());
+    let outcome = procedure::analyse(spec, &samples, &segs, filter_s(rec));
+    Ok(Analysed { samples, outcome, note })
 }
 
 /// What the library lists of a recording, in order: (what, value), the missing fields left out.
@@ -425,9 +431,9 @@ mod tests {
                 check(&back, "hexamotor-velocity", &step, &Env::new()).unwrap(),
                 Vec::<String>::new()
             );
-            let (_, again, note) = analyse(&back, &step, &values).unwrap();
-            assert_eq!(note, None);
-            assert_eq!(again.unwrap(), out, "{format:?}");
+            let again = analyse(&back, &step, &values).unwrap();
+            assert_eq!(again.note, None);
+            assert_eq!(again.outcome.unwrap(), out, "{format:?}");
         }
     }
 
@@ -441,8 +447,7 @@ mod tests {
         let sweep = spec("sweep");
         let (rec, out, journal) = live(&mut rig, &sweep, &values);
         let back = read_file("s.json", &bytes(&rec, Format::Json).unwrap()).unwrap();
-        let (_, again, _) = analyse(&back, &sweep, &values).unwrap();
-        let again = again.unwrap();
+        let again = analyse(&back, &sweep, &values).unwrap().outcome.unwrap();
         assert_eq!(again.rows.len(), out.rows.len());
         // The live sweep moves on at the first batch after each frequency's time; the file's
         // analysis at the planned times, so the windows differ by a batch.

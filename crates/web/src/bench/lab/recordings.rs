@@ -90,9 +90,9 @@ pub fn fragment(journal: Option<JsValue>, rec: &Recording, title: &str) -> Res<(
         let exp = rec.meta().experiment.clone().unwrap_or_default();
         let i = b.find(&exp).ok_or_else(|| format!("this page has no experiment `{exp}`"))?;
         let spec = b.experiments.get(i).map(|e| e.spec.clone()).ok_or("no experiment")?;
-        let (samples, out, _) = library::analyse(rec, &spec, &b.values())?;
+        let a = library::analyse(rec, &spec, &b.values())?;
         let origin = format!("the recording “{title}”{}", when(rec));
-        b.write_fragment(i, &samples, out.as_ref().ok(), &origin).map_err(|e| e.0)
+        b.write_fragment(i, &a.samples, a.outcome.as_ref().ok(), &origin).map_err(|e| e.0)
     })
 }
 
@@ -112,7 +112,8 @@ impl LabBench {
         }
         let spec = self.experiments.get(i).map(|e| e.spec.clone()).ok_or("no experiment")?;
         let mut notes = library::check(rec, &self.slug, &spec, &self.values())?;
-        let (samples, out, note) = library::analyse(rec, &spec, &self.values())?;
+        let library::Analysed { samples, outcome: out, note } =
+            library::analyse(rec, &spec, &self.values())?;
         notes.extend(note);
         let notes: String = notes.iter().map(|n| format!(" Note: {n}.")).collect();
         match &out {
