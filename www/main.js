@@ -71,32 +71,16 @@ if (bar) {
   }
 }
 
-// The recordings library (its button on the bar), a recording file loaded into an experiment,
-// and the experiments' part of the report: recordings.js handles them, loading the bench module
-// only when it needs it. The report waits (capture phase) until each experiment has its part.
+// The recordings library, a recording file loaded into an experiment and, before the report,
+// each experiment's part: recordings.js takes the element, loaded on first use.
 if (bar) {
-  const lab = document.querySelector('article.lb-lab')?.dataset.lab || '';
-  const fail = (err) => banner('The recordings could not be used: ' + String(err && err.message ? err.message : err));
-  const journal = () => import('./recordings.js');
-  document.addEventListener('click', (e) => {
-    if (e.target.closest('[data-bench-library]')) journal().then((j) => j.library(bar, lab, load)).catch(fail);
-    const report = e.target.closest('.lb-export');
-    if (report && !report.dataset.experiments && 'indexedDB' in window) {
-      e.preventDefault();
-      e.stopImmediatePropagation();
-      report.dataset.experiments = 'ready';
-      journal()
-        .then((j) => j.prepareReport(lab, load))
-        .catch(fail)
-        .finally(() => {
-          report.click();
-          delete report.dataset.experiments;
-        });
-    }
+  const use = (el) => import('./recordings.js').then((j) => j.use(el, bar, load)).catch((err) => banner('The recordings: ' + err.message));
+  addEventListener('click', (e) => {
+    const el = e.target.closest('[data-bench-library],.lb-export:not([data-experiments])');
+    if (el?.matches('.lb-export')) e.stopImmediatePropagation();
+    if (el) use(el);
   }, true);
-  document.addEventListener('change', (e) => {
-    if (e.target.matches('input[data-recording-import]')) journal().then((j) => j.importFile(e.target, bar, lab, load)).catch(fail);
-  });
+  addEventListener('change', (e) => e.target.matches('[data-recording-import]') && use(e.target));
 }
 
 // Recordings that an earlier visit left unfinished (a reload, a crash, a closed tab mid-run)

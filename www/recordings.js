@@ -163,6 +163,15 @@ export async function offer(bar, lab, load) {
 // the bench bar; describing, showing, exporting and loading need the bench module, which
 // `load()` brings on first use (no bench needs to be connected).
 
+// The library's look, with the module (the lab pages' own style sheet stays light).
+if (!document.querySelector('link[data-recordings]')) {
+  const css = document.createElement('link');
+  css.rel = 'stylesheet';
+  css.href = new URL('./recordings.css', import.meta.url).href;
+  css.dataset.recordings = '';
+  document.head.append(css);
+}
+
 const kept = (state) => state === 'complete' || state === 'stopped' || state === 'imported';
 const text = (err) => String(err && err.message ? err.message : err);
 
@@ -355,9 +364,35 @@ export async function importFile(input, bar, lab, load) {
   if (panel && !panel.hidden) await refresh(panel, bar, lab, load);
 }
 
+/// What `main.js` hands over: the bar's Recordings button, a file input of an experiment, or the
+/// report's button (clicked again once every experiment has its part, which then joins the
+/// report).
+export async function use(target, bar, load) {
+  const lab = document.querySelector('article.lb-lab')?.dataset.lab || '';
+  if (target.matches('[data-bench-library]')) return library(bar, lab, load);
+  if (target.matches('[data-recording-import]')) return importFile(target, bar, lab, load);
+  let failed = null;
+  await prepareReport(lab, load).catch((err) => (failed = err));
+  target.dataset.experiments = 'ready';
+  target.click();
+  delete target.dataset.experiments;
+  const report = document.getElementById('lb-report');
+  const parts = document.querySelectorAll('section.lb-experiment .lb-experiment-report');
+  if (report && parts.length) {
+    report.append(el('h2', '', 'Experiments'));
+    for (const p of parts) {
+      const c = p.cloneNode(true);
+      c.hidden = false;
+      report.append(c);
+    }
+  }
+  if (failed) throw failed;
+}
+
 /// Before the lab report: each experiment not shown on this visit gets its part from its newest
 /// recording in the library. Nothing loads when the library holds none.
-export async function prepareReport(lab, load) {
+async function prepareReport(lab, load) {
+  if (!('indexedDB' in window)) return;
   const found = await list(lab);
   const todo = [];
   for (const section of document.querySelectorAll('section.lb-experiment')) {

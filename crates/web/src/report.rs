@@ -1,6 +1,7 @@
 //! "Export my answers": a JSON file of the student's work, and a print-friendly report in the
 //! page (the browser's print dialog turns it into a PDF) with the figures as the student left
-//! them.
+//! them. On a lab with a bench, `www/recordings.js` adds each experiment's part (its plot,
+//! results and measurements, made by the bench module) once the report is shown.
 
 use std::collections::BTreeMap;
 use std::rc::Rc;
@@ -239,15 +240,6 @@ fn show_report(page: &Rc<Page>, a: &Answers) -> Res<()> {
         }
         fig.append_child(&notes)?;
         report.append_child(&fig)?;
-    }
-    // Each bench experiment with a recording: its part, which the bench module prepared in the
-    // experiment's section (the plot, the results, the measurements).
-    let parts = dom::query_all(&page.article, ".lb-experiment-report")?;
-    if !parts.is_empty() {
-        report.append_child(dom::text_el("h2", "", "Experiments")?.as_ref())?;
-    }
-    for p in parts {
-        report.append_child(&p.clone_node_with_deep(true)?)?;
     }
     let main = doc.get_element_by_id("lb-main").ok_or("no main")?;
     main.append_child(&report)?;

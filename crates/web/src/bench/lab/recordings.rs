@@ -2,8 +2,8 @@
 //! lists the lab's runs kept in the browser) or a file loaded into its experiment is drawn,
 //! analysed by that experiment's analysis and fills its measurements as a live run does; and
 //! every experiment shown so gets its part of the lab report (the plot as SVG, the analysis's
-//! results and the measurements), kept hidden in its section until the lab module's report
-//! copies it (`report.rs`). None of it needs a connected bench.
+//! results and the measurements), kept hidden in its section until `www/recordings.js` copies
+//! it into the report. None of it needs a connected bench.
 
 use loopbook_recording::Recording;
 use wasm_bindgen::JsValue;
@@ -179,6 +179,8 @@ impl LabBench {
         }
         let part = dom::el("div", "lb-experiment-report")?;
         part.set_attribute("data-exp", &e.spec.id)?;
+        // Shown in the report only (`www/recordings.js` copies it there).
+        part.set_attribute("hidden", "")?;
         part.append_child(dom::text_el("h3", "", &e.spec.title)?.as_ref())?;
         part.append_child(
             dom::text_el(
