@@ -238,6 +238,12 @@ export async function library(bar, lab, load) {
     panel.id = 'lb-recordings';
     panel.setAttribute('aria-label', 'Recordings kept in this browser');
     bar.after(panel);
+    // A run that measured something is in the list at once.
+    const p = panel;
+    document.querySelector('article.lb-lab')?.addEventListener('lb-measured', () => {
+      mark(bar, lab).catch(() => {});
+      if (!p.hidden) refresh(p, bar, lab, load);
+    });
   }
   panel.hidden = false;
   toggle?.setAttribute('aria-expanded', 'true');

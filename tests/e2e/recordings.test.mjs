@@ -6,9 +6,20 @@
 // and measurements, also after a reload.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import { createRequire } from 'node:module';
 import { open, useSite, download } from './helpers.mjs';
 
 const site = useSite();
+const AXE = fs.readFileSync(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
+
+async function axe(page) {
+  await page.evaluate(AXE);
+  return page.evaluate(async () => {
+    const r = await window.axe.run(document, { resultTypes: ['violations'] });
+    return r.violations.map((v) => ({ id: v.id, help: v.help, nodes: v.nodes.map((n) => n.target.join(' ')).slice(0, 5) }));
+  });
+}
 const STEP = '#exp-step-0-7';
 
 async function run(page, id, timeout) {
@@ -107,6 +118,7 @@ test('hexamotor-velocity.html: recordings saved, loaded back, listed, renamed, d
   const results = await page.textContent(`${part} .lb-report-results`);
   for (const s of ['K_step_07', 'tau_step_07', 'y0', 'rad/s/V']) assert.ok(results.includes(s), results);
   assert.ok(await page.$('#lb-report .lb-experiment-report[data-exp="dead-zone-forward"] .lb-report-results'));
+  assert.deepEqual(await axe(page), [], 'the report');
   await page.click('#lb-report .lb-back');
 
   // On a fresh visit (the measurements forgotten, no bench connected), each file loaded back
@@ -166,6 +178,7 @@ test('hexamotor-velocity.html: recordings saved, loaded back, listed, renamed, d
     'loaded from the file hexamotor-velocity-step-0-7.mat',
   ]);
   assert.equal(list.filter((e) => e.exp.startsWith('dead-zone')).length, 2);
+  assert.deepEqual(await axe(page), [], 'the open library');
 
   // Renamed and deleted, over a reload.
   const li = (key) => `#lb-recordings .lb-recording[data-key="${key}"]`;
@@ -201,6 +214,16 @@ test('hexamotor-velocity.html: recordings saved, loaded back, listed, renamed, d
   await page.waitForSelector(`${part} figure svg`, { timeout: 20000 });
   assert.ok((await page.textContent(`${part} .lb-report-meta`)).includes('the recording “'));
   await page.click('#lb-report .lb-back');
+
+  // A run made while the list is open joins it.
+  await page.click('[data-bench-connect="virtual"]');
+  await page.waitForSelector('.lb-bench-state[data-state="ready"]', { timeout: 20000 });
+  await page.click('.lb-bench-arm');
+  await page.waitForSelector('.lb-bench-armed[data-armed="true"]');
+  await openLibrary(page);
+  await run(page, 'dead-zone-forward', 30000);
+  await page.waitForFunction(() => document.querySelectorAll('#lb-recordings .lb-recording').length === 6, null, { timeout: 10000 });
+  await page.waitForSelector('[data-bench-library][data-count="6"]');
 
   // Shown again in its experiment: drawn and analysed as the live run was.
   await page.evaluate(() => localStorage.removeItem('loopbook:v1:measured:hexamotor-velocity'));
