@@ -272,6 +272,15 @@ fn experiments_render_with_their_plan_and_measurements() {
     assert!(html.contains("Open loop: a step from 0 to 7 V at t = 1 s, recorded for 5 s."));
     assert!(html.contains("<tr data-measurement=\"V_dead\"><th scope=\"row\">breakaway</th>"));
     assert!(html.contains("<p>A slow ramp.</p>"));
+    // Each experiment loads a recording file, and the bar opens the recordings, before any
+    // bench module is loaded.
+    assert_eq!(html.matches("data-recording-import").count(), 2);
+    assert_eq!(
+        html.matches("<input type=\"file\" accept=\".csv,.json,.mat\" data-recording-import>")
+            .count(),
+        2
+    );
+    assert_eq!(html.matches("data-bench-library").count(), 1);
     // The page JSON leaves the caption out.
     assert!(!r.experiments[0].page_json().contains("slow ramp"));
 }
