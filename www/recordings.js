@@ -48,12 +48,16 @@ export function append(key, data) {
 }
 
 /// The recording ended (`complete` or `stopped`): it is no longer offered as interrupted.
-export function end(key, state) {
+/// `starts` (a Float64Array) says when each of its runs began, for a sweep's analysis.
+export function end(key, state, starts) {
   return tx(['runs'], 'readwrite', (t) => {
     const store = t.objectStore('runs');
     const g = store.get(key);
     g.onsuccess = () => {
-      if (g.result) store.put({ ...g.result, state });
+      if (!g.result) return;
+      let meta = g.result.meta;
+      if (starts && starts.length > 1) meta = JSON.stringify({ ...JSON.parse(meta), run_starts_s: Array.from(starts) });
+      store.put({ ...g.result, meta, state });
     };
   });
 }

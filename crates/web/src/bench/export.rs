@@ -135,7 +135,7 @@ pub fn recording(
         vel_filter_s: (about.vel_filter_s > 0.0).then_some(about.vel_filter_s),
         counts_per_rev: device.map(|d| d.counts_per_rev),
         notes: text(&about.notes),
-        extra: Vec::new(),
+        extra: starts(&samples.run_starts_s).into_iter().collect(),
     };
     let real = |f: &dyn Fn(&super::recording::Point) -> f64| pts.iter().map(f).collect::<Vec<_>>();
     let columns = vec![
@@ -147,6 +147,15 @@ pub fn recording(
         Column::real(FILTERED, real(&|p| wide(p.device_velocity_rad_s))),
     ];
     Recording::new(meta, columns).map_err(|e| e.to_string())
+}
+
+/// The extra metadata field that holds when each run of a sweep began, s, separated by spaces;
+/// an analysis of the file cuts the recording there as the live one did.
+pub const RUN_STARTS: &str = "run_starts_s";
+
+fn starts(t: &[f64]) -> Option<(String, String)> {
+    let text: Vec<String> = t.iter().map(|x| format!("{x}")).collect();
+    (t.len() > 1).then(|| (RUN_STARTS.to_string(), text.join(" ")))
 }
 
 /// Numbers per sample in the journal: t, u, count, velocity (NaN when none), interval, the
@@ -192,6 +201,9 @@ pub struct JournalMeta {
     pub about: About,
     pub device: Option<Device>,
     pub experiment: Option<Vec<f64>>,
+    /// When each run began (`www/recordings.js` adds it when the recording ends).
+    #[serde(default)]
+    pub run_starts_s: Vec<f64>,
 }
 
 /// An experiment as numbers: loop (0 open, 1 velocity, 2 position), shape (0 constant, 1 step,
@@ -253,6 +265,7 @@ pub fn recovered(meta_json: &str, data: &[f64], format: Format) -> Result<Vec<u8
     for p in decode_points(data) {
         samples.push(p);
     }
+    samples.run_starts_s = meta.run_starts_s.clone();
     let what = meta.experiment.as_deref().and_then(decode_experiment);
     let mut about = meta.about.clone();
     let note = "recovered from the browser's journal after the page was left mid-run";
@@ -320,6 +333,7 @@ mod tests {
             about: about.clone(),
             device: device.clone(),
             experiment: Some(encode_experiment(&Experiment::STEP_0_7)),
+            run_starts_s: Vec::new(),
         };
         let again = recovered(
             &serde_json::to_string(&meta).unwrap(),

@@ -492,8 +492,8 @@ impl LabBench {
     fn abandon(&mut self, why: &str) {
         if let Some((i, runner)) = self.running.take() {
             self.session.stop_recording();
-            self.journal_end("stopped");
-            self.keep(i, runner.first());
+            self.journal_end("stopped", runner.starts_s());
+            self.keep(i, runner.first(), runner.starts_s());
             self.set_status(i, "stopped", &format!("Not finished ({why}): nothing was measured."));
         }
     }
@@ -584,10 +584,11 @@ impl LabBench {
             Progress::Done => {
                 let Some((_, runner)) = self.running.take() else { return };
                 let first = runner.first();
+                let starts = runner.starts_s().to_vec();
                 let result = runner.finish(&mut self.session);
-                self.journal_end("complete");
+                self.journal_end("complete", &starts);
                 self.flush();
-                self.keep(i, first);
+                self.keep(i, first, &starts);
                 match &result {
                     Ok(out) => self.record(i, out),
                     Err(e) => self.set_status(i, "failed", &format!("Recorded, but: {e}.")),
@@ -616,6 +617,7 @@ impl LabBench {
             about,
             device: self.session.hello().map(super::export::Device::from),
             experiment: first.as_ref().map(super::export::encode_experiment),
+            run_starts_s: Vec::new(),
         };
         let key = format!("{}/{}/{date}", self.slug, e.spec.id);
         let (Some(j), Ok(meta)) = (self.journal.as_mut(), serde_json::to_string(&meta)) else {
@@ -652,19 +654,24 @@ impl LabBench {
         j.call("append", &[key.into(), data.into()]);
     }
 
-    /// Writes the last samples and closes the entry as `state`.
-    fn journal_end(&mut self, state: &str) {
+    /// Writes the last samples and closes the entry as `state`, with when each run began.
+    fn journal_end(&mut self, state: &str, starts: &[f64]) {
         self.journal_write();
         if let Some(j) = self.journal.as_mut()
             && let Some(key) = j.key.take()
         {
-            j.call("end", &[key.into(), state.into()]);
+            let starts = js_sys::Float64Array::from(starts);
+            j.call("end", &[key.into(), state.into(), starts.into()]);
         }
     }
 
-    /// Keeps the session's recording with experiment `i`, for export.
-    fn keep(&mut self, i: usize, first: Option<Experiment>) {
-        let rec = self.session.recording().cloned();
+    /// Keeps the session's recording with experiment `i` (its runs begun at `starts`), for
+    /// export.
+    fn keep(&mut self, i: usize, first: Option<Experiment>, starts: &[f64]) {
+        let rec = self.session.recording().cloned().map(|mut r| {
+            r.run_starts_s = starts.to_vec();
+            r
+        });
         if let (Some(e), Some(rec)) = (self.experiments.get_mut(i), rec) {
             e.last = Some((rec, first));
             let _ = dom::set_hidden(&e.exports, false);

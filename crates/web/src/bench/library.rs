@@ -41,6 +41,7 @@ pub fn from_journal(meta_json: &str, data: &[f64]) -> Result<Recording, String> 
     for p in decode_points(data) {
         samples.push(p);
     }
+    samples.run_starts_s = meta.run_starts_s;
     let what = meta.experiment.as_deref().and_then(decode_experiment);
     export::recording(&samples, what.as_ref(), meta.device.as_ref(), &meta.about)
 }
@@ -233,24 +234,43 @@ pub fn check(
     Ok(notes)
 }
 
-/// The parts of a recording each of `spec`'s runs had: the planned lengths one after the other
-/// (a live sweep moves on at the first batch after each length, a few ms later).
-fn segments(spec: &ExperimentSpec, values: &Env, total_s: f64) -> Vec<Segment> {
+/// When each run began, as the recording's metadata keeps it ([`export::RUN_STARTS`]).
+fn run_starts(rec: &Recording) -> Option<Vec<f64>> {
+    let (_, text) = rec.meta().extra.iter().find(|(k, _)| k == export::RUN_STARTS)?;
+    text.split_whitespace().map(|x| x.parse::<f64>().ok().filter(|t| t.is_finite())).collect()
+}
+
+/// The parts of a recording each of `spec`'s runs had: where the recording says its runs
+/// began, else the planned lengths one after the other (a live sweep moves on at the first
+/// batch after each length, a few ms later).
+fn segments(spec: &ExperimentSpec, values: &Env, rec: &Recording, total_s: f64) -> Vec<Segment> {
     let mut s = spec.clone();
     s.kp = None;
     s.ki = None;
     s.ff_pos = None;
     s.ff_neg = None;
     let runs = procedure::plan(&s, values).unwrap_or_default();
-    let mut t0 = 0.0;
-    let mut out = Vec::with_capacity(runs.len());
-    let n = runs.len();
-    for (k, run) in runs.iter().enumerate() {
-        let t1 = if k + 1 == n { total_s } else { t0 + run.duration_s };
-        out.push(Segment { t0_s: t0, t1_s: t1, omega: run.omega });
-        t0 = t1;
-    }
-    out
+    let kept = run_starts(rec).filter(|t| t.len() == runs.len());
+    let mut planned = 0.0;
+    let starts: Vec<f64> = match kept {
+        Some(t) => t,
+        None => runs
+            .iter()
+            .map(|r| {
+                let t0 = planned;
+                planned += r.duration_s;
+                t0
+            })
+            .collect(),
+    };
+    runs.iter()
+        .enumerate()
+        .map(|(k, run)| Segment {
+            t0_s: starts.get(k).copied().unwrap_or(total_s),
+            t1_s: starts.get(k + 1).copied().unwrap_or(total_s),
+            omega: run.omega,
+        })
+        .collect()
 }
 
 /// The device's velocity filter for a recording, as the live analysis takes it: the boot
@@ -277,7 +297,7 @@ pub struct Analysed {
 /// A recording without a speed to analyse.
 pub fn analyse(rec: &Recording, spec: &ExperimentSpec, values: &Env) -> Result<Analysed, String> {
     let (samples, note) = samples(rec)?;
-    let segs = segments(spec, values, samples.duration_s());
+    let segs = segments(spec, values, rec, samples.duration_s());
     let outcome = procedure::analyse(spec, &samples, &segs, filter_s(rec));
     Ok(Analysed { samples, outcome, note })
 }
@@ -384,10 +404,13 @@ mod tests {
             }
         }
         let first = runner.first();
+        // What the page keeps of the run (`lab` keeps the same).
+        let starts = runner.starts_s().to_vec();
         let out = runner.finish(&mut rig.page).unwrap();
         rig.flush();
         rig.run_ms(100.0);
-        let samples = rig.page.recording().unwrap().clone();
+        let mut samples = rig.page.recording().unwrap().clone();
+        samples.run_starts_s = starts.clone();
         let device = rig.page.hello().map(Device::from);
         let rec =
             export::recording(&samples, first.as_ref(), device.as_ref(), &about(&spec.id)).unwrap();
@@ -395,6 +418,7 @@ mod tests {
             about: about(&spec.id),
             device,
             experiment: first.as_ref().map(encode_experiment),
+            run_starts_s: starts,
         };
         let journal = serde_json::to_string(&meta).unwrap();
         // The journal's own copy gives the same recording.
@@ -438,7 +462,7 @@ mod tests {
     }
 
     #[test]
-    fn a_sweep_loaded_back_measures_what_the_live_run_measured_closely() {
+    fn a_sweep_loaded_back_measures_what_the_live_run_measured() {
         let mut rig = armed();
         let mut values = Env::new();
         values.insert("Tf".into(), 0.05);
@@ -446,16 +470,26 @@ mod tests {
         values.insert("V_dead_neg".into(), -0.31);
         let sweep = spec("sweep");
         let (rec, out, journal) = live(&mut rig, &sweep, &values);
-        let back = read_file("s.json", &bytes(&rec, Format::Json).unwrap()).unwrap();
-        let again = analyse(&back, &sweep, &values).unwrap().outcome.unwrap();
+        assert_eq!(out.rows.len(), 7);
+        assert!(journal.contains("\"experiment\":\"sweep\""));
+        // The file says where each frequency began, so its analysis cuts the recording there.
+        for format in Format::ALL {
+            let name = format!("sweep.{}", format.extension());
+            let back = read_file(&name, &bytes(&rec, format).unwrap()).unwrap();
+            assert_eq!(run_starts(&back).map(|t| t.len()), Some(7));
+            let again = analyse(&back, &sweep, &values).unwrap().outcome.unwrap();
+            assert_eq!(again, out, "{format:?}");
+        }
+        // Without it (a file from elsewhere), at the planned times: within a batch of them.
+        let (meta, columns) = rec.into_parts();
+        let bare = Recording::new(loopbook_recording::Meta { extra: Vec::new(), ..meta }, columns)
+            .unwrap();
+        let again = analyse(&bare, &sweep, &values).unwrap().outcome.unwrap();
         assert_eq!(again.rows.len(), out.rows.len());
-        // The live sweep moves on at the first batch after each frequency's time; the file's
-        // analysis at the planned times, so the windows differ by a batch.
         for (a, b) in again.measured.iter().zip(&out.measured) {
             assert_eq!(a.name, b.name);
             assert!((a.value - b.value).abs() <= 1e-2 * b.value.abs(), "{a:?} against {b:?}");
         }
-        assert!(journal.contains("\"experiment\":\"sweep\""));
     }
 
     #[test]

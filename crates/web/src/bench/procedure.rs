@@ -230,6 +230,11 @@ impl Runner {
         self.runs.first().map(|r| r.experiment)
     }
 
+    /// When each run so far began, s from the recording's start.
+    pub fn starts_s(&self) -> &[f64] {
+        &self.starts
+    }
+
     /// The whole experiment's length, s.
     pub fn total_s(&self) -> f64 {
         self.runs.iter().map(|r| r.duration_s).sum()

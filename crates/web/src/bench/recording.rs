@@ -51,6 +51,9 @@ pub struct Recording {
     /// Host-side counters at the end (or now).
     pub counters: Counters,
     pub fit: Option<FirstOrderFit>,
+    /// When each run of an experiment began, s from the recording's start (a sweep's
+    /// frequencies; empty for a single run).
+    pub run_starts_s: Vec<f64>,
 }
 
 /// What the link counted during the recording (from the host decoder and the device status).
@@ -96,6 +99,7 @@ impl Recording {
             device,
             counters: Counters::default(),
             fit: None,
+            run_starts_s: Vec::new(),
         }
     }
 
