@@ -408,7 +408,8 @@ async function prepareReport(lab, load) {
   for (const section of document.querySelectorAll('section.lb-experiment')) {
     if (section.querySelector('.lb-experiment-report')) continue;
     const exp = JSON.parse(section.dataset.spec || '{}').id;
-    const run = found.find((r) => r.exp === exp);
+    // The newest that ran to its end (or was loaded from a file), else the newest.
+    const run = found.find((r) => r.exp === exp && r.state !== 'stopped') || found.find((r) => r.exp === exp);
     if (run) todo.push(run);
   }
   if (todo.length === 0) return;
