@@ -235,6 +235,18 @@ test('hexamotor-velocity.html: recordings saved, loaded back, listed, renamed, d
   assert.match(await page.textContent(`${STEP} .lb-experiment-status`), /Loaded the recording “My first step”/);
   assert.equal(await value(page, 'K_step_07'), k);
   assert.equal(await value(page, 'tau_step_07'), tau);
+
+  // A full disk is said, not swallowed: the file is analysed, but not kept.
+  const before = await page.getAttribute('[data-bench-library]', 'data-count');
+  await page.evaluate(() => {
+    IDBObjectStore.prototype.put = () => {
+      throw new DOMException('the quota for this site is used up', 'QuotaExceededError');
+    };
+  });
+  await load(page, { name: files.json.name, mimeType: 'application/json', buffer: files.json.bytes });
+  await page.waitForFunction(() => /not kept in this browser's library: the quota for this site is used up/.test(document.querySelector('#exp-step-0-7 .lb-experiment-status').textContent));
+  assert.equal(await value(page, 'K_step_07'), k);
+  assert.equal(await page.getAttribute('[data-bench-library]', 'data-count'), before);
   assert.deepEqual(problems, []);
   await page.close();
 });
