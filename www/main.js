@@ -74,7 +74,7 @@ if (bar) {
 // The recordings library, a recording file loaded into an experiment and, before the report,
 // each experiment's part: recordings.js takes the element, loaded on first use.
 if (bar) {
-  const use = (el) => import('./recordings.js').then((j) => j.use(el, bar, load)).catch((err) => banner('The recordings: ' + err.message));
+  const use = (el) => import('./recordings.js').then((j) => j.use(el, bar, load)).catch((err) => banner('The recordings could not be used: ' + err.message));
   addEventListener('click', (e) => {
     const el = e.target.closest('[data-bench-library],.lb-export:not([data-experiments])');
     if (el?.matches('.lb-export')) e.stopImmediatePropagation();
