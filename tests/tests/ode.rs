@@ -112,7 +112,9 @@ fn an_ode_block_written_as_text_agrees_with_scipy() {
     .unwrap();
     let sim = sim_core::model::simulate(&spec).unwrap();
     assert_eq!(sim.t.len(), c.t.len());
-    let got: Vec<Vec<f64>> = (0..sim.t.len()).map(|k| vec![sim.signals["ball.r"][k], sim.signals["ball.v"][k]]).collect();
+    let got: Vec<Vec<f64>> = (0..sim.t.len())
+        .map(|k| vec![sim.signals["ball.r"][k], sim.signals["ball.v"][k]])
+        .collect();
     let e = worst(&c, &got);
     println!("ball and beam as an ode block: worst relative error {e:.2e}");
     assert!(e < 1e-6, "{e}");

@@ -1,6 +1,7 @@
 //! "Export my answers": a JSON file of the student's work, and a print-friendly report in the
 //! page (the browser's print dialog turns it into a PDF) with the figures as the student left
-//! them.
+//! them. On a lab with a bench, `www/recordings.js` adds each experiment's part (its plot,
+//! results and measurements, made by the bench module) once the report is shown.
 
 use std::collections::BTreeMap;
 use std::rc::Rc;
@@ -40,6 +41,8 @@ pub struct Answers {
     student_id: String,
     exported_at: String,
     params: BTreeMap<String, f64>,
+    /// What the lab's bench experiments measured (`store::load_measurements`).
+    measurements: BTreeMap<String, f64>,
     exercises: Vec<ExerciseRecord>,
     figures: Vec<FigureRecord>,
 }
@@ -62,6 +65,7 @@ crate::json::json_object!(Answers {
     student_id,
     exported_at,
     params,
+    measurements,
     exercises,
     figures,
 });
@@ -115,6 +119,7 @@ fn answers(page: &Page) -> Answers {
         student_id: page.state.student.clone(),
         exported_at: String::from(js_sys::Date::new_0().to_iso_string()),
         params: page.state.values.clone(),
+        measurements: crate::store::load_measurements(&page.state.slug),
         exercises,
         figures,
     }

@@ -22,10 +22,14 @@ use super::procedure::{Measured, Outcome, Progress, Runner};
 use super::recording::Recording as Samples;
 use super::session::{Level, Notice, Session};
 use crate::dom::{self, Fail, Res};
+use crate::plot::Chart;
 use crate::plot::format::num;
 use crate::serial::{self, LinkEvent};
 use crate::view::{ChartView, ViewRef};
 use loopbook_recording::Format;
+
+mod recordings;
+pub use recordings::{fragment, import, show};
 
 struct ExpCtl {
     spec: ExperimentSpec,
@@ -176,15 +180,7 @@ pub fn mount(
     port: Option<js_sys::Promise>,
     journal: Option<wasm_bindgen::JsValue>,
 ) -> Res<()> {
-    let existing = APP.with(|a| a.borrow().clone());
-    let app = match existing {
-        Some(app) => app,
-        None => {
-            let app = build(journal)?;
-            APP.with(|a| *a.borrow_mut() = Some(app.clone()));
-            app
-        }
-    };
+    let app = app(journal)?;
     match kind {
         "virtual" => with(&app, |b, app| {
             b.connect_virtual();
@@ -194,6 +190,17 @@ pub fn mount(
         other => return Err(Fail(format!("unknown bench `{other}`"))),
     }
     Ok(())
+}
+
+/// The lab page's bench, brought to life on first use (a connect, the recordings library, a
+/// recording file loaded, the report) without connecting.
+fn app(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
+    if let Some(app) = APP.with(|a| a.borrow().clone()) {
+        return Ok(app);
+    }
+    let app = build(journal)?;
+    APP.with(|a| *a.borrow_mut() = Some(app.clone()));
+    Ok(app)
 }
 
 fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
@@ -557,8 +564,8 @@ impl LabBench {
     fn abandon(&mut self, why: &str) {
         if let Some((i, runner)) = self.running.take() {
             self.session.stop_recording();
-            self.journal_end("stopped");
-            self.keep(i, runner.first());
+            self.journal_end("stopped", runner.starts_s());
+            self.keep(i, runner.first(), runner.starts_s());
             self.set_status(i, "stopped", &format!("Not finished ({why}): nothing was measured."));
         }
     }
@@ -676,16 +683,18 @@ impl LabBench {
             Progress::Done => {
                 let Some((_, runner)) = self.running.take() else { return };
                 let first = runner.first();
+                let starts = runner.starts_s().to_vec();
                 let result = runner.finish(&mut self.session);
-                self.journal_end("complete");
+                self.journal_end("complete", &starts);
                 self.flush();
-                self.keep(i, first);
-                match result {
-                    Ok(out) => self.record(i, &out),
+                self.keep(i, first, &starts);
+                match &result {
+                    Ok(out) => self.record(i, out),
                     Err(e) => self.set_status(i, "failed", &format!("Recorded, but: {e}.")),
                 }
                 // After the measurements: an overlay may use what this run measured.
                 self.draw(i);
+                self.report_live(i, result.as_ref().ok());
             }
         }
     }
@@ -707,6 +716,7 @@ impl LabBench {
             about,
             device: self.session.hello().map(super::export::Device::from),
             experiment: first.as_ref().map(super::export::encode_experiment),
+            run_starts_s: Vec::new(),
         };
         let key = format!("{}/{}/{date}", self.slug, e.spec.id);
         let (Some(j), Ok(meta)) = (self.journal.as_mut(), serde_json::to_string(&meta)) else {
@@ -743,19 +753,24 @@ impl LabBench {
         j.call("append", &[key.into(), data.into()]);
     }
 
-    /// Writes the last samples and closes the entry as `state`.
-    fn journal_end(&mut self, state: &str) {
+    /// Writes the last samples and closes the entry as `state`, with when each run began.
+    fn journal_end(&mut self, state: &str, starts: &[f64]) {
         self.journal_write();
         if let Some(j) = self.journal.as_mut()
             && let Some(key) = j.key.take()
         {
-            j.call("end", &[key.into(), state.into()]);
+            let starts = js_sys::Float64Array::from(starts);
+            j.call("end", &[key.into(), state.into(), starts.into()]);
         }
     }
 
-    /// Keeps the session's recording with experiment `i`, for export.
-    fn keep(&mut self, i: usize, first: Option<Experiment>) {
-        let rec = self.session.recording().cloned();
+    /// Keeps the session's recording with experiment `i` (its runs begun at `starts`), for
+    /// export.
+    fn keep(&mut self, i: usize, first: Option<Experiment>, starts: &[f64]) {
+        let rec = self.session.recording().cloned().map(|mut r| {
+            r.run_starts_s = starts.to_vec();
+            r
+        });
         if let (Some(e), Some(rec)) = (self.experiments.get_mut(i), rec) {
             e.last = Some((rec, first));
             let _ = dom::set_hidden(&e.exports, false);
@@ -923,9 +938,20 @@ impl LabBench {
 
     /// The recording of experiment `i`: the speed and the reference over time.
     fn draw(&self, i: usize) {
-        let (Some(e), Some(rec)) = (self.experiments.get(i), self.session.recording()) else {
-            return;
-        };
+        if let Some(c) = self.session.recording().and_then(|rec| self.chart(i, rec)) {
+            self.draw_chart(i, c);
+        }
+    }
+
+    fn draw_chart(&self, i: usize, c: Chart) {
+        if let Some(e) = self.experiments.get(i) {
+            ChartView::set_chart(&e.chart, c);
+        }
+    }
+
+    /// The chart of recording `rec` in experiment `i`.
+    fn chart(&self, i: usize, rec: &Samples) -> Option<Chart> {
+        let e = self.experiments.get(i)?;
         let t0 = rec.points.first().map_or(0.0, |p| p.t_s);
         let w: Vec<(f64, f64)> =
             rec.points.iter().map(|p| (p.t_s - t0, f64::from(p.device_velocity_rad_s))).collect();
@@ -941,15 +967,14 @@ impl LabBench {
             }
         }
         let marks = e.outcome.as_ref().map_or(&[][..], |o| &o.marks[..]);
-        let c = loopbook_figures::recording::run_chart(
+        Some(loopbook_figures::recording::run_chart(
             &e.spec.title,
             e.spec.loop_kind.unit(),
             w,
             r,
             overlays,
             marks,
-        );
-        ChartView::set_chart(&e.chart, c);
+        ))
     }
 
     /// After anything happened: send, show the messages and the controls.

@@ -16,11 +16,14 @@
 pub mod experiment;
 pub mod export;
 mod lab;
+pub mod library;
 pub(crate) mod link;
 mod page;
 pub mod procedure;
 pub mod recording;
 pub mod session;
 
-pub use lab::mount as mount_lab;
+pub use lab::{
+    fragment as lab_fragment, import as lab_import, mount as mount_lab, show as lab_show,
+};
 pub use page::mount;
