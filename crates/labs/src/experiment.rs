@@ -72,6 +72,11 @@ impl SignalShape {
         }
     }
 
+    /// The shape called `name` in a block.
+    pub fn from_name(name: &str) -> Option<SignalShape> {
+        SignalShape::ALL.into_iter().find(|s| s.name() == name)
+    }
+
     /// The signal fields this shape needs.
     pub fn fields(self) -> &'static [&'static str] {
         match self {
@@ -110,6 +115,37 @@ pub enum Analysis {
 }
 
 impl Analysis {
+    /// Every analysis, in the order of the format's documentation.
+    pub const ALL: [Analysis; 8] = [
+        Analysis::None,
+        Analysis::Extremes,
+        Analysis::Breakaway,
+        Analysis::StepFit,
+        Analysis::Sine,
+        Analysis::Sweep,
+        Analysis::SteadyError,
+        Analysis::StepInfo,
+    ];
+
+    /// The analysis called `name` in a block.
+    pub fn from_name(name: &str) -> Option<Analysis> {
+        Analysis::ALL.into_iter().find(|a| a.name() == name)
+    }
+
+    /// What it computes, in a few words for a form.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Analysis::None => "none: keep the recording",
+            Analysis::Extremes => "largest speed each way",
+            Analysis::Breakaway => "breakaway voltage (ramp)",
+            Analysis::StepFit => "first-order fit K, τ (step)",
+            Analysis::Sine => "gain and phase (sine)",
+            Analysis::Sweep => "first-order fit of a sweep",
+            Analysis::SteadyError => "steady-state error (pulses, step)",
+            Analysis::StepInfo => "peak time, settling, overshoot (step, pulses)",
+        }
+    }
+
     /// The analysis's name in a block.
     pub fn name(self) -> &'static str {
         match self {
@@ -139,7 +175,7 @@ impl Analysis {
     }
 
     /// The signal shapes it can analyse.
-    fn shapes(self) -> &'static [SignalShape] {
+    pub fn shapes(self) -> &'static [SignalShape] {
         use SignalShape as S;
         match self {
             Analysis::None | Analysis::Extremes => &S::ALL,
@@ -256,7 +292,19 @@ pub struct ExperimentSpec {
     /// transfer function from the signal to the speed).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub overlays: Vec<String>,
+    /// The device's loop rate for the run, Hz (one of [`SAMPLE_RATES`]; the device's own when
+    /// omitted). It changes only while the motor is disarmed.
+    #[serde(default, rename = "sample-rate", skip_serializing_if = "Option::is_none")]
+    pub sample_rate: Option<u16>,
+    /// A free-form block: the page shows a form to choose the loop, the signal and its
+    /// numbers, the gains, the feed-forward, the duration, the sample rate and the analysis;
+    /// the block's fields are the form's starting values.
+    #[serde(default, rename = "free-form", skip_serializing_if = "std::ops::Not::not")]
+    pub free_form: bool,
 }
+
+/// The loop rates a block may ask for, Hz (`docs/protocol.md`, the rate bits of `DeviceHello`).
+pub const SAMPLE_RATES: [u16; 6] = [50, 100, 200, 250, 500, 1000];
 
 fn no_analysis() -> Analysis {
     Analysis::None
@@ -329,8 +377,9 @@ impl ExperimentSpec {
             SignalShape::Sine => &["offset"],
             _ => &[],
         };
+        // A free-form block's other fields are the form's starting values for other shapes.
         for f in self.signal_fields() {
-            if !needed.contains(&f) && !optional.contains(&f) {
+            if !self.free_form && !needed.contains(&f) && !optional.contains(&f) {
                 return err(format!("`{f}` is not used by a `{}` signal", self.signal.name()));
             }
         }
@@ -351,7 +400,7 @@ impl ExperimentSpec {
         }
         match self.loop_kind {
             LoopKind::Open => {
-                if self.kp.is_some() || self.ki.is_some() {
+                if !self.free_form && (self.kp.is_some() || self.ki.is_some()) {
                     return err("`kp` and `ki` belong to `loop = \"velocity\"`".into());
                 }
             }
@@ -393,6 +442,12 @@ impl ExperimentSpec {
             if o.trim().is_empty() {
                 return err("an overlay is an expression for a transfer function, not empty".into());
             }
+        }
+        if let Some(r) = self.sample_rate
+            && !SAMPLE_RATES.contains(&r)
+        {
+            let rates: Vec<String> = SAMPLE_RATES.iter().map(u16::to_string).collect();
+            return err(format!("`sample-rate = {r}`: the bench runs at {} Hz", rates.join(", ")));
         }
         Ok(())
     }

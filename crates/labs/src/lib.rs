@@ -23,6 +23,7 @@
 mod exercise;
 mod experiment;
 mod figure;
+pub mod free_form;
 mod manifest;
 mod scalar;
 mod tolerance;
@@ -32,7 +33,9 @@ pub mod variant;
 pub mod render;
 
 pub use exercise::{CheckSpec, ExerciseSpec, InputSpec};
-pub use experiment::{Analysis, ExperimentSpec, LoopKind, MeasurementSpec, SignalShape};
+pub use experiment::{
+    Analysis, ExperimentSpec, LoopKind, MeasurementSpec, SAMPLE_RATES, SignalShape,
+};
 pub use figure::{AxisLabel, FigureKind, FigureSpec, Marker, Slider, StepSignal};
 pub use manifest::{Lab, Param, Workbench};
 pub use scalar::Scalar;

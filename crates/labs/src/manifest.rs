@@ -31,6 +31,14 @@ pub struct Lab {
     /// bench bar (connect, armed state, Stop).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bench: Option<String>,
+    /// Whether the contents page and the navigation list the lab among the labs (`true` when
+    /// omitted). The bench page (`labs/bench/`) is reached by its own link instead.
+    #[serde(default = "listed", skip_serializing_if = "Clone::clone")]
+    pub listed: bool,
+}
+
+fn listed() -> bool {
+    true
 }
 
 /// The benches a lab may name: the rigs the firmware and the virtual bench know.

@@ -260,14 +260,28 @@ fn render_experiment(
              <th scope=\"col\">Value</th><th scope=\"col\">Unit</th></tr></thead><tbody>{measures}</tbody></table>"
         )
     };
+    let (plan, form) = if spec.free_form {
+        let p = format!(
+            "{} Change anything below before you press Run.",
+            plan(&spec).replacen("Open loop", "It starts as open loop", 1).replacen(
+                "Velocity loop",
+                "It starts as a velocity loop",
+                1
+            )
+        );
+        (p, super::form::html(&spec))
+    } else {
+        (plan(&spec), String::new())
+    };
+    let free = if spec.free_form { " data-free-form=\"true\"" } else { "" };
     let html = format!(
-        "<section class=\"lb-experiment\" id=\"{}\" data-spec=\"{}\">\
+        "<section class=\"lb-experiment\" id=\"{}\" data-spec=\"{}\"{free}>\
          <h3 class=\"lb-experiment-title\">{}</h3>\
-         <p class=\"lb-experiment-plan\">{}</p>{caption}{table}</section>\n",
+         <p class=\"lb-experiment-plan\">{}</p>{form}{caption}{table}</section>\n",
         escape(&id),
         escape(&spec.page_json()),
         escape(&spec.title),
-        escape(&plan(&spec)),
+        escape(&plan),
     );
     state.experiments.push(spec);
     Ok(html)

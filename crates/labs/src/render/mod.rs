@@ -13,6 +13,7 @@
 //! life. Math is MathML.
 
 mod blocks;
+mod form;
 pub mod html;
 mod markdown;
 pub mod math;

@@ -294,3 +294,64 @@ fn experiments_need_a_bench_and_distinct_measurement_names() {
     let lab = TempLab::new("unknown-bench", &unknown, &[("01.md", EXPERIMENTS)]);
     assert!(render_lab(&lab.dir).unwrap_err().message.contains("not a bench Loopbook knows"));
 }
+
+#[test]
+fn a_free_form_block_renders_its_form_with_the_blocks_values() {
+    let free = EXPERIMENTS.replace(
+        "id = \"step-07\"\ntitle = \"Step 0 to 7 V\"",
+        "id = \"step-07\"\ntitle = \"Step 0 to 7 V\"\nfree-form = true\nsample-rate = 500\nomega = 12",
+    );
+    let lab = TempLab::new("free", &bench_manifest(), &[("01.md", &free)]);
+    let r = render_lab(&lab.dir).unwrap();
+    let html = r.article_html();
+    let form_at =
+        html.find("<form class=\"lb-experiment-form\" data-experiment=\"step-07\"").unwrap();
+    let form = &html[form_at..html[form_at..].find("</form>").unwrap() + form_at];
+    assert!(html.contains("data-free-form=\"true\""));
+    assert!(html.contains("It starts as open loop: a step from 0 to 7 V at t = 1 s"));
+    // Every shape has its fieldset, only the block's own shown; the loop's gains are hidden.
+    for shape in crate::SignalShape::ALL {
+        let hidden = if shape == crate::SignalShape::Step { "" } else { " hidden" };
+        let tag =
+            format!("<fieldset class=\"lb-form-group\" data-signal=\"{}\"{hidden}>", shape.name());
+        assert!(form.contains(&tag), "{tag}");
+    }
+    assert!(form.contains("data-loop=\"velocity\" hidden>"));
+    // The block's values, including an expression and another shape's starting value.
+    assert!(form.contains("name=\"final\" value=\"7\""));
+    assert!(form.contains("name=\"ff-pos\" value=\"V_dead\""));
+    assert!(form.contains("name=\"omega\" value=\"12\""));
+    assert!(form.contains("name=\"ki\" value=\"0\""));
+    assert!(form.contains("<option value=\"500\" selected>500 Hz</option>"));
+    assert!(form.contains("<option value=\"step-fit\" selected>"));
+    assert!(form.contains("<option value=\"1000\">1000 Hz</option>"));
+    // Every input sits in its label (no loose controls for a screen reader).
+    assert_eq!(
+        form.matches("<input").count(),
+        form.matches("<label class=\"lb-form-field").count() - 4
+    );
+    // An ordinary block has no form; a wrong sample rate is refused with the rates.
+    assert_eq!(html.matches("<form").count(), 1);
+    let bad = free.replace("sample-rate = 500", "sample-rate = 300");
+    let lab = TempLab::new("free-bad", &bench_manifest(), &[("01.md", &bad)]);
+    let e = render_lab(&lab.dir).unwrap_err();
+    assert!(e.message.contains("the bench runs at 50, 100, 200, 250, 500, 1000 Hz"), "{e}");
+}
+
+#[test]
+fn the_bench_page_is_a_lab_with_a_free_form_step_fit() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../labs/bench");
+    let r = render_lab(&dir).unwrap();
+    assert!(!r.lab.listed);
+    assert_eq!(r.lab.bench.as_deref(), Some("hexamotor"));
+    let free: Vec<_> = r.experiments.iter().filter(|e| e.free_form).collect();
+    assert_eq!(free.len(), 1);
+    let f = free[0];
+    assert_eq!((f.signal, f.analysis), (crate::SignalShape::Step, crate::Analysis::StepFit));
+    assert_eq!(f.final_value.as_ref().and_then(crate::Scalar::as_number), Some(7.0));
+    // The ready-made runs the bench offers.
+    let ids: Vec<&str> = r.experiments.iter().map(|e| e.id.as_str()).collect();
+    for id in ["step-0-7", "step-2-9", "sine-6-3", "pulses-15"] {
+        assert!(ids.contains(&id), "{ids:?}");
+    }
+}

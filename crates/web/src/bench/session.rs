@@ -89,6 +89,8 @@ pub struct Session {
     scope: VecDeque<Point>,
     recording: Option<Recording>,
     wrong_version: Option<u8>,
+    /// A `SetRate` sent and not answered yet: its sequence number and loop rate.
+    rate_change: Option<(u16, u16)>,
 }
 
 impl Default for Session {
@@ -162,6 +164,16 @@ fn reason_text(r: NackReason) -> &'static str {
     }
 }
 
+/// The stream at loop rate `rate_hz`: every tick if the link carries it, else every second,
+/// third… tick.
+fn stream_config(h: &DeviceHello, rate_hz: u16) -> RateConfig {
+    (1..=8)
+        .map(|d| RateConfig::recommended(rate_hz, d))
+        .map(|c| RateConfig { samples_per_batch: c.samples_per_batch.min(h.max_batch.max(1)), ..c })
+        .find(|c| c.fits_link(h.baud))
+        .unwrap_or(RateConfig::recommended(rate_hz, 8))
+}
+
 impl Session {
     /// A session with no link.
     pub fn new() -> Self {
@@ -186,6 +198,7 @@ impl Session {
             scope: VecDeque::new(),
             recording: None,
             wrong_version: None,
+            rate_change: None,
         }
     }
 
@@ -484,6 +497,16 @@ impl Session {
                         }
                     }
                     codes::ZERO_ENCODER => self.tracker.reset(),
+                    codes::SET_RATE => {
+                        if let Some((seq, rate_hz)) = self.rate_change
+                            && seq == a.seq
+                        {
+                            self.rate_change = None;
+                            if let Some(h) = self.hello.as_mut() {
+                                h.rate_hz = rate_hz;
+                            }
+                        }
+                    }
                     _ => {}
                 }
             }
@@ -516,16 +539,8 @@ impl Session {
         if first {
             self.notice(Level::Info, format!("Connected to the {}.", board_name(h.board)));
         }
-        // Stream every tick if the link carries it, else every second, third… tick.
-        let config = (1..=8)
-            .map(|d| RateConfig::recommended(h.rate_hz, d))
-            .map(|c| RateConfig {
-                samples_per_batch: c.samples_per_batch.min(h.max_batch.max(1)),
-                ..c
-            })
-            .find(|c| c.fits_link(h.baud))
-            .unwrap_or(RateConfig::recommended(h.rate_hz, 8));
-        self.send(&Command::SetRate(config));
+        self.rate_change = None;
+        self.send(&Command::SetRate(stream_config(&h, h.rate_hz)));
     }
 
     fn on_sample(&mut self, s: &Sample) {
@@ -604,6 +619,9 @@ impl Session {
         if n.msg_type == codes::SET_MODE {
             self.running = None;
         }
+        if n.msg_type == codes::SET_RATE {
+            self.rate_change = None;
+        }
         let what = command_name(n.msg_type);
         let field = field_name(n.msg_type, n.field).map(|f| format!(" ({f})")).unwrap_or_default();
         self.notice(
@@ -635,6 +653,39 @@ impl Session {
             self.send(&Command::Disarm);
             self.running = None;
         }
+    }
+
+    /// The device's loop rate, Hz (0 before it has said hello).
+    pub fn rate_hz(&self) -> u16 {
+        self.hello.map_or(0, |h| h.rate_hz)
+    }
+
+    /// Asks the device to run its loop at `rate_hz` (and streams as much of it as the link
+    /// carries). The rate changes only while disarmed, as the device requires.
+    ///
+    /// # Errors
+    /// No device, an armed motor, or a rate the board does not support, in words for the
+    /// student.
+    pub fn set_rate(&mut self, rate_hz: u16) -> Result<(), String> {
+        let Some(h) = self.hello.filter(|_| self.ready()) else {
+            return Err("connect to a bench first".into());
+        };
+        if h.rate_hz == rate_hz && self.rate_change.is_none() {
+            return Ok(());
+        }
+        if self.nonce.is_some() || self.arming.is_some() {
+            return Err(format!(
+                "the bench samples at {} Hz and changes its rate only while disarmed: press \
+                 Disarm, then Arm again",
+                h.rate_hz
+            ));
+        }
+        if !h.rates.contains(rate_hz) {
+            return Err(format!("this board does not run its loop at {rate_hz} Hz"));
+        }
+        let seq = self.send(&Command::SetRate(stream_config(&h, rate_hz)));
+        self.rate_change = Some((seq, rate_hz));
+        Ok(())
     }
 
     /// Halts the experiment and stays armed.
