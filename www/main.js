@@ -49,17 +49,39 @@ const load = () => {
   });
   return bench;
 };
+// A port this site was allowed before (`getPorts()`) is offered again without the chooser, so
+// moving between pages and reloading do not ask each time; "Another port…" still asks.
+let granted = null;
+if (bar && !navigator.serial) {
+  bar.querySelector('.lb-bench-noserial')?.removeAttribute('hidden');
+  for (const b of bar.querySelectorAll('[data-bench-connect="serial"], [data-bench-baud]')) {
+    b.disabled = true;
+    b.dataset.unavailable = 'true';
+  }
+} else if (bar) {
+  navigator.serial.getPorts().then((ports) => {
+    granted = ports[0] || null;
+    const [connect, other] = bar.querySelectorAll('[data-bench-connect="serial"]');
+    if (granted && connect && other) {
+      const info = granted.getInfo ? granted.getInfo() : {};
+      const usb = info.usbVendorId !== undefined
+        ? ` (USB ${info.usbVendorId.toString(16).padStart(4, '0')}:${info.usbProductId.toString(16).padStart(4, '0')})`
+        : '';
+      connect.textContent = `Reconnect the Arduino${usb}`;
+      connect.dataset.known = 'true';
+      other.hidden = false;
+    }
+  }, () => {});
+}
 if (bar) {
   for (const button of bar.querySelectorAll('[data-bench-connect]')) {
     button.addEventListener('click', () => {
       const kind = button.dataset.benchConnect;
       let port = null;
       if (kind === 'serial') {
-        if (!('serial' in navigator)) {
-          banner('This browser has no Web Serial: use the virtual bench here, or Chrome or Edge to connect the Arduino.');
-          return;
-        }
-        port = navigator.serial.requestPort();
+        if (!navigator.serial) return;
+        port = granted && !button.dataset.choose ? Promise.resolve(granted) : navigator.serial.requestPort();
+        port.then((p) => (granted = p), () => {});
       }
       Promise.all([load(), import('./recordings.js')])
         .then(([m, journal]) => m.lab_bench_mount(kind, port, journal))

@@ -116,8 +116,10 @@ try {
   // runs crates/sim-core/examples/lsim_timing.rs first and passes its figure).
   const native = Number(process.env.LOOPBOOK_NATIVE_LSIM_NS || NaN);
   const { page: bp } = await open(browser.context, server.url + 'bench.html', server.url);
+  // The bench page loads the bench module on connecting; here it is loaded directly.
   const wasmNs = await bp.evaluate(async () => {
     const m = await import('./pkg/loopbook_bench.js');
+    await m.default();
     return m.bench_lsim_ns_per_sample(200000, 7);
   });
   await bp.close();

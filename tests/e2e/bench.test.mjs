@@ -1,56 +1,83 @@
-// The lab bench page (bench.html): (a) the virtual bench end to end, a 0 → 7 V step recorded,
-// fitted and exported; (b) a fake Web Serial port that speaks the real protocol, with garbage,
-// a frame with a bad CRC and then a pulled cable (read() rejects with NetworkError) in the
-// middle of a recording: nothing received is lost and the page never throws.
+// The bench page (bench.html, the lab `labs/bench/` with a free-form experiment): (a) the
+// virtual bench end to end, a 0 → 7 V step recorded, fitted and exported, at 200 Hz and at
+// 1 kHz; a slow ramp that breaks the shaft loose; (b) a fake Web Serial port that speaks the
+// real protocol, with garbage, a frame with a bad CRC and then a pulled cable (read() rejects
+// with NetworkError) in the middle of a run: nothing received is lost and the page never
+// throws; (c) a port allowed before is reconnected without the chooser, and only one tab at a
+// time holds it; (d) without Web Serial the bar says why and still offers the virtual bench.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { open, download, useSite } from './helpers.mjs';
 
-// The HexaMotor rig's model (docs/platform-notes.md, "The HexaMotor bench"): the fitted K and τ must be within
-// 10 % of these.
+// The HexaMotor rig's model (docs/platform-notes.md, "The HexaMotor bench"; the virtual motor
+// in crates/virtual-bench/src/hexamotor.rs): the fitted K and τ must be within 10 % of these.
 const K = 2.42;
 const TAU = 0.0705;
+const STICTION = 0.32;
+const RIPPLE = 0.04;
 
 const site = useSite();
+const FREE = '#exp-free';
 
-async function openBench(page) {
+/// Opens the bench page in a new tab of the shared browser, with `init` run before the page's
+/// scripts (a fake Web Serial, say).
+async function openBench(t, init, arg) {
+  const page = await site.browser.context.newPage();
+  const problems = [];
+  page.on('console', (msg) => {
+    if (msg.type() === 'error') problems.push(`console.error: ${msg.text()}`);
+    if (msg.type() === 'warning') t.diagnostic(`console.warn: ${msg.text()}`);
+  });
+  page.on('pageerror', (err) => problems.push(`pageerror: ${err.message}`));
+  if (init) await page.addInitScript(init, arg);
   await page.goto(site.server.url + 'bench.html');
-  await page.waitForSelector('main[data-bench="ready"]', { timeout: 30000 });
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 30000 });
+  return { page, problems };
 }
 
-/// Waits until the recording holds at least `n` samples.
+async function connectVirtual(page) {
+  await page.click('[data-bench-connect="virtual"]');
+  await page.waitForSelector('.lb-bench-state[data-state="ready"]', { timeout: 20000 });
+}
+
+async function arm(page) {
+  await page.click('.lb-bench-arm');
+  await page.waitForSelector('.lb-bench-armed[data-armed="true"]');
+}
+
+/// Runs the free-form experiment as the form stands and waits for its end (`state`).
+async function runFree(page, state = 'done', timeout = 30000) {
+  await page.click(`${FREE} .lb-experiment-run`);
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="running"]`);
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="${state}"]`, { timeout });
+}
+
+async function measured(page, name) {
+  return Number(await page.getAttribute(`tr[data-measurement="${name}"]`, 'data-value'));
+}
+
+/// Waits until the link has delivered at least `n` samples.
 async function waitForSamples(page, n, timeout = 20000) {
   await page.waitForFunction(
-    (n) => Number(document.getElementById('bench-rec-status').dataset.samples || 0) >= n,
+    (n) => Number(document.querySelector('.lb-bench-counters').dataset.samples || 0) >= n,
     n,
     { timeout },
   );
 }
 
-function parseCsv(text) {
-  const lines = text.trim().split('\n');
-  const header = lines.shift();
-  const rows = lines.map((l) => l.split(','));
-  return { header, rows };
-}
+const samplesSoFar = async (page) => Number((await page.getAttribute('.lb-bench-counters', 'data-samples')) || 0);
 
-async function fitResult(page) {
-  await page.click('#bench-fit');
-  await page.waitForFunction(() => document.getElementById('bench-fit-result').dataset.k, null, { timeout: 10000 });
-  const k = Number(await page.getAttribute('#bench-fit-result', 'data-k'));
-  const tau = Number(await page.getAttribute('#bench-fit-result', 'data-tau'));
-  return { k, tau };
-}
-
-function checkCsv(bytes, minRows) {
-  const { header, rows } = parseCsv(bytes.toString('utf8'));
-  assert.equal(header, 't_s,u_V,count,velocity_rad_s,setpoint');
+/// The data rows of an exported CSV (`t_s,u_V,count,velocity_rad_s,setpoint,…`).
+function csvRows(bytes, minRows) {
+  const text = bytes.toString('utf8');
+  assert.match(text, /^# format: loopbook-recording\n/);
+  assert.match(text, /\nt_s,u_V,count,velocity_rad_s,setpoint/);
+  const rows = text.split('\n').filter((l) => /^[0-9.-]/.test(l)).map((l) => l.split(','));
   assert.ok(rows.length >= minRows, `${rows.length} rows`);
   let last = -Infinity;
   for (const r of rows) {
-    assert.equal(r.length, 5, `row ${r}`);
     const t = Number(r[0]);
     assert.ok(t > last, `time goes forward (${t} after ${last})`);
     last = t;
@@ -61,81 +88,115 @@ function checkCsv(bytes, minRows) {
 }
 
 test('virtual bench: connect, arm, record a 0 → 7 V step, fit K and τ, export', async (t) => {
-  const { page, problems } = await open(site.browser.context, site.server.url + 'bench.html', site.server.url);
-  await page.waitForSelector('main[data-bench="ready"]');
-  assert.equal(await page.isDisabled('#bench-arm'), true, 'nothing to arm before connecting');
-  await page.click('#bench-connect-virtual');
-  await page.waitForSelector('#bench-link[data-state="ready"]');
-  // The device panel shows the DeviceHello.
-  assert.equal(await page.isVisible('#bench-device'), true);
-  assert.equal(await page.getAttribute('#bench-device', 'data-cpr'), '979.62');
-  assert.match(await page.textContent('#bench-device'), /virtual bench/);
-  assert.match(await page.textContent('#bench-device'), /979\.62 counts per revolution/);
-  // Connected but disarmed: no experiment can start.
-  assert.equal(await page.getAttribute('#bench-armed', 'data-armed'), 'false');
-  assert.equal(await page.isDisabled('#bench-run'), true);
-  await page.click('#bench-arm');
-  await page.waitForSelector('#bench-armed[data-armed="true"]');
-  await page.click('[data-preset="step07"]');
-  await page.click('#bench-rec-start');
-  await page.click('#bench-run');
-  // 200 Hz: 3.2 s of samples covers the step at 1 s and more than 25 τ after it.
-  await waitForSamples(page, 640);
-  await page.click('#bench-rec-stop');
-  await page.waitForSelector('#bench-rec-status[data-state="stopped"]');
-  assert.match(await page.textContent('#bench-rec-status'), /step 0 → 7 V at 1 s/);
-  const { k, tau } = await fitResult(page);
+  const { page, problems } = await openBench(t);
+  await page.evaluate(() => localStorage.clear());
+  // The page is an ordinary bench lab: the bar, a free-form run and the ready-made ones.
+  assert.equal(await page.isVisible('.lb-bench-bar'), true);
+  assert.equal(await page.$$eval('section.lb-experiment', (s) => s.length), 5);
+  assert.equal(await page.getAttribute(`${FREE} select[name="signal"]`, 'name'), 'signal');
+  assert.equal(await page.inputValue(`${FREE} select[name="signal"]`), 'step');
+  assert.equal(await page.inputValue(`${FREE} select[name="analysis"]`), 'step-fit');
+  assert.equal(await page.inputValue(`${FREE} fieldset[data-signal="step"] input[name="final"]`), '7');
+  await connectVirtual(page);
+  // The device's description.
+  assert.equal(await page.isVisible('.lb-bench-about'), true);
+  assert.equal(await page.getAttribute('.lb-bench-about dl', 'data-cpr'), '979.62');
+  assert.match(await page.textContent('.lb-bench-about'), /virtual bench/);
+  assert.match(await page.textContent('.lb-bench-about'), /979\.62 counts per revolution/);
+  // Connected but disarmed: nothing runs.
+  assert.equal(await page.getAttribute('.lb-bench-armed', 'data-armed'), 'false');
+  assert.equal(await page.isDisabled(`${FREE} .lb-experiment-run`), true);
+  await arm(page);
+  await runFree(page);
+  const k = await measured(page, 'K_bench');
+  const tau = await measured(page, 'tau_bench');
   t.diagnostic(`virtual bench: K = ${k} rad/s/V, τ = ${tau} s`);
   assert.ok(Math.abs(k - K) < 0.1 * K, `K = ${k}`);
   assert.ok(Math.abs(tau - TAU) < 0.1 * TAU, `τ = ${tau}`);
-  // The scope and the fit chart drew.
-  for (const id of ['#bench-scope-velocity', '#bench-scope-voltage', '#bench-fit-chart']) {
-    const drawn = Number((await page.getAttribute(`${id} .lb-chart`, 'data-draws')) || 0);
-    assert.ok(drawn > 0, `${id} drew`);
-  }
-  const csv = await download(page, () => page.click('#bench-export-csv'));
-  assert.equal(csv.name, 'bench-recording.csv');
-  const rows = checkCsv(csv.bytes, 640);
+  // The fit's third output has no name in the block: it is reported, not kept.
+  assert.match(await page.textContent(`${FREE} .lb-experiment-status`), /y0 = /);
+  const draws = Number((await page.getAttribute(`${FREE} .lb-chart`, 'data-draws')) || 0);
+  assert.ok(draws > 0, 'the recording is drawn');
+  const csv = await download(page, () => page.click(`${FREE} [data-format="csv"]`));
+  assert.equal(csv.name, 'bench-free.csv');
+  const rows = csvRows(csv.bytes, 4 * 200 - 10);
   const setpoints = new Set(rows.map((r) => Number(r[4])));
   assert.ok(setpoints.has(0) && setpoints.has(7), `setpoints ${[...setpoints]}`);
   const tail = rows.slice(-100).map((r) => Number(r[3])).filter(Number.isFinite);
   const mean = tail.reduce((a, b) => a + b, 0) / tail.length;
   // Steady state: K·(7 V − 0.28 V of Coulomb friction), with 8-bit PWM (7.012 V).
   assert.ok(Math.abs(mean - K * (7.012 - 0.28)) < 0.5, `steady velocity ${mean}`);
-  const json = await download(page, () => page.click('#bench-export-json'));
-  const doc = JSON.parse(json.bytes.toString('utf8'));
-  assert.equal(doc.format, 'loopbook-bench-recording');
-  assert.equal(doc.state, 'stopped');
-  assert.equal(doc.samples, rows.length);
-  assert.equal(doc.columns.t_s.length, rows.length);
-  assert.ok(Math.abs(doc.fit.k - k) < 1e-9);
-  // The heartbeat worker kept the session alive through the whole experiment.
-  assert.equal(await page.getAttribute('#bench-armed', 'data-armed'), 'true');
-  assert.equal(await page.getAttribute('#bench-status', 'data-watchdog'), '0');
-  await page.click('#bench-disarm');
-  await page.waitForSelector('#bench-armed[data-armed="false"]');
-  assert.match(await page.textContent('#bench-messages'), /Disarmed\./);
+  const json = JSON.parse((await download(page, () => page.click(`${FREE} [data-format="json"]`))).bytes.toString('utf8'));
+  assert.equal(json.format, 'loopbook-recording');
+  assert.equal(json.columns.t_s.length, rows.length);
+  // The heartbeat worker kept the session alive through the whole run.
+  assert.equal(await page.getAttribute('.lb-bench-armed', 'data-armed'), 'true');
+  assert.equal(await page.getAttribute('.lb-bench-counters', 'data-watchdog'), '0');
+  await page.click('.lb-bench-disarm');
+  await page.waitForSelector('.lb-bench-armed[data-armed="false"]');
+  assert.match(await page.textContent('.lb-bench-message'), /Disarmed\./);
   assert.deepEqual(problems, []);
   await page.close();
 });
 
-test('virtual bench: a slow ramp from rest breaks the shaft loose near the dead zone', async () => {
-  const { page, problems } = await open(site.browser.context, site.server.url + 'bench.html', site.server.url);
-  await page.waitForSelector('main[data-bench="ready"]');
-  await page.click('#bench-connect-virtual');
-  await page.waitForSelector('#bench-link[data-state="ready"]');
-  await page.click('#bench-arm');
-  await page.waitForSelector('#bench-armed[data-armed="true"]');
-  await page.selectOption('#bench-signal', 'ramp');
-  // The form's ramp: from 0 V at 0.2 V/s to 1.5 V.
-  await page.fill('[data-signal="ramp"] input[name="rate"]', '0.2');
-  await page.click('#bench-rec-start');
-  await page.click('#bench-run');
-  await waitForSamples(page, 600);
-  await page.click('#bench-rec-stop');
-  assert.match(await page.textContent('#bench-rec-status'), /ramp 0 → 1\.5 V at 0\.2 V\/s/);
-  const csv = await download(page, () => page.click('#bench-export-csv'));
-  const rows = checkCsv(csv.bytes, 600);
+test('virtual bench: the form runs at 1 kHz, and refuses what it cannot run', async (t) => {
+  const { page, problems } = await openBench(t);
+  await connectVirtual(page);
+  assert.equal(await page.getAttribute('.lb-bench-device', 'data-rate'), '200');
+  // Disarmed, the chosen rate applies at once.
+  await page.selectOption(`${FREE} select[name="sample-rate"]`, '1000');
+  await page.waitForSelector('.lb-bench-device[data-rate="1000"]');
+  await arm(page);
+  // A fit of a sine is refused in words, before anything moves.
+  await page.selectOption(`${FREE} select[name="signal"]`, 'sine');
+  assert.equal(await page.isVisible(`${FREE} fieldset[data-signal="sine"]`), true);
+  assert.equal(await page.isVisible(`${FREE} fieldset[data-signal="step"]`), false);
+  await page.click(`${FREE} .lb-experiment-run`);
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="refused"]`);
+  assert.match(await page.textContent(`${FREE} .lb-experiment-status`), /needs a step signal/);
+  await page.selectOption(`${FREE} select[name="signal"]`, 'step');
+  await page.fill(`${FREE} fieldset[data-common] input[name="duration"]`, 'two');
+  await page.click(`${FREE} .lb-experiment-run`);
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="refused"]`);
+  assert.match(await page.textContent(`${FREE} .lb-experiment-status`), /duration|two/);
+  await page.fill(`${FREE} fieldset[data-common] input[name="duration"]`, '2.5');
+  const before = await samplesSoFar(page);
+  await runFree(page);
+  const n = Number(await page.getAttribute(`${FREE} .lb-experiment-status`, 'data-samples'));
+  t.diagnostic(`1 kHz: ${n} samples in 2.5 s; ${(await samplesSoFar(page)) - before} received`);
+  assert.ok(n >= 2400 && n <= 2600, `${n} samples in 2.5 s at 1 kHz`);
+  const k = await measured(page, 'K_bench');
+  const tau = await measured(page, 'tau_bench');
+  t.diagnostic(`1 kHz: K = ${k}, τ = ${tau}`);
+  assert.ok(Math.abs(k - K) < 0.1 * K, `K = ${k}`);
+  assert.ok(Math.abs(tau - TAU) < 0.1 * TAU, `τ = ${tau}`);
+  // Armed, the rate stays and the run says why.
+  await page.selectOption(`${FREE} select[name="sample-rate"]`, '200');
+  await page.click(`${FREE} .lb-experiment-run`);
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="refused"]`);
+  assert.match(await page.textContent(`${FREE} .lb-experiment-status`), /only while disarmed/);
+  assert.equal(await page.getAttribute('.lb-bench-counters', 'data-watchdog'), '0');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('virtual bench: a slow ramp from rest breaks the shaft loose near the dead zone', async (t) => {
+  const { page, problems } = await openBench(t);
+  await connectVirtual(page);
+  await arm(page);
+  await page.selectOption(`${FREE} select[name="signal"]`, 'ramp');
+  await page.selectOption(`${FREE} select[name="analysis"]`, 'breakaway');
+  // From 0 V at t = 0 and 0.2 V/s to 1.5 V, recorded for 3.5 s.
+  const ramp = `${FREE} fieldset[data-signal="ramp"]`;
+  await page.fill(`${ramp} input[name="at"]`, '0');
+  await page.fill(`${ramp} input[name="rate"]`, '0.2');
+  await page.fill(`${FREE} fieldset[data-common] input[name="duration"]`, '3.5');
+  await runFree(page);
+  const status = await page.textContent(`${FREE} .lb-experiment-status`);
+  const u = Number(/u_breakaway = (-?[0-9]+(?:\.[0-9]+)?)/.exec(status)?.[1]);
+  t.diagnostic(`breakaway at ${u} V`);
+  assert.ok(Math.abs(u - STICTION) <= RIPPLE + 0.05, `breakaway ${u} V, stiction ${STICTION} ± ${RIPPLE} V`);
+  const rows = csvRows((await download(page, () => page.click(`${FREE} [data-format="csv"]`))).bytes, 600);
   // The reference rises at the rate; the shaft stays at rest below the Coulomb friction
   // (0.28 V) and turns above the stiction with its ripple (0.32 + 0.04 V, plus a PWM step).
   const ref = rows.map((r) => Number(r[4]));
@@ -152,10 +213,10 @@ test('virtual bench: a slow ramp from rest breaks the shaft loose near the dead 
 
 // ---------------------------------------------------------------------------------------------
 // A fake Web Serial port. This function runs inside the page (page.addInitScript), so it is
-// self-contained: a small device speaking docs/protocol.md (COBS, CRC-16/CCITT-FALSE,
+// self-contained (with `{ granted: true }`, the browser already allows the page one port): a small device speaking docs/protocol.md (COBS, CRC-16/CCITT-FALSE,
 // little-endian layouts) over a first-order motor, plus controls for the test.
 
-function installFakeSerial() {
+function installFakeSerial(options = {}) {
   const crc16 = (bytes) => {
     let crc = 0xffff;
     for (const b of bytes) {
@@ -264,6 +325,7 @@ function installFakeSerial() {
     opened: null,
     sent: 0,
     current: null,
+    requested: 0,
   };
 
   function makePort() {
@@ -403,6 +465,10 @@ function installFakeSerial() {
         clearInterval(d.timer);
         d.controller.error(new DOMException('The device has been lost.', 'NetworkError'));
       },
+      // The cable goes back in: the browser keeps the same port, closed, for the page to open.
+      replug() {
+        d.unplugged = false;
+      },
     };
     fake.ports.push(port);
     return port;
@@ -417,9 +483,12 @@ function installFakeSerial() {
       return fake.ports;
     },
     async requestPort() {
+      fake.requested++;
       return makePort();
     },
   };
+  // A port this origin was allowed on an earlier visit: getPorts() finds it at once.
+  if (options.granted) makePort();
   Object.defineProperty(Navigator.prototype, 'serial', { get: () => serial, configurable: true });
   window.__fakeSerial = fake;
 }
@@ -431,15 +500,7 @@ function golden(name) {
 }
 
 test('fake serial port: garbage and a bad CRC are counted, a pulled cable keeps the recording', async (t) => {
-  const page = await site.browser.context.newPage();
-  const problems = [];
-  page.on('console', (msg) => {
-    if (msg.type() === 'error') problems.push(`console.error: ${msg.text()}`);
-  });
-  page.on('pageerror', (err) => problems.push(`pageerror: ${err.message}`));
-  page.on('console', (msg) => msg.type() === 'warning' && t.diagnostic(`console.warn: ${msg.text()}`));
-  await page.addInitScript(installFakeSerial);
-  await openBench(page);
+  const { page, problems } = await openBench(t, installFakeSerial);
 
   // The fake's encoder is byte-exact with the Rust encoder's golden frames.
   const hex = (bytes) => bytes.map((b) => b.toString(16).padStart(2, '0')).join('');
@@ -454,94 +515,128 @@ test('fake serial port: garbage and a bad CRC are counted, a pulled cable keeps 
   assert.equal(hex(fromPage.hello), golden('evt_hello_uno'));
   assert.equal(hex(fromPage.samples), golden('evt_samples_1'));
 
-  // Web Serial is present now: the page offers the Arduino, never at 1200 baud.
-  assert.equal(await page.isVisible('#bench-serial-missing'), false);
-  const bauds = await page.$$eval('#bench-baud option', (os) => os.map((o) => Number(o.value)));
+  // Web Serial is present: the bar offers the Arduino, never at 1200 baud, and no port was
+  // allowed before, so it asks for one.
+  assert.equal(await page.isVisible('.lb-bench-noserial'), false);
+  assert.equal(await page.isVisible('[data-bench-connect="serial"][data-choose]'), false);
+  const bauds = await page.$$eval('select[data-bench-baud] option', (os) => os.map((o) => Number(o.value)));
   assert.ok(bauds.includes(115200) && !bauds.includes(1200), `${bauds}`);
-  await page.selectOption('#bench-baud', '115200');
-  await page.click('#bench-connect-serial');
-  await page.waitForSelector('#bench-link[data-state="ready"]');
+  await page.selectOption('select[data-bench-baud]', '115200');
+  await page.click('[data-bench-connect="serial"]:not([data-choose])');
+  await page.waitForSelector('.lb-bench-state[data-state="ready"]');
+  assert.equal(await page.evaluate(() => window.__fakeSerial.requested), 1);
   const opened = await page.evaluate(() => window.__fakeSerial.opened);
   assert.deepEqual(opened, { baudRate: 115200, bufferSize: 65536 });
-  assert.match(await page.textContent('#bench-device'), /Uno/);
+  assert.match(await page.textContent('.lb-bench-about'), /Uno/);
+  assert.equal(await page.isDisabled('select[data-bench-baud]'), true, 'the baud rate is fixed while connected');
 
-  await page.click('#bench-arm');
-  await page.waitForSelector('#bench-armed[data-armed="true"]');
-  await page.click('[data-preset="step07"]');
-  await page.click('#bench-rec-start');
-  await page.click('#bench-run');
-  await waitForSamples(page, 200);
+  await arm(page);
+  const start = await samplesSoFar(page);
+  await page.click(`${FREE} .lb-experiment-run`);
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="running"]`);
+  await waitForSamples(page, start + 200);
   await page.evaluate(() => {
     window.__fakeSerial.current.injectGarbage();
     window.__fakeSerial.current.injectBadCrc();
   });
-  await waitForSamples(page, 560);
-  // The status line counted the damage (after its next 100 ms refresh).
-  await page.waitForFunction(() => document.getElementById('bench-status').dataset.crc === '1');
-  const status = await page.$eval('#bench-status', (e) => ({ ...e.dataset, text: e.textContent }));
-  assert.equal(status.crc, '1', status.text);
-  assert.equal(status.framing, '2', status.text);
-  assert.equal(status.gaps, '1', status.text);
-  assert.equal(status.lostFrames, '1', status.text);
-  assert.equal(status.lostBatches, '1', status.text);
-  assert.match(status.text, /CRC errors 1/);
+  await waitForSamples(page, start + 560);
+  // The counters show the damage (after their next 100 ms refresh).
+  await page.waitForFunction(() => document.querySelector('.lb-bench-counters').dataset.crc === '1');
+  const counters = await page.$eval('.lb-bench-counters', (e) => ({ ...e.dataset, text: e.textContent }));
+  assert.equal(counters.crc, '1', counters.text);
+  assert.equal(counters.framing, '2', counters.text);
+  assert.equal(counters.gaps, '1', counters.text);
+  assert.equal(counters.lostFrames, '1', counters.text);
+  assert.equal(counters.lostBatches, '1', counters.text);
+  assert.match(counters.text, /CRC errors 1/);
 
-  // The cable is pulled in the middle of the recording.
+  // The cable is pulled in the middle of the run.
   await page.evaluate(() => window.__fakeSerial.current.unplug());
-  await page.waitForSelector('#bench-link[data-state="lost"]');
-  await page.waitForSelector('#bench-rec-status[data-state="interrupted"]');
-  const kept = Number(await page.getAttribute('#bench-rec-status', 'data-samples'));
-  assert.ok(kept >= 560, `${kept} samples kept`);
-  assert.match(await page.textContent('#bench-messages'), /connection to the bench was lost/);
-  assert.match(await page.textContent('#bench-messages'), new RegExp(`its ${kept} samples are kept`));
-  assert.match(await page.textContent('#bench-rec-status'), /NetworkError/);
-  assert.equal(await page.getAttribute('#bench-armed', 'data-armed'), 'false');
-  // Every sample the page received is in the export: the fake sent `sent`, of which two were
-  // in the corrupt frame and some came before the recording started.
+  await page.waitForSelector('.lb-bench-state[data-state="lost"]');
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="interrupted"]`);
+  const kept = Number(await page.getAttribute(`${FREE} .lb-experiment-status`, 'data-samples'));
+  assert.ok(kept >= 540, `${kept} samples kept`);
+  const log = await page.textContent('.lb-bench-message');
+  assert.match(log, /connection to the bench was lost/);
+  assert.match(log, new RegExp(`its ${kept} samples are kept`));
+  assert.match(await page.textContent(`${FREE} .lb-experiment-status`), /NetworkError/);
+  assert.equal(await page.getAttribute('.lb-bench-armed', 'data-armed'), 'false');
+  // Every sample the page received during the run is in the export: the fake sent `sent`, of
+  // which two were in the corrupt frame and some came before the run started.
   const sent = await page.evaluate(() => window.__fakeSerial.sent);
   assert.ok(kept <= sent - 2, `${kept} kept of ${sent} sent`);
-  const csv = await download(page, () => page.click('#bench-export-csv'));
-  const rows = checkCsv(csv.bytes, kept);
+  const csv = await download(page, () => page.click(`${FREE} [data-format="csv"]`));
+  const text = csv.bytes.toString('utf8');
+  assert.match(text, /\n# notes: interrupted \(NetworkError/);
+  const rows = csvRows(csv.bytes, kept);
   assert.equal(rows.length, kept);
-  const json = JSON.parse((await download(page, () => page.click('#bench-export-json'))).bytes.toString('utf8'));
-  assert.equal(json.state, 'interrupted');
-  assert.match(json.interruption, /NetworkError/);
-  assert.equal(json.samples, kept);
-  assert.equal(json.counters.crc_errors, 1);
-  // The interrupted recording still holds the step (at 1 s of the mode): it can be fitted.
-  const { k, tau } = await fitResult(page);
-  t.diagnostic(`fake port: ${kept} samples kept of ${sent} sent; K = ${k}, τ = ${tau}; ${status.text}`);
-  assert.ok(Math.abs(k - K) < 0.1 * K, `K = ${k}`);
-  assert.ok(Math.abs(tau - TAU) < 0.1 * TAU, `τ = ${tau}`);
+  t.diagnostic(`fake port: ${kept} samples kept of ${sent} sent; ${counters.text}`);
 
-  // Reconnecting never re-arms: no Arm reaches the new port, and the page shows disarmed.
+  // Plugged back in, reconnecting takes the same port without the chooser and never re-arms.
+  await page.evaluate(() => window.__fakeSerial.current.replug());
   const armsBefore = await page.evaluate(() => window.__fakeSerial.received.filter((t) => t === 0x02).length);
-  await page.click('#bench-connect-serial');
-  await page.waitForSelector('#bench-link[data-state="ready"]');
+  await page.click('[data-bench-connect="serial"]:not([data-choose])');
+  await page.waitForSelector('.lb-bench-state[data-state="ready"]');
   await page.waitForTimeout(600);
+  assert.equal(await page.evaluate(() => window.__fakeSerial.requested), 1, 'no second chooser');
   const armsAfter = await page.evaluate(() => window.__fakeSerial.received.filter((t) => t === 0x02).length);
   assert.equal(armsAfter, armsBefore);
-  assert.equal(await page.getAttribute('#bench-armed', 'data-armed'), 'false');
-  assert.equal(await page.getAttribute('#bench-rec-status', 'data-samples'), String(kept), 'the old recording is still there');
-  await page.click('#bench-disconnect');
-  await page.waitForSelector('#bench-link[data-state="idle"]');
+  assert.equal(await page.getAttribute('.lb-bench-armed', 'data-armed'), 'false');
+  assert.equal(await page.getAttribute(`${FREE} .lb-experiment-status`, 'data-samples'), String(kept), 'the old recording is still there');
+  assert.equal(await page.isVisible(`${FREE} .lb-experiment-exports`), true);
+  await page.click('.lb-bench-disconnect');
+  await page.waitForSelector('.lb-bench-state[data-state="idle"]');
   assert.deepEqual(problems, []);
   await page.close();
 });
 
-test('without Web Serial the page says why and still offers the virtual bench', async () => {
-  const page = await site.browser.context.newPage();
-  const problems = [];
-  page.on('console', (msg) => msg.type() === 'error' && problems.push(msg.text()));
-  page.on('pageerror', (err) => problems.push(err.message));
-  await page.addInitScript(() => {
+test('a port allowed before is offered again without the chooser, and one tab at a time has it', async (t) => {
+  const a = await openBench(t, installFakeSerial, { granted: true });
+  const b = await openBench(t, installFakeSerial, { granted: true });
+  for (const { page } of [a, b]) {
+    const connect = '[data-bench-connect="serial"]:not([data-choose])';
+    await page.waitForSelector(`${connect}[data-known="true"]`);
+    assert.match(await page.textContent(connect), /Reconnect the Arduino \(USB 2341:0043\)/);
+    assert.equal(await page.isVisible('[data-bench-connect="serial"][data-choose]'), true);
+  }
+  await a.page.click('[data-bench-connect="serial"]:not([data-choose])');
+  await a.page.waitForSelector('.lb-bench-state[data-state="ready"]');
+  assert.equal(await a.page.evaluate(() => window.__fakeSerial.requested), 0, 'no chooser');
+  // The second tab is told, and does not open the port.
+  await b.page.click('[data-bench-connect="serial"]:not([data-choose])');
+  await b.page.waitForFunction(() => /connected in another tab/.test(document.querySelector('.lb-bench-message')?.textContent || ''));
+  assert.equal(await b.page.evaluate(() => window.__fakeSerial.opened), null);
+  assert.equal(await b.page.getAttribute('.lb-bench-state', 'data-state'), 'idle');
+  assert.equal(await b.page.isDisabled('[data-bench-connect="serial"]:not([data-choose])'), false);
+  // The virtual bench is still there for it.
+  assert.equal(await b.page.isDisabled('[data-bench-connect="virtual"]'), false);
+  // Once the first tab lets go, the second connects.
+  await a.page.click('.lb-bench-disconnect');
+  await a.page.waitForSelector('.lb-bench-state[data-state="idle"]');
+  await b.page.click('[data-bench-connect="serial"]:not([data-choose])');
+  await b.page.waitForSelector('.lb-bench-state[data-state="ready"]');
+  assert.equal(await b.page.evaluate(() => window.__fakeSerial.requested), 0);
+  // A reload keeps the permission: the port is offered again at once.
+  await a.page.reload();
+  await a.page.waitForSelector('[data-bench-connect="serial"][data-known="true"]');
+  assert.deepEqual(a.problems, []);
+  assert.deepEqual(b.problems, []);
+  await a.page.close();
+  await b.page.close();
+});
+
+test('without Web Serial the bar says why and still offers the virtual bench', async (t) => {
+  const { page, problems } = await openBench(t, () => {
     Object.defineProperty(Navigator.prototype, 'serial', { get: () => undefined, configurable: true });
   });
-  await openBench(page);
-  assert.equal(await page.isVisible('#bench-serial-missing'), true);
-  assert.match(await page.textContent('#bench-serial-missing'), /Chromium-based browser/);
-  assert.equal(await page.isDisabled('#bench-connect-serial'), true);
-  assert.equal(await page.isDisabled('#bench-connect-virtual'), false);
+  assert.equal(await page.isVisible('.lb-bench-noserial'), true);
+  assert.match(await page.textContent('.lb-bench-noserial'), /Chromium-based browser/);
+  assert.equal(await page.isDisabled('[data-bench-connect="serial"]:not([data-choose])'), true);
+  assert.equal(await page.isDisabled('[data-bench-connect="virtual"]'), false);
+  await connectVirtual(page);
+  await page.click('.lb-bench-disconnect');
+  await page.waitForSelector('.lb-bench-state[data-state="idle"]');
+  assert.equal(await page.isDisabled('[data-bench-connect="serial"]:not([data-choose])'), true, 'still unavailable');
   assert.deepEqual(problems, []);
   await page.close();
 });

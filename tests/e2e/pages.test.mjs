@@ -48,7 +48,9 @@ for (const file of labPages()) {
   test(`${file}: every figure draws`, async () => {
     const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
     const figures = await page.$$('figure.lb-figure');
-    assert.ok(figures.length > 0, 'a lab page has figures');
+    // The bench page is a lab of experiments only.
+    const experiments = await page.$$('section.lb-experiment');
+    assert.ok(figures.length > 0 || (file === 'bench.html' && experiments.length > 0), 'a lab page has figures');
     for (const fig of figures) {
       const id = await fig.getAttribute('id');
       assert.equal(await fig.getAttribute('data-error'), null, `${id} shows an error: ${await fig.$eval('.lb-figure-error', (e) => e.textContent).catch(() => '')}`);

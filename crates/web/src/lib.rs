@@ -70,10 +70,12 @@ pub fn evaluate(src: &str, variables_json: &str) -> Result<f64, JsError> {
         .map_err(|e| JsError::new(&e))
 }
 
-// ---- bench page ----
-// The in-lab bench (`www/bench.html`): `bench/` is the page, `serial/` the Web Serial link.
-// It ships as its own wasm module (feature `bench`, `pkg/loopbook_bench*`), so the lab pages
-// do not download it; natively it is always compiled, for its tests.
+// ---- bench ----
+// The bench of a lab page with `experiment` blocks (the bench page `bench.html` is one):
+// `bench/` is the bar and the experiments, `serial/` the Web Serial link. It ships as its own
+// wasm module (feature `bench`, `pkg/loopbook_bench*`), which `main.js` loads on the first
+// connect, so a lab page does not download it before; natively it is always compiled, for its
+// tests.
 
 #[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
 pub mod bench;
@@ -134,13 +136,4 @@ pub fn bench_lsim_ns_per_sample(samples: usize, repetitions: usize) -> Result<f6
         std::hint::black_box(&r);
     }
     Ok(best * 1e6 / samples.max(1) as f64)
-}
-
-/// Brings the bench page to life: called once by `bench.js` after the module is loaded. Marks
-/// the body with `data-ready="true"` when done.
-#[cfg(any(feature = "bench", not(target_arch = "wasm32")))]
-#[wasm_bindgen]
-pub fn bench_mount() -> Result<(), JsError> {
-    panic::install();
-    bench::mount().map_err(|e| JsError::new(&e.0))
 }

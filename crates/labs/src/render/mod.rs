@@ -254,12 +254,23 @@ pub fn render_lab(dir: &Path) -> Result<RenderedLab, LabError> {
 }
 
 /// The bench bar of a lab with experiments, as the page has it before the bench module loads:
-/// the two ways to connect (`main.js` loads the module on a click and hands it the choice).
+/// the ways to connect (`main.js` loads the module on a click and hands it the choice; when
+/// the browser already allows this site a port, it offers that one without the chooser and
+/// shows the "another port" button), the Arduino's baud rate (1200 is never offered: it
+/// reboots SAMD boards into their bootloader), and why the Arduino cannot be used in a browser
+/// without Web Serial.
 const BENCH_BAR: &str = "<section class=\"lb-bench-bar\" aria-label=\"Lab bench\">\
 <span class=\"lb-bench-title\">Lab bench</span>\
 <button type=\"button\" class=\"lb-btn\" data-bench-connect=\"virtual\">Use the virtual bench</button>\
 <button type=\"button\" class=\"lb-btn\" data-bench-connect=\"serial\">Connect the Arduino</button>\
+<button type=\"button\" class=\"lb-btn\" data-bench-connect=\"serial\" data-choose=\"true\" hidden>Another port…</button>\
+<label class=\"lb-bench-baud\">baud <select data-bench-baud=\"\">\
+<option value=\"115200\" selected>115200</option><option value=\"250000\">250000</option>\
+<option value=\"500000\">500000</option><option value=\"1000000\">1000000</option></select></label>\
 <span class=\"lb-bench-state\" data-state=\"idle\">not connected: the experiments below run on a connected bench</span>\
+<p class=\"lb-bench-noserial\" hidden>This browser cannot talk to a serial port (it has no Web Serial): \
+open this page in a Chromium-based browser such as Chrome or Edge, over https or on localhost, to use \
+the Arduino. The virtual bench works in every browser.</p>\
 </section>\n";
 
 /// The lab folders under `root` (sub-folders holding a `lab.toml`), sorted by name.

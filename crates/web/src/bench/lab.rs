@@ -18,6 +18,7 @@ use web_sys::Element;
 use super::experiment::Experiment;
 use super::export::{About, bytes, recording};
 use super::link::{Link, apply_events, describe, random_nonce, start_clocks};
+use super::lock;
 use super::procedure::{Measured, Outcome, Progress, Runner};
 use super::recording::Recording as Samples;
 use super::session::{Level, Notice, Session};
@@ -40,6 +41,10 @@ struct ExpCtl {
     last: Option<(Samples, Option<Experiment>)>,
     /// A constant signal's level, changeable while the run goes on.
     level: Option<web_sys::HtmlInputElement>,
+    /// A free-form block's form (`loopbook_labs::free_form`).
+    form: Option<Element>,
+    /// What the last run ran (a free-form block's form, read when Run was pressed).
+    ran: Option<ExperimentSpec>,
 }
 
 /// The browser's journal of recordings (`www/recordings.js`, IndexedDB): each batch of samples
@@ -96,6 +101,8 @@ struct LabBench {
     link: Option<Link>,
     link_id: u32,
     connecting: bool,
+    /// This tab's lock on the serial port it has open (`lock`).
+    lock: Option<lock::Held>,
     bar: Bar,
     experiments: Vec<ExpCtl>,
     running: Option<(usize, Runner)>,
@@ -111,10 +118,21 @@ struct Bar {
     armed: Element,
     arm: Element,
     stop: Element,
+    disarm: Element,
     disconnect: Element,
     connect: Vec<Element>,
+    /// The Arduino's baud rate (the page's `select[data-bench-baud]`).
+    baud: Option<Element>,
+    /// The link's counters: samples, bad frames, gaps, watchdog trips.
+    counters: Element,
+    /// Everything the device said about itself.
+    about: Element,
+    /// The latest messages, newest first.
     message: Element,
 }
+
+/// Messages kept in the bar.
+const MESSAGES_MAX: u32 = 6;
 
 struct App {
     bench: RefCell<LabBench>,
@@ -185,7 +203,8 @@ fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
         status.set_attribute("role", "status")?;
         status.set_attribute("data-state", "idle")?;
         controls.append_child(&run)?;
-        let level = if spec.signal == loopbook_labs::SignalShape::Constant {
+        let form = el.query_selector("form.lb-experiment-form")?.filter(|_| spec.free_form);
+        let level = if spec.signal == loopbook_labs::SignalShape::Constant && !spec.free_form {
             let unit = spec.loop_kind.unit();
             let bound = if unit == "V" { 12.0 } else { 40.0 };
             let label = dom::el("label", "lb-experiment-level")?;
@@ -213,7 +232,10 @@ fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
             None
         };
         controls.append_child(&status)?;
-        let plan = el.query_selector(".lb-experiment-plan")?;
+        let plan = match &form {
+            Some(f) => Some(f.clone()),
+            None => el.query_selector(".lb-experiment-plan")?,
+        };
         match plan {
             Some(p) => p.after_with_node_1(&controls)?,
             None => el.append_child(&controls).map(|_| ())?,
@@ -233,7 +255,21 @@ fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
         }
         dom::set_hidden(&exports, true)?;
         chart_box.after_with_node_1(&exports)?;
-        experiments.push(ExpCtl { spec, root: el, run, status, chart, exports, last: None, level });
+        if let Some(f) = &form {
+            wire_form(f)?;
+        }
+        experiments.push(ExpCtl {
+            spec,
+            root: el,
+            run,
+            status,
+            chart,
+            exports,
+            last: None,
+            level,
+            form,
+            ran: None,
+        });
     }
     let measured = crate::store::load_measurements(&slug);
     let app: AppRef = Rc::new(App {
@@ -249,6 +285,7 @@ fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
             link: None,
             link_id: 0,
             connecting: false,
+            lock: None,
             bar,
             experiments,
             running: None,
@@ -294,14 +331,36 @@ fn build_bar(bar: &Element) -> Res<Bar> {
     let arm = dom::button("Arm", "lb-btn lb-bench-arm")?;
     let stop = dom::button("Stop (Esc)", "lb-btn lb-bench-stop")?;
     stop.set_attribute("aria-keyshortcuts", "Escape")?;
+    let disarm = dom::button("Disarm", "lb-btn lb-bench-disarm")?;
     let disconnect = dom::button("Disconnect", "lb-btn lb-bench-disconnect")?;
-    let message = dom::el("p", "lb-bench-message")?;
-    message.set_attribute("role", "status")?;
-    for e in [&device, &armed, &arm, &stop, &disconnect, &message] {
+    let counters = dom::el("p", "lb-bench-counters")?;
+    let details = dom::el("details", "lb-bench-about")?;
+    details.append_child(dom::text_el("summary", "", "About the device")?.as_ref())?;
+    let about = dom::el("dl", "lb-bench-about-list")?;
+    details.append_child(&about)?;
+    dom::set_hidden(&details, true)?;
+    let message = dom::el("div", "lb-bench-message")?;
+    message.set_attribute("role", "log")?;
+    message.set_attribute("aria-live", "polite")?;
+    for e in [&device, &armed, &arm, &stop, &disarm, &disconnect, &counters, &details, &message] {
         bar.append_child(e)?;
     }
+    let baud = bar.query_selector("select[data-bench-baud]")?;
     bar.set_attribute("data-ready", "true")?;
-    Ok(Bar { state, device, armed, arm, stop, disconnect, connect, message })
+    Ok(Bar {
+        state,
+        device,
+        armed,
+        arm,
+        stop,
+        disarm,
+        disconnect,
+        connect,
+        baud,
+        counters,
+        about,
+        message,
+    })
 }
 
 fn on(app: &AppRef, el: &Element, f: fn(&mut LabBench, &AppRef)) -> Res<()> {
@@ -324,8 +383,36 @@ fn wire(app: &AppRef) -> Res<()> {
             b.experiments.iter().map(|e| e.run.clone()).collect::<Vec<_>>(),
         )
     };
-    on(app, &arm, |b, _| b.session.arm(random_nonce()))?;
+    on(app, &arm, |b, _| {
+        b.apply_rate();
+        b.session.arm(random_nonce());
+    })?;
     on(app, &stop, LabBench::stop)?;
+    let disarm = app.bench.borrow().bar.disarm.clone();
+    on(app, &disarm, |b, app| {
+        b.stop(app);
+        b.session.disarm();
+    })?;
+    // A free-form block's sample rate applies as soon as it is chosen, if the motor is
+    // disarmed (else when it is next armed).
+    let rates: Vec<Element> = {
+        let b = app.bench.borrow();
+        b.experiments
+            .iter()
+            .filter_map(|e| e.form.as_ref()?.query_selector("select[name=\"sample-rate\"]").ok()?)
+            .collect()
+    };
+    for r in rates {
+        let a = app.clone();
+        dom::on(&r, "change", move |_| {
+            with(&a, |b, app| {
+                if b.session.ready() && !b.session.armed() {
+                    b.apply_rate();
+                }
+                b.settle(app);
+            })
+        })?;
+    }
     on(app, &disconnect, LabBench::disconnect)?;
     let exports: Vec<Vec<Element>> = {
         let b = app.bench.borrow();
@@ -393,41 +480,96 @@ fn connect_serial(app: &AppRef, port: Option<js_sys::Promise>) {
         if b.link.is_some() || b.connecting {
             return;
         }
+        let baud = b
+            .bar
+            .baud
+            .as_ref()
+            .and_then(|s| wasm_bindgen::JsCast::dyn_ref::<web_sys::HtmlSelectElement>(s))
+            .and_then(|s| s.value().parse::<u32>().ok());
+        let baud = match baud {
+            None => serial::BAUD_RATES[0],
+            Some(rate) => match serial::checked_baud(rate) {
+                Some(rate) => rate,
+                None => {
+                    b.say(
+                        Level::Warn,
+                        &format!("{rate} baud is not offered: choose another rate."),
+                    );
+                    return;
+                }
+            },
+        };
         b.link_id = b.link_id.wrapping_add(1);
         let id = b.link_id;
         b.connecting = true;
-        b.say(Level::Info, "Choose the board's port…");
-        let opened = app.clone();
-        let events = app.clone();
-        serial::open(
+        b.say(Level::Info, &format!("Opening the board's port ({baud} baud)…"));
+        let chosen = app.clone();
+        serial::chosen_port(
             request,
-            serial::BAUD_RATES[0],
             Box::new(move |result| {
-                with(&opened, |b, app| {
-                    if b.link_id != id {
-                        if let Ok(link) = result {
-                            link.close();
-                        }
-                        return;
-                    }
-                    b.connecting = false;
-                    match result {
-                        Ok(link) => {
-                            b.link = Some(Link::Serial(link));
-                            b.session.link_opened(dom::now_ms());
-                        }
-                        Err(e) => b.say(Level::Warn, &format!("Not connected: {e}.")),
-                    }
-                    b.settle(app);
-                })
-            }),
-            Rc::new(move |ev| {
-                events.inbox.borrow_mut().push_back((id, ev));
-                drain(&events);
+                let granted = chosen.clone();
+                match result {
+                    Err(e) => with(&chosen, |b, app| b.not_connected(id, &e.0, app)),
+                    Ok((request, usb)) => lock::acquire(
+                        &lock::name(usb),
+                        Box::new(move |g| match g {
+                            lock::Granted::Taken => with(&granted, |b, app| {
+                                b.not_connected(
+                                    id,
+                                    "the bench is connected in another tab; disconnect it there, \
+                                     or close that tab, and connect here again",
+                                    app,
+                                )
+                            }),
+                            lock::Granted::Yes(held) => {
+                                open_port(&granted, id, request, baud, held)
+                            }
+                        }),
+                    ),
+                }
             }),
         );
         b.settle(app);
     });
+}
+
+/// Opens the port once this tab holds its lock.
+fn open_port(app: &AppRef, id: u32, request: serial::PortRequest, baud: u32, held: lock::Held) {
+    let stale = app.bench.try_borrow().map(|b| b.link_id != id).unwrap_or(true);
+    if stale {
+        held.release();
+        return;
+    }
+    with(app, |b, _| b.lock = Some(held));
+    let opened = app.clone();
+    let events = app.clone();
+    serial::open(
+        request,
+        baud,
+        Box::new(move |result| {
+            with(&opened, |b, app| {
+                if b.link_id != id {
+                    if let Ok(link) = result {
+                        link.close();
+                    }
+                    return;
+                }
+                match result {
+                    Ok(link) => {
+                        b.connecting = false;
+                        b.link = Some(Link::Serial(link));
+                        b.session.link_opened(dom::now_ms());
+                    }
+                    Err(e) => b.not_connected(id, &e.0, app),
+                }
+                b.settle(app);
+            })
+        }),
+        Rc::new(move |ev| {
+            events.inbox.borrow_mut().push_back((id, ev));
+            drain(&events);
+        }),
+    );
 }
 
 fn drain(app: &AppRef) {
@@ -435,22 +577,130 @@ fn drain(app: &AppRef) {
     let b = &mut *b;
     let changed = apply_events(&app.inbox, b.link_id, &mut b.session, &mut b.link);
     if changed {
+        if b.link.is_none()
+            && !b.connecting
+            && let Some(held) = b.lock.take()
+        {
+            held.release();
+        }
         b.poll();
         b.settle(app);
     }
 }
 
+/// Shows the fields of the chosen signal and loop of a free-form block's form, in its unit.
+fn show_form_fields(form: &Element) -> Res<()> {
+    let value = |name: &str| -> String {
+        form.query_selector(&format!("select[name=\"{name}\"]"))
+            .ok()
+            .flatten()
+            .and_then(|e| wasm_bindgen::JsCast::dyn_into::<web_sys::HtmlSelectElement>(e).ok())
+            .map(|s| s.value())
+            .unwrap_or_default()
+    };
+    let signal = value("signal");
+    let velocity = value("loop") == "velocity";
+    for fs in dom::query_all(form, "fieldset[data-signal]")? {
+        let mine = fs.get_attribute("data-signal").is_some_and(|s| s == signal);
+        dom::set_hidden(&fs, !mine)?;
+    }
+    for fs in dom::query_all(form, "fieldset[data-loop=\"velocity\"]")? {
+        dom::set_hidden(&fs, !velocity)?;
+    }
+    for u in dom::query_all(form, "[data-unit=\"signal\"]")? {
+        u.set_text_content(Some(if velocity { "rad/s" } else { "V" }));
+    }
+    Ok(())
+}
+
+fn wire_form(form: &Element) -> Res<()> {
+    for select in dom::query_all(form, "select[name=\"signal\"], select[name=\"loop\"]")? {
+        let f = form.clone();
+        dom::on(&select, "change", move |_| {
+            let _ = show_form_fields(&f);
+        })?;
+    }
+    // Enter in a field does not submit the form (the page has nowhere to submit to).
+    dom::on(form, "submit", |e| e.prevent_default())?;
+    show_form_fields(form)
+}
+
+/// The values of a free-form block's form that its chosen signal and loop use, by field name.
+fn read_form(form: &Element) -> Res<std::collections::BTreeMap<String, String>> {
+    let mut fields = std::collections::BTreeMap::new();
+    for select in dom::query_all(form, "select[name]")? {
+        if let Ok(s) = wasm_bindgen::JsCast::dyn_into::<web_sys::HtmlSelectElement>(select) {
+            fields.insert(s.name(), s.value());
+        }
+    }
+    let signal = fields.get("signal").cloned().unwrap_or_default();
+    let mut groups = vec![
+        format!("fieldset[data-signal=\"{signal}\"] input"),
+        "fieldset[data-common] input".into(),
+    ];
+    if fields.get("loop").is_some_and(|l| l == "velocity") {
+        groups.push("fieldset[data-loop=\"velocity\"] input".into());
+    }
+    for g in groups {
+        for i in dom::query_all(form, &g)? {
+            let input = dom::input(&i)?;
+            fields.insert(input.name(), input.value());
+        }
+    }
+    Ok(fields)
+}
+
 impl LabBench {
     fn say(&self, level: Level, text: &str) {
-        self.bar.message.set_text_content(Some(text));
-        let _ = self.bar.message.set_attribute(
-            "data-level",
-            match level {
-                Level::Info => "info",
-                Level::Warn => "warn",
-                Level::Error => "error",
-            },
-        );
+        let level = match level {
+            Level::Info => "info",
+            Level::Warn => "warn",
+            Level::Error => "error",
+        };
+        let log = &self.bar.message;
+        let _ = log.set_attribute("data-level", level);
+        if let Ok(p) = dom::text_el("p", "lb-bench-note", text) {
+            let _ = p.set_attribute("data-level", level);
+            let _ = log.prepend_with_node_1(&p);
+        }
+        while log.child_element_count() > MESSAGES_MAX {
+            match log.last_element_child() {
+                Some(last) => last.remove(),
+                None => break,
+            }
+        }
+    }
+
+    /// A serial connection that did not come about: why, and the lock given back.
+    fn not_connected(&mut self, id: u32, why: &str, app: &AppRef) {
+        if self.link_id != id {
+            return;
+        }
+        self.connecting = false;
+        if let Some(held) = self.lock.take() {
+            held.release();
+        }
+        self.say(Level::Warn, &format!("Not connected: {why}."));
+        self.settle(app);
+    }
+
+    /// Asks the device for the sample rate a free-form block chose (the first that chose
+    /// one), while the motor is disarmed.
+    fn apply_rate(&mut self) {
+        let chosen = self.experiments.iter().find_map(|e| {
+            let form = e.form.as_ref()?;
+            let select = form.query_selector("select[name=\"sample-rate\"]").ok()??;
+            let select =
+                wasm_bindgen::JsCast::dyn_into::<web_sys::HtmlSelectElement>(select).ok()?;
+            select.value().parse::<u16>().ok()
+        });
+        if let Some(rate) = chosen
+            && rate != self.session.rate_hz()
+            && self.session.ready()
+            && let Err(e) = self.session.set_rate(rate)
+        {
+            self.say(Level::Warn, &format!("The sample rate stays: {e}."));
+        }
     }
 
     fn connect_virtual(&mut self) {
@@ -473,6 +723,9 @@ impl LabBench {
         }
         self.link_id = self.link_id.wrapping_add(1);
         self.connecting = false;
+        if let Some(held) = self.lock.take() {
+            held.release();
+        }
         self.session.link_closed();
         self.say(Level::Info, "Disconnected.");
     }
@@ -540,6 +793,28 @@ impl LabBench {
             return;
         }
         let Some(mut spec) = self.experiments.get(i).map(|e| e.spec.clone()) else { return };
+        if let Some(form) = self.experiments.get(i).and_then(|e| e.form.as_ref()) {
+            let read = read_form(form).map_err(|e| e.0);
+            match read.and_then(|f| loopbook_labs::free_form::apply(&spec, &f)) {
+                Ok(s) => spec = s,
+                Err(e) => {
+                    self.set_status(i, "refused", &format!("Not started: {e}."));
+                    return;
+                }
+            }
+        }
+        if let Some(rate) = spec.sample_rate
+            && rate != self.session.rate_hz()
+        {
+            let text = match self.session.set_rate(rate) {
+                Ok(()) => {
+                    format!("the bench is changing to {rate} Hz: press Run again in a moment")
+                }
+                Err(e) => e,
+            };
+            self.set_status(i, "refused", &format!("Not started: {text}."));
+            return;
+        }
         // A constant signal starts where its slider is.
         if let Some(v) = self
             .experiments
@@ -552,6 +827,9 @@ impl LabBench {
         let values = self.values();
         match Runner::start(&spec, &values, &mut self.session) {
             Ok(r) => {
+                if let Some(e) = self.experiments.get_mut(i) {
+                    e.ran = Some(spec.clone());
+                }
                 let total = r.total_s();
                 self.journal_begin(i, r.first());
                 self.running = Some((i, r));
@@ -564,6 +842,24 @@ impl LabBench {
     /// Moves the running experiment on; at its end, analyses and shows the results.
     fn poll(&mut self) {
         self.journal_write();
+        let interrupted = self.session.recording().and_then(|r| match &r.state {
+            super::recording::RecState::Interrupted(why) => Some((why.clone(), r.points.len())),
+            _ => None,
+        });
+        if let (Some((why, n)), Some(_)) = (interrupted, self.running.as_ref()) {
+            let Some((i, runner)) = self.running.take() else { return };
+            self.journal_end("interrupted");
+            self.keep(i, runner.first());
+            self.set_status(
+                i,
+                "interrupted",
+                &format!(
+                    "Interrupted ({why}): the {n} samples received are kept and can be saved."
+                ),
+            );
+            self.draw(i);
+            return;
+        }
         let Some((i, runner)) = self.running.as_mut() else { return };
         let i = *i;
         match runner.poll(&mut self.session) {
@@ -659,6 +955,7 @@ impl LabBench {
     fn keep(&mut self, i: usize, first: Option<Experiment>) {
         let rec = self.session.recording().cloned();
         if let (Some(e), Some(rec)) = (self.experiments.get_mut(i), rec) {
+            let _ = e.status.set_attribute("data-samples", &rec.points.len().to_string());
             e.last = Some((rec, first));
             let _ = dom::set_hidden(&e.exports, false);
         }
@@ -669,12 +966,19 @@ impl LabBench {
         let Some(e) = self.experiments.get(i) else { return };
         let Some((samples, first)) = &e.last else { return };
         let Ok(fmt) = Format::from_name(&format!("x.{format}")) else { return };
-        let notes = if e.spec.frequencies.is_empty() {
+        let ran = e.ran.as_ref().unwrap_or(&e.spec);
+        let mut notes = if ran.frequencies.is_empty() {
             String::new()
         } else {
-            let ws: Vec<String> = e.spec.frequencies.iter().map(|w| format!("{w}")).collect();
+            let ws: Vec<String> = ran.frequencies.iter().map(|w| format!("{w}")).collect();
             format!("sine sweep at {} rad/s; the signal above is the first", ws.join(", "))
         };
+        if let super::recording::RecState::Interrupted(why) = &samples.state {
+            if !notes.is_empty() {
+                notes.push_str("; ");
+            }
+            notes.push_str(&format!("interrupted ({why}): every sample received is kept"));
+        }
         let about = About {
             label: e.spec.title.clone(),
             lab: self.slug.clone(),
@@ -704,8 +1008,16 @@ impl LabBench {
     }
 
     fn record(&mut self, i: usize, out: &Outcome) {
+        // What the block names is kept for the lab; a free-form run's other outputs are shown.
+        let named: Vec<String> = self
+            .experiments
+            .get(i)
+            .map(|e| e.spec.measurements.iter().map(|m| m.name.clone()).collect())
+            .unwrap_or_default();
         for Measured { name, value, .. } in &out.measured {
-            self.measured.insert(name.clone(), *value);
+            if named.contains(name) {
+                self.measured.insert(name.clone(), *value);
+            }
         }
         match crate::store::save_measurements(&self.slug, &self.measured) {
             Ok(()) => {
@@ -759,6 +1071,7 @@ impl LabBench {
         let (Some(e), Some(rec)) = (self.experiments.get(i), self.session.recording()) else {
             return;
         };
+        let ran = e.ran.as_ref().unwrap_or(&e.spec);
         let t0 = rec.points.first().map_or(0.0, |p| p.t_s);
         let w: Vec<(f64, f64)> =
             rec.points.iter().map(|p| (p.t_s - t0, f64::from(p.device_velocity_rad_s))).collect();
@@ -772,7 +1085,7 @@ impl LabBench {
         c.series.push(Series::line("ω (rad/s)", Colour::Blue, w));
         let palette = [Colour::BluishGreen, Colour::Orange, Colour::ReddishPurple];
         for (k, (src, pts)) in
-            super::procedure::overlays(&e.spec, &self.values(), rec).into_iter().enumerate()
+            super::procedure::overlays(ran, &self.values(), rec).into_iter().enumerate()
         {
             match pts {
                 Ok(p) => c.series.push(Series::line(
@@ -786,7 +1099,7 @@ impl LabBench {
             }
         }
         c.series.push(Series {
-            name: format!("signal ({})", e.spec.loop_kind.unit()),
+            name: format!("signal ({})", ran.loop_kind.unit()),
             colour: Colour::Vermillion,
             style: Style::Dashed,
             points: r,
@@ -823,7 +1136,10 @@ impl LabBench {
                 "firmware {}.{}.{}, protocol {}, {} Hz",
                 h.firmware.major, h.firmware.minor, h.firmware.patch, h.protocol, h.rate_hz
             )));
+            let _ = b.device.set_attribute("data-rate", &h.rate_hz.to_string());
+            let _ = super::bar::show_device(&b.about, h);
         }
+        super::bar::show_counters(&b.counters, s);
         let _ = b.armed.set_attribute("data-armed", if s.armed() { "true" } else { "false" });
         b.armed.set_text_content(Some(if s.armed() { "ARMED" } else { "disarmed" }));
         let disable = |e: &Element, off: bool| {
@@ -831,10 +1147,14 @@ impl LabBench {
                 if off { e.set_attribute("disabled", "") } else { e.remove_attribute("disabled") };
         };
         for c in &b.connect {
-            disable(c, linked);
+            disable(c, linked || c.has_attribute("data-unavailable"));
         }
         disable(&b.arm, !s.ready() || s.armed());
         disable(&b.stop, !s.connected());
+        disable(&b.disarm, !s.connected());
+        if let Some(baud) = &b.baud {
+            disable(baud, linked || baud.has_attribute("data-unavailable"));
+        }
         disable(&b.disconnect, self.link.is_none());
         let busy = self.running.is_some();
         for e in &self.experiments {

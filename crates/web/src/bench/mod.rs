@@ -1,26 +1,29 @@
-//! The in-lab bench page (`www/bench.html`): connect to the rig or to the virtual bench, arm,
-//! run an experiment, watch the scope, record, export, and identify a first-order model.
+//! The bench of a lab page (every lab with `experiment` blocks, the bench page `bench.html`
+//! among them): connect to the rig or to the virtual bench, arm, run the experiments, record,
+//! export, and analyse.
 //!
 //! - [`session`] is the host side of the protocol without I/O (tested natively against the
 //!   virtual bench);
-//! - [`experiment`] turns the form into commands, [`recording`] keeps, exports and fits the
-//!   samples; [`procedure`] runs a lab's `experiment` blocks on a session (the runs, a sweep's
+//! - [`experiment`] turns a run into commands, [`recording`] keeps and fits the samples;
+//!   [`procedure`] runs a lab's `experiment` blocks on a session (the runs, a sweep's
 //!   frequencies one after the other, the analysis into named measurements);
-//! - `page` wires them to the DOM, to a serial port (`crate::serial`) or to an in-page
-//!   `loopbook_virtual_bench::VirtualBench` behind the same byte-level link, to the heartbeat
-//!   worker and to the scope charts (`crate::view`).
+//! - `lab` wires them to the page's bench bar and experiment sections (a free-form block's
+//!   form read through `loopbook_labs::free_form`), to a serial port (`crate::serial`) or to an
+//!   in-page `loopbook_virtual_bench::VirtualBench` behind the same byte-level link (`link`),
+//!   to the heartbeat worker and to the charts (`crate::view`); `port` finds the port this
+//!   origin may already use and holds the tab's lock on it.
 //!
 //! Nothing is lost: a pulled cable (a failed read) interrupts the recording but keeps every
 //! sample received, and export keeps working; corrupt frames are counted and shown.
 
+mod bar;
 pub mod experiment;
 pub mod export;
 mod lab;
 pub(crate) mod link;
-mod page;
+mod lock;
 pub mod procedure;
 pub mod recording;
 pub mod session;
 
 pub use lab::mount as mount_lab;
-pub use page::mount;

@@ -732,3 +732,79 @@ mod tests {
         assert!(e.contains("arm the motor first"), "{e}");
     }
 }
+
+#[cfg(test)]
+mod free_form_tests {
+    #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+    use super::*;
+    use crate::bench::session::tests::Rig;
+    use loopbook_virtual_bench::hexamotor as hm;
+    use std::collections::BTreeMap;
+
+    /// The bench page's free-form block (`labs/bench/01-bench.md`).
+    fn block() -> ExperimentSpec {
+        serde_json::from_str(
+            r#"{"id":"free","title":"Free-form run","free-form":true,"loop":"open",
+                "signal":"step","initial":0,"final":7,"at":1,"duration":4,"analysis":"step-fit",
+                "measurements":[{"output":"K","name":"K_bench"},{"output":"tau","name":"tau_bench"}]}"#,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_filled_form_runs_at_1_khz_through_the_same_runner() {
+        let mut rig = Rig::connect();
+        assert_eq!(rig.page.rate_hz(), 200);
+        // The form as the student left it: the 0 → 7 V step, 2.5 s, at 1000 Hz.
+        let form: BTreeMap<String, String> = [
+            ("loop", "open"),
+            ("signal", "step"),
+            ("analysis", "step-fit"),
+            ("sample-rate", "1000"),
+            ("initial", "0"),
+            ("final", "7"),
+            ("at", "1"),
+            ("ff-pos", "0"),
+            ("ff-neg", "0"),
+            ("duration", "2.5"),
+        ]
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+        let spec = loopbook_labs::free_form::apply(&block(), &form).unwrap();
+        assert_eq!(spec.sample_rate, Some(1000));
+        // The rate changes while disarmed, before arming.
+        rig.page.set_rate(1000).unwrap();
+        rig.flush();
+        rig.run_ms(100.0);
+        assert_eq!(rig.page.rate_hz(), 1000);
+        rig.page.arm(7);
+        rig.flush();
+        rig.run_ms(50.0);
+        assert!(rig.page.armed());
+        // Armed, the rate stays, and the student is told why.
+        let refused = rig.page.set_rate(200).unwrap_err();
+        assert!(refused.contains("only while disarmed"), "{refused}");
+        let mut runner = Runner::start(&spec, &Env::new(), &mut rig.page).unwrap();
+        rig.flush();
+        while runner.poll(&mut rig.page) != Progress::Done {
+            rig.run_ms(20.0);
+            rig.flush();
+        }
+        let n = rig.page.recording().unwrap().points.len();
+        let out = runner.finish(&mut rig.page).unwrap();
+        // 2.5 s at 1 kHz, give or take the last batch.
+        assert!((2480..=2520).contains(&n), "{n} samples");
+        let get = |name: &str| out.measured.iter().find(|m| m.name == name).unwrap().value;
+        let (k, tau) = (get("K_bench"), get("tau_bench"));
+        // Against the virtual motor's own numbers; without feed-forward, the Coulomb friction
+        // lowers the apparent gain, as the browser test's 10 % allows.
+        assert!((k - hm::K_RAD_S_PER_V).abs() < 0.1 * hm::K_RAD_S_PER_V, "K = {k}");
+        assert!((tau - hm::TAU_S).abs() < 0.1 * hm::TAU_S, "τ = {tau}");
+        // The fit's third output is reported under its own name.
+        assert!(out.measured.iter().any(|m| m.name == "y0"));
+        // A board that does not run at a rate says so.
+        let mut other = Rig::connect();
+        assert!(other.page.set_rate(300).unwrap_err().contains("does not run its loop at 300 Hz"));
+    }
+}

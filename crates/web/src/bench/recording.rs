@@ -50,7 +50,6 @@ pub struct Recording {
     pub device: Option<DeviceHello>,
     /// Host-side counters at the end (or now).
     pub counters: Counters,
-    pub fit: Option<FirstOrderFit>,
 }
 
 /// What the link counted during the recording (from the host decoder and the device status).
@@ -95,7 +94,6 @@ impl Recording {
             t0_s: None,
             device,
             counters: Counters::default(),
-            fit: None,
         }
     }
 
@@ -122,127 +120,6 @@ impl Recording {
 
     fn rel(&self, t: f64) -> f64 {
         t - self.t0_s.unwrap_or(0.0)
-    }
-
-    /// `t_s,u_V,count,velocity_rad_s,setpoint`, one row per sample; an unknown velocity is an
-    /// empty cell.
-    pub fn to_csv(&self) -> String {
-        let mut out = String::with_capacity(32 * (self.points.len() + 1));
-        out.push_str("t_s,u_V,count,velocity_rad_s,setpoint\n");
-        for p in &self.points {
-            let w = p.velocity_rad_s.filter(|v| v.is_finite()).map(|v| format!("{v}"));
-            out.push_str(&format!(
-                "{:.6},{},{},{},{}\n",
-                self.rel(p.t_s),
-                finite32(p.u_v),
-                p.count,
-                w.unwrap_or_default(),
-                finite32(p.setpoint)
-            ));
-        }
-        out
-    }
-
-    /// The recording as JSON: metadata, counters, the columns of the CSV, and the fit if any.
-    pub fn to_json(&self) -> String {
-        use crate::json::json_object;
-        struct Device {
-            board: String,
-            firmware: String,
-            protocol: u8,
-            counts_per_rev: f32,
-            supply_v: f32,
-            rate_hz: u16,
-        }
-        json_object!(Device { board, firmware, protocol, counts_per_rev, supply_v, rate_hz });
-        struct Fit {
-            k: f64,
-            tau_s: f64,
-            y0: f64,
-            t_step_s: f64,
-            u_initial: f64,
-            u_final: f64,
-            rms_residual: f64,
-        }
-        json_object!(Fit { k, tau_s, y0, t_step_s, u_initial, u_final, rms_residual });
-        struct Columns {
-            t_s: Vec<f64>,
-            u_v: Vec<f32>,
-            count: Vec<i32>,
-            velocity_rad_s: Vec<Option<f64>>,
-            setpoint: Vec<f32>,
-        }
-        json_object!(Columns { t_s, u_v as "u_V", count, velocity_rad_s, setpoint });
-        struct Doc<'a> {
-            format: &'static str,
-            version: u32,
-            experiment: &'a str,
-            state: &'static str,
-            interruption: Option<&'a str>,
-            samples: usize,
-            duration_s: f64,
-            device: Option<Device>,
-            counters: Counters,
-            fit: Option<Fit>,
-            columns: Columns,
-        }
-        json_object!(Doc<'_> {
-            format,
-            version,
-            experiment,
-            state,
-            interruption,
-            samples,
-            duration_s,
-            device,
-            counters,
-            fit,
-            columns,
-        });
-        let (state, interruption) = match &self.state {
-            RecState::Running => ("running", None),
-            RecState::Stopped => ("stopped", None),
-            RecState::Interrupted(why) => ("interrupted", Some(why.as_str())),
-        };
-        let doc = Doc {
-            format: "loopbook-bench-recording",
-            version: 1,
-            experiment: &self.label,
-            state,
-            interruption,
-            samples: self.points.len(),
-            duration_s: self.duration_s(),
-            device: self.device.map(|h| Device {
-                board: super::session::board_name(h.board).to_string(),
-                firmware: format!("{}.{}.{}", h.firmware.major, h.firmware.minor, h.firmware.patch),
-                protocol: h.protocol,
-                counts_per_rev: h.counts_per_rev,
-                supply_v: h.supply_v,
-                rate_hz: h.rate_hz,
-            }),
-            counters: self.counters,
-            fit: self.fit.map(|f| Fit {
-                k: f.k,
-                tau_s: f.tau_s,
-                y0: f.y0,
-                t_step_s: f.t_step_s,
-                u_initial: f.u_initial,
-                u_final: f.u_final,
-                rms_residual: f.rms_residual,
-            }),
-            columns: Columns {
-                t_s: self.points.iter().map(|p| self.rel(p.t_s)).collect(),
-                u_v: self.points.iter().map(|p| finite32(p.u_v)).collect(),
-                count: self.points.iter().map(|p| p.count).collect(),
-                velocity_rad_s: self
-                    .points
-                    .iter()
-                    .map(|p| p.velocity_rad_s.filter(|v| v.is_finite()))
-                    .collect(),
-                setpoint: self.points.iter().map(|p| finite32(p.setpoint)).collect(),
-            },
-        };
-        crate::json::to_string(&doc, true)
     }
 
     /// Fits `K/(τs + 1)` to the largest step of the setpoint (the first, if several are as
@@ -294,10 +171,6 @@ impl Recording {
     }
 }
 
-fn finite32(v: f32) -> f32 {
-    if v.is_finite() { v } else { 0.0 }
-}
-
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
@@ -329,31 +202,6 @@ mod tests {
             });
         }
         r
-    }
-
-    #[test]
-    fn csv_has_the_documented_columns() {
-        let r = synthetic(1.0, 0.0, 7.0);
-        let csv = r.to_csv();
-        let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines[0], "t_s,u_V,count,velocity_rad_s,setpoint");
-        assert_eq!(lines.len(), 801);
-        assert_eq!(lines[1], "0.000000,0,0,,0");
-        assert!(lines[201].starts_with("1.000000,7,200,"), "{}", lines[201]);
-        assert_eq!(lines[800].split(',').count(), 5);
-    }
-
-    #[test]
-    fn json_carries_columns_and_state() {
-        let mut r = synthetic(1.0, 0.0, 7.0);
-        r.state = RecState::Interrupted("the cable was unplugged".into());
-        let v: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
-        assert_eq!(v["state"], "interrupted");
-        assert_eq!(v["interruption"], "the cable was unplugged");
-        assert_eq!(v["samples"], 800);
-        assert_eq!(v["columns"]["t_s"].as_array().unwrap().len(), 800);
-        assert!(v["columns"]["velocity_rad_s"][0].is_null());
-        assert_eq!(v["columns"]["u_V"][300], 7.0);
     }
 
     #[test]

@@ -904,7 +904,6 @@ pub(crate) mod tests {
         let rec = r.page.recording().unwrap();
         assert!(matches!(rec.state, RecState::Interrupted(_)));
         assert_eq!(rec.points.len(), before);
-        assert!(rec.to_csv().lines().count() == before + 1);
         // Bytes that still arrive are ignored, nothing is sent, and reconnecting starts
         // disarmed with the interrupted recording still there.
         r.page.on_bytes(&r.bench.read());

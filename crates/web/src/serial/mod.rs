@@ -5,8 +5,8 @@
 //! so the page handles a real and a simulated rig with the same code.
 //!
 //! What the platform needs (`docs/platform-notes.md`, "Web Serial"):
-//! - `requestPort()` needs a user gesture: [`request_port`] is called synchronously inside the
-//!   click handler, and only its promise is awaited;
+//! - `requestPort()` needs a user gesture: `main.js` calls it synchronously inside the click
+//!   (or takes a port `getPorts()` found, which needs none) and hands its promise over;
 //! - the port opens with a 64 KiB buffer (the default 255 B overruns at 1 kHz);
 //! - reading uses the port's own reader, never `pipeThrough`;
 //! - a disconnect shows up as a rejected `read()` (`NetworkError`), reported as
@@ -16,7 +16,7 @@
 //! - 1200 baud reboots SAMD boards into their bootloader, so [`BAUD_RATES`] never offers it and
 //!   [`checked_baud`] refuses anything else.
 //!
-//! Outside wasm32 the API does not exist: [`available`] is false and [`request_port`] fails,
+//! Outside wasm32 the API does not exist: nothing is ever opened,
 //! so the crate still builds and tests natively.
 
 /// The baud rates the page offers. 1200 is never among them.
@@ -30,6 +30,10 @@ pub const BUFFER_SIZE: u32 = 64 * 1024;
 pub fn checked_baud(baud: u32) -> Option<u32> {
     BAUD_RATES.contains(&baud).then_some(baud)
 }
+
+/// A chosen port, ready to open, and its USB vendor and product ids when the browser gives
+/// them.
+pub type Chosen = (PortRequest, Option<(u16, u16)>);
 
 /// What a link reports.
 #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code, reason = "produced by the wasm32 link"))]
@@ -47,14 +51,14 @@ pub enum LinkEvent {
 #[cfg(target_arch = "wasm32")]
 mod web_serial;
 #[cfg(target_arch = "wasm32")]
-pub use web_serial::{SerialLink, available, open, port_request, request_port};
+pub use web_serial::{PortRequest, SerialLink, chosen_port, open, port_request};
 
 #[cfg(not(target_arch = "wasm32"))]
 mod native {
     use std::rc::Rc;
 
-    use super::LinkEvent;
-    use crate::dom::{Fail, Res};
+    use super::{Chosen, LinkEvent};
+    use crate::dom::Res;
 
     /// A pending `requestPort()` (never made outside the browser).
     #[derive(Debug)]
@@ -72,15 +76,8 @@ mod native {
         pub fn close(&self) {}
     }
 
-    /// Web Serial is a browser API.
-    pub fn available() -> bool {
-        false
-    }
-
-    /// Fails: there is no browser here.
-    pub fn request_port() -> Res<PortRequest> {
-        Err(Fail("Web Serial exists only in the browser".into()))
-    }
+    /// Never called (there is no [`PortRequest`]).
+    pub fn chosen_port(_request: PortRequest, _done: Box<dyn FnOnce(Res<Chosen>)>) {}
 
     /// Outside the browser there are no promises to wrap; never called.
     pub fn port_request(_promise: js_sys::Promise) -> PortRequest {
@@ -97,7 +94,7 @@ mod native {
     }
 }
 #[cfg(not(target_arch = "wasm32"))]
-pub use native::{SerialLink, available, open, port_request, request_port};
+pub use native::{PortRequest, SerialLink, chosen_port, open, port_request};
 
 #[cfg(test)]
 mod tests {

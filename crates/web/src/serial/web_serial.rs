@@ -11,7 +11,7 @@ use js_sys::{Function, Promise, Reflect, Uint8Array};
 use wasm_bindgen::{JsCast, JsValue};
 use web_sys::{SerialOptions, SerialPort, WritableStreamDefaultWriter};
 
-use super::{BUFFER_SIZE, LinkEvent, checked_baud};
+use super::{BUFFER_SIZE, Chosen, LinkEvent, checked_baud};
 use crate::dom::{Fail, Res};
 
 /// A `requestPort()` made inside a click handler, not yet settled.
@@ -65,32 +65,37 @@ fn describe(e: &JsValue) -> String {
     }
 }
 
-/// Whether this browser has Web Serial (Chromium-based browsers, in a secure context).
-pub fn available() -> bool {
-    web_sys::window()
-        .map(|w| w.navigator())
-        .and_then(|n| Reflect::get(&n, &JsValue::from_str("serial")).ok())
-        .is_some_and(|s| s.is_object())
-}
-
-/// Asks the browser for a port. Call it synchronously from a click handler: the browser shows
-/// its port chooser only in response to a user gesture.
-pub fn request_port() -> Res<PortRequest> {
-    if !available() {
-        return Err(Fail("this browser has no Web Serial (use Chrome or Edge)".into()));
-    }
-    let navigator = crate::dom::window()?.navigator();
-    let serial = navigator.serial();
-    let promise: Promise = call(&serial, "requestPort")
-        .map_err(|e| Fail(describe(&e)))?
-        .dyn_into()
-        .map_err(|_| Fail("requestPort did not return a promise".into()))?;
-    Ok(PortRequest(promise))
-}
-
 /// A `requestPort()` that `main.js` made inside the click (before this module was loaded).
 pub fn port_request(promise: Promise) -> PortRequest {
     PortRequest(promise)
+}
+
+/// Waits for the port of `request` and hands it on with its USB vendor and product ids (when
+/// the browser gives them): the page names its lock after them before it opens the port.
+pub fn chosen_port(request: PortRequest, done: Box<dyn FnOnce(Res<Chosen>)>) {
+    js_sys::futures::spawn_local(async move {
+        match request.0.await {
+            Ok(port) => {
+                let info = call(&port, "getInfo").ok();
+                let id = |k: &str| {
+                    info.as_ref()
+                        .and_then(|i| Reflect::get(i, &JsValue::from_str(k)).ok())
+                        .and_then(|v| v.as_f64())
+                        .map(|v| v as u16)
+                };
+                let usb = id("usbVendorId").zip(id("usbProductId"));
+                done(Ok((PortRequest(Promise::resolve(&port)), usb)));
+            }
+            Err(e) => {
+                let text = describe(&e);
+                done(Err(Fail(if text.starts_with("NotFoundError") {
+                    "no port was chosen".into()
+                } else {
+                    text
+                })));
+            }
+        }
+    });
 }
 
 async fn open_port(

@@ -121,12 +121,17 @@ fn read(path: &Path) -> Result<String, String> {
     std::fs::read_to_string(path).map_err(|e| format!("could not read {}: {e}", path.display()))
 }
 
+/// The file of the bench page: the lab `labs/bench/`, linked as "Lab bench".
+const BENCH_PAGE: &str = "bench.html";
+
 fn nav(labs: &[RenderedLab]) -> String {
     let mut s = String::from("<a href=\"index.html\">Labs</a>");
-    for lab in labs {
+    for lab in labs.iter().filter(|l| l.lab.listed) {
         s.push_str(&format!(" <a href=\"{}\">{}</a>", escape(&lab_file(lab)), escape(lab.title())));
     }
-    s.push_str(" <a href=\"bench.html\">Lab bench</a>");
+    if labs.iter().any(|l| lab_file(l) == BENCH_PAGE) {
+        s.push_str(&format!(" <a href=\"{BENCH_PAGE}\">Lab bench</a>"));
+    }
     s
 }
 
@@ -136,7 +141,7 @@ fn index_body(labs: &[RenderedLab]) -> String {
          browser: drag the sliders, check your answers, and export what you hand in.</p>\n\
          <ul class=\"lb-lab-list\">\n",
     );
-    for lab in labs {
+    for lab in labs.iter().filter(|l| l.lab.listed) {
         s.push_str(&format!(
             "<li><a href=\"{}\">{}</a><p>{}</p></li>\n",
             escape(&lab_file(lab)),
@@ -144,11 +149,12 @@ fn index_body(labs: &[RenderedLab]) -> String {
             escape(&lab.lab.summary)
         ));
     }
-    s.push_str(
-        "<li><a href=\"bench.html\">Lab bench</a><p>In the lab: connect to the Arduino motor \
-         bench over Web Serial (or use the virtual bench), record step and sine runs, export \
-         them and fit a first-order model.</p></li>\n",
-    );
+    if let Some(bench) = labs.iter().find(|l| lab_file(l) == BENCH_PAGE) {
+        s.push_str(&format!(
+            "<li><a href=\"{BENCH_PAGE}\">Lab bench</a><p>{}</p></li>\n",
+            escape(&bench.lab.summary)
+        ));
+    }
     s.push_str("</ul>\n");
     s
 }
@@ -205,8 +211,10 @@ mod tests {
         );
         assert_eq!(module("ball-beam"), "loopbook_lab_step_closed_loop_pzmap_rlocus_ball_beam");
         assert_eq!(module("workbench"), "loopbook_lab_step_bode_pzmap_workbench");
+        // The bench page has no figures: its module is the bare lab module.
+        assert_eq!(module("bench"), "loopbook_lab");
         let modules = lab_modules(&crate::sh::root()).unwrap();
-        assert_eq!(modules.len(), 3);
+        assert_eq!(modules.len(), 4);
         for (name, features) in &modules {
             assert_eq!(*name, module_name(features));
         }
@@ -226,9 +234,11 @@ mod tests {
         std::fs::create_dir_all(&out).unwrap();
         render(&crate::sh::root(), &out).unwrap();
         let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+        // The bench page is a lab page, linked once as "Lab bench" rather than among the labs.
+        assert_eq!(index.matches("href=\"bench.html\"").count(), 2, "nav and contents");
+        assert!(index.contains("<a href=\"bench.html\">Lab bench</a>"));
         for lab in render_labs(&crate::sh::root().join("labs")).unwrap() {
             assert!(index.contains(&format!("href=\"{}\"", lab_file(&lab))));
-            assert!(index.contains("href=\"bench.html\""));
             let page = std::fs::read_to_string(out.join(lab_file(&lab))).unwrap();
             assert!(page.contains("data-page=\"lab\""));
             assert!(page.contains("<article class=\"lb-lab\""));
