@@ -20,9 +20,15 @@ test('dist/ works under /sub/path/', async () => {
       await Promise.all([page.waitForNavigation(), page.click(`.lb-lab-list a[href="${lab}"]`)]);
       await page.waitForSelector('body[data-ready="true"]');
       assert.equal(new URL(page.url()).pathname, `/sub/path/${lab}`);
-      await page.waitForFunction(() => [...document.querySelectorAll('.lb-chart')].every((c) => Number(c.dataset.draws || 0) > 0));
-      const stats = await canvasStats(page, 'canvas.lb-plot');
-      assert.ok(stats.length > 0 && stats.every((s) => s.inked > 2000), `${lab}: figures draw`);
+      if (await page.$('figure.lb-figure')) {
+        await page.waitForFunction(() => [...document.querySelectorAll('.lb-chart')].every((c) => Number(c.dataset.draws || 0) > 0));
+        const stats = await canvasStats(page, 'canvas.lb-plot');
+        assert.ok(stats.length > 0 && stats.every((s) => s.inked > 2000), `${lab}: figures draw`);
+      } else {
+        // The bench page has no figures: its bench module and heartbeat worker load from here.
+        await page.click('[data-bench-connect="virtual"]');
+        await page.waitForSelector('.lb-bench-state[data-state="ready"]', { timeout: 20000 });
+      }
       await Promise.all([page.waitForNavigation(), page.click('a.lb-home')]);
     }
     // Nothing was requested outside the sub-path.

@@ -486,3 +486,64 @@ fn every_experiment_plans_with_the_measurements_before_it() {
     let hexamotor = all_labs().into_iter().find(|l| l.slug() == "hexamotor-velocity").unwrap();
     assert_eq!(hexamotor.experiments.len(), 9, "the six steps of the in-lab procedure");
 }
+
+/// The form of a free-form block at its starting values, for `signal` and `loop` and the
+/// analysis `analysis`, as the page reads it.
+fn free_form_fields(
+    e: &loopbook_labs::ExperimentSpec,
+    signal: loopbook_labs::SignalShape,
+    velocity: bool,
+    analysis: loopbook_labs::Analysis,
+) -> std::collections::BTreeMap<String, String> {
+    use loopbook_labs::free_form as ff;
+    let mut f = std::collections::BTreeMap::new();
+    f.insert("loop".to_string(), if velocity { "velocity" } else { "open" }.to_string());
+    f.insert("signal".to_string(), signal.name().to_string());
+    f.insert("analysis".to_string(), analysis.name().to_string());
+    f.insert("sample-rate".to_string(), e.sample_rate.map(|r| r.to_string()).unwrap_or_default());
+    let mut fields: Vec<&str> = ff::shape_fields(signal).to_vec();
+    fields.extend(ff::GAIN_FIELDS);
+    fields.extend(ff::COMMON_FIELDS);
+    for name in fields {
+        f.insert(name.to_string(), ff::start_value(e, name));
+    }
+    f
+}
+
+#[test]
+fn every_free_form_block_runs_as_written_and_every_shape_of_its_form_starts_valid() {
+    use loopbook_labs::{Analysis, LoopKind, SignalShape};
+    let labs = all_labs();
+    let free: Vec<_> = labs.iter().flat_map(|l| &l.experiments).filter(|e| e.free_form).collect();
+    assert!(!free.is_empty(), "the bench page has a free-form block");
+    for e in free {
+        // Untouched, the form runs the block itself.
+        let velocity = e.loop_kind == LoopKind::Velocity;
+        let as_written = free_form_fields(e, e.signal, velocity, e.analysis);
+        let run = loopbook_labs::free_form::apply(e, &as_written)
+            .unwrap_or_else(|m| panic!("experiment `{}` as written: {m}", e.id));
+        assert_eq!((run.signal, run.loop_kind, run.analysis), (e.signal, e.loop_kind, e.analysis));
+        assert_eq!(run.final_value, e.final_value);
+        assert_eq!(run.duration, e.duration);
+        for m in &e.measurements {
+            assert!(run.measurements.contains(m), "`{}` keeps `{}`", e.id, m.name);
+        }
+        // Every other shape, in either loop, starts at values that pass the checks, with every
+        // analysis that applies to it.
+        for shape in SignalShape::ALL {
+            for velocity in [false, true] {
+                for a in Analysis::ALL.into_iter().filter(|a| a.shapes().contains(&shape)) {
+                    let f = free_form_fields(e, shape, velocity, a);
+                    if let Err(m) = loopbook_labs::free_form::apply(e, &f) {
+                        panic!(
+                            "experiment `{}`: a {} run with {}: {m}",
+                            e.id,
+                            shape.name(),
+                            a.name()
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
