@@ -49,29 +49,22 @@ const load = () => {
   });
   return bench;
 };
-// A port this site was allowed before (`getPorts()`) is offered again without the chooser, so
-// moving between pages and reloading do not ask each time; "Another port…" still asks.
+// A port this site was allowed before (getPorts()) is offered again without the chooser, so a
+// reload or another page does not ask each time; "Another port…" still asks.
 let granted = null;
+const [connect, other] = bar ? bar.querySelectorAll('[data-bench-connect="serial"]') : [];
 if (bar && !navigator.serial) {
-  bar.querySelector('.lb-bench-noserial')?.removeAttribute('hidden');
-  for (const b of bar.querySelectorAll('[data-bench-connect="serial"], [data-bench-baud]')) {
-    b.disabled = true;
-    b.dataset.unavailable = 'true';
-  }
+  bar.querySelector('.lb-bench-noserial').hidden = false;
+  for (const b of [connect, other, bar.querySelector('[data-bench-baud]')]) b.disabled = b.dataset.unavailable = true;
 } else if (bar) {
-  navigator.serial.getPorts().then((ports) => {
-    granted = ports[0] || null;
-    const [connect, other] = bar.querySelectorAll('[data-bench-connect="serial"]');
-    if (granted && connect && other) {
-      const info = granted.getInfo ? granted.getInfo() : {};
-      const usb = info.usbVendorId !== undefined
-        ? ` (USB ${info.usbVendorId.toString(16).padStart(4, '0')}:${info.usbProductId.toString(16).padStart(4, '0')})`
-        : '';
-      connect.textContent = `Reconnect the Arduino${usb}`;
+  navigator.serial.getPorts().then(([p]) => {
+    granted ??= p;
+    if (granted) {
+      connect.textContent = 'Reconnect the Arduino';
       connect.dataset.known = 'true';
       other.hidden = false;
     }
-  }, () => {});
+  });
 }
 if (bar) {
   for (const button of bar.querySelectorAll('[data-bench-connect]')) {

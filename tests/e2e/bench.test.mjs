@@ -596,7 +596,7 @@ test('a port allowed before is offered again without the chooser, and one tab at
   for (const { page } of [a, b]) {
     const connect = '[data-bench-connect="serial"]:not([data-choose])';
     await page.waitForSelector(`${connect}[data-known="true"]`);
-    assert.match(await page.textContent(connect), /Reconnect the Arduino \(USB 2341:0043\)/);
+    assert.equal(await page.textContent(connect), 'Reconnect the Arduino');
     assert.equal(await page.isVisible('[data-bench-connect="serial"][data-choose]'), true);
   }
   await a.page.click('[data-bench-connect="serial"]:not([data-choose])');

@@ -132,6 +132,11 @@ export function labPages() {
   return pages().filter((f) => fs.readFileSync(path.join(DIST, f), 'utf8').includes('<article class="lb-lab"'));
 }
 
+/// The lab pages with figures (all but the bench page, whose lab has experiments only).
+export function figurePages() {
+  return labPages().filter((f) => fs.readFileSync(path.join(DIST, f), 'utf8').includes('class="lb-figure"'));
+}
+
 /// Pixel statistics of every canvas matching `selector` inside `root`.
 export async function canvasStats(page, selector) {
   return page.$$eval(selector, (cs) =>

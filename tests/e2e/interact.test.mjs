@@ -2,7 +2,7 @@
 // points, box zoom and reset work on a chart.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { open, labPages, snapshot, pixelsChanged, draws, waitForDraw, useSite } from './helpers.mjs';
+import { open, labPages, snapshot, pixelsChanged, draws, waitForDraw, useSite, figurePages } from './helpers.mjs';
 
 const site = useSite();
 
@@ -19,7 +19,7 @@ async function moveSlider(range, fraction) {
   }, fraction);
 }
 
-for (const file of labPages()) {
+for (const file of figurePages()) {
   test(`${file}: moving each slider changes its plot`, async () => {
     const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
     const figures = await page.$$('figure.lb-figure');

@@ -5,7 +5,7 @@
 // that share against the chart's data). Then again with every slider at its far end.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { open, labPages, useSite } from './helpers.mjs';
+import { open, useSite, figurePages } from './helpers.mjs';
 
 const site = useSite();
 const WIDTHS = [800, 1280];
@@ -77,7 +77,7 @@ async function slidersToEnd(page) {
   );
 }
 
-for (const file of labPages()) {
+for (const file of figurePages()) {
   test(`${file}: chart labels overlap nothing and hide no data`, async () => {
     const { page, problems } = await open(site.browser.context, site.server.url + file, site.server.url);
     let boxes = 0;

@@ -268,9 +268,8 @@ const BENCH_BAR: &str = "<section class=\"lb-bench-bar\" aria-label=\"Lab bench\
 <option value=\"115200\" selected>115200</option><option value=\"250000\">250000</option>\
 <option value=\"500000\">500000</option><option value=\"1000000\">1000000</option></select></label>\
 <span class=\"lb-bench-state\" data-state=\"idle\">not connected: the experiments below run on a connected bench</span>\
-<p class=\"lb-bench-noserial\" hidden>This browser cannot talk to a serial port (it has no Web Serial): \
-open this page in a Chromium-based browser such as Chrome or Edge, over https or on localhost, to use \
-the Arduino. The virtual bench works in every browser.</p>\
+<p class=\"lb-bench-noserial\" hidden>This browser has no Web Serial: to use the Arduino, \
+open this page in a Chromium-based browser (Chrome, Edge). The virtual bench works everywhere.</p>\
 </section>\n";
 
 /// The lab folders under `root` (sub-folders holding a `lab.toml`), sorted by name.

@@ -1,8 +1,13 @@
-//! The bench on a lab page: the bar under the lab's title (connect the Arduino or the virtual
-//! bench, the device, armed or not, and a Stop that stays on screen and answers Esc) and each
-//! `experiment` section brought to life (Run, progress, the recording drawn, the measurements
-//! filled in). This module loads only when the student connects (`main.js`), so a lab page
-//! carries none of it until then.
+//! The bench on a lab page: the bar under the lab's title (connect the Arduino, at the baud
+//! rate chosen, or the virtual bench; the device and its description, the link's state and
+//! counters, armed or not, a Stop that stays on screen and answers Esc, Disarm, the messages)
+//! and each `experiment` section brought to life (Run, progress, the recording drawn, the
+//! measurements filled in; a free-form block's form read on Run). This module loads only when
+//! the student connects (`main.js`), so a lab page carries none of it until then.
+//!
+//! A serial port is opened only while this tab holds the port's Web Lock (`lock`), so a second
+//! tab is told that the bench is connected elsewhere instead of sharing the port; the lock goes
+//! back when the port closes or is lost.
 //!
 //! Measurements are kept per lab in the browser (`store::save_measurements`) and become values
 //! for the experiments after them: the dead zone found first is the step runs' feed-forward.
