@@ -107,7 +107,15 @@ test('virtual bench: connect, arm, record a 0 → 7 V step, fit K and τ, export
   assert.equal(await page.getAttribute('.lb-bench-armed', 'data-armed'), 'false');
   assert.equal(await page.isDisabled(`${FREE} .lb-experiment-run`), true);
   await arm(page);
-  await runFree(page);
+  await page.click(`${FREE} .lb-experiment-run`);
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="running"]`);
+  // The recording is drawn while the run goes on, as on a scope.
+  await page.waitForFunction(
+    (sel) => Number(document.querySelector(`${sel} .lb-chart`).dataset.draws || 0) > 0
+      && document.querySelector(`${sel} .lb-experiment-status`).dataset.state === 'running',
+    FREE,
+  );
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="done"]`, { timeout: 30000 });
   const k = await measured(page, 'K_bench');
   const tau = await measured(page, 'tau_bench');
   t.diagnostic(`virtual bench: K = ${k} rad/s/V, τ = ${tau} s`);

@@ -115,7 +115,12 @@ struct LabBench {
     params: Env,
     /// Measurements made so far on this lab.
     measured: Env,
+    /// When the running experiment's recording was last drawn, ms.
+    drawn_ms: f64,
 }
+
+/// How often a running experiment's recording is redrawn, ms.
+const LIVE_DRAW_MS: f64 = 250.0;
 
 struct Bar {
     state: Element,
@@ -296,6 +301,7 @@ fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
             running: None,
             params,
             measured,
+            drawn_ms: 0.0,
         }),
         inbox: RefCell::new(VecDeque::new()),
     });
@@ -875,6 +881,12 @@ impl LabBench {
                     "running",
                     &format!("Running… {} of {} s.", num(f * total, 2), num(total, 3)),
                 );
+                // The recording so far, as on a scope.
+                let now = dom::now_ms();
+                if now - self.drawn_ms >= LIVE_DRAW_MS {
+                    self.drawn_ms = now;
+                    self.draw_recording(i, false);
+                }
             }
             Progress::Done => {
                 let Some((_, runner)) = self.running.take() else { return };
@@ -1073,6 +1085,12 @@ impl LabBench {
 
     /// The recording of experiment `i`: the speed and the reference over time.
     fn draw(&self, i: usize) {
+        self.draw_recording(i, true);
+    }
+
+    /// Draws experiment `i`'s recording, with the block's model overlays when `overlays`
+    /// (at the end of a run; while it runs, the samples alone).
+    fn draw_recording(&self, i: usize, overlays: bool) {
         let (Some(e), Some(rec)) = (self.experiments.get(i), self.session.recording()) else {
             return;
         };
@@ -1089,9 +1107,12 @@ impl LabBench {
         );
         c.series.push(Series::line("ω (rad/s)", Colour::Blue, w));
         let palette = [Colour::BluishGreen, Colour::Orange, Colour::ReddishPurple];
-        for (k, (src, pts)) in
-            super::procedure::overlays(ran, &self.values(), rec).into_iter().enumerate()
-        {
+        let models = if overlays {
+            super::procedure::overlays(ran, &self.values(), rec)
+        } else {
+            Vec::new()
+        };
+        for (k, (src, pts)) in models.into_iter().enumerate() {
             match pts {
                 Ok(p) => c.series.push(Series::line(
                     &format!("model {src}"),
