@@ -121,6 +121,8 @@ struct LabBench {
 
 /// How often a running experiment's recording is redrawn, ms.
 const LIVE_DRAW_MS: f64 = 250.0;
+/// How much of a running experiment's recording is drawn: the last seconds, s.
+const LIVE_WINDOW_S: f64 = 10.0;
 
 struct Bar {
     state: Element,
@@ -1096,10 +1098,18 @@ impl LabBench {
         };
         let ran = e.ran.as_ref().unwrap_or(&e.spec);
         let t0 = rec.points.first().map_or(0.0, |p| p.t_s);
+        // While running, the last [`LIVE_WINDOW_S`] only, so a long run at 1 kHz stays cheap.
+        let from = if overlays {
+            0
+        } else {
+            let t_end = rec.points.last().map_or(0.0, |p| p.t_s);
+            rec.points.partition_point(|p| p.t_s < t_end - LIVE_WINDOW_S)
+        };
+        let shown = rec.points.get(from..).unwrap_or_default();
         let w: Vec<(f64, f64)> =
-            rec.points.iter().map(|p| (p.t_s - t0, f64::from(p.device_velocity_rad_s))).collect();
+            shown.iter().map(|p| (p.t_s - t0, f64::from(p.device_velocity_rad_s))).collect();
         let r: Vec<(f64, f64)> =
-            rec.points.iter().map(|p| (p.t_s - t0, f64::from(p.setpoint))).collect();
+            shown.iter().map(|p| (p.t_s - t0, f64::from(p.setpoint))).collect();
         let mut c = Chart::new(
             &e.spec.title,
             Axis::linear("time t", "s"),

@@ -673,15 +673,19 @@ impl Session {
         if h.rate_hz == rate_hz && self.rate_change.is_none() {
             return Ok(());
         }
+        if !h.rates.contains(rate_hz) {
+            let rates: Vec<String> = h.rates.iter().map(|r| r.to_string()).collect();
+            return Err(format!(
+                "this board does not run its loop at {rate_hz} Hz (it runs at {} Hz)",
+                rates.join(", ")
+            ));
+        }
         if self.nonce.is_some() || self.arming.is_some() {
             return Err(format!(
                 "the bench samples at {} Hz and changes its rate only while disarmed: press \
                  Disarm, then Arm again",
                 h.rate_hz
             ));
-        }
-        if !h.rates.contains(rate_hz) {
-            return Err(format!("this board does not run its loop at {rate_hz} Hz"));
         }
         let seq = self.send(&Command::SetRate(stream_config(&h, rate_hz)));
         self.rate_change = Some((seq, rate_hz));
