@@ -33,12 +33,16 @@ pub struct Lab {
     pub bench: Option<String>,
     /// Whether the contents page and the navigation list the lab among the labs (`true` when
     /// omitted). The bench page (`labs/bench/`) is reached by its own link instead.
-    #[serde(default = "listed", skip_serializing_if = "Clone::clone")]
+    #[serde(default = "listed", skip_serializing_if = "is_listed")]
     pub listed: bool,
 }
 
 fn listed() -> bool {
     true
+}
+
+fn is_listed(listed: &bool) -> bool {
+    *listed
 }
 
 /// The benches a lab may name: the rigs the firmware and the virtual bench know.
