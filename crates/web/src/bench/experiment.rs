@@ -1,9 +1,8 @@
-//! What the student sets up in the experiment form, and the commands that run it.
+//! One run of the device (a loop, its reference, the gains and the feed-forward), and the
+//! commands that start it.
 //!
 //! The device checks every command again (section 6 of `docs/protocol.md`); the checks here
 //! exist to explain a mistake in the student's words before anything is sent.
-
-use std::collections::BTreeMap;
 
 use loopbook_protocol::{Command, DeviceHello, LoopKind, Mode, Params, Signal};
 
@@ -198,61 +197,6 @@ impl Experiment {
     }
 }
 
-fn number(fields: &BTreeMap<String, String>, name: &str, label: &str) -> Result<f32, String> {
-    let raw = fields.get(name).map(|s| s.trim()).unwrap_or("");
-    if raw.is_empty() {
-        return Err(format!("type a number for {label}"));
-    }
-    match raw.replace('−', "-").parse::<f32>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        _ => Err(format!("“{raw}” is not a number ({label})")),
-    }
-}
-
-/// Reads the experiment form: `loop` (`open` or `velocity`), `signal` (`constant`, `step`,
-/// `sine`, `square`) and the fields of that signal (`level`; `initial`, `final`, `t_step`;
-/// `amplitude`, `w`, `offset`; `amplitude`, `period`, `width`, `delay`; `start`, `rate`, `end`,
-/// `t_start`), `kp`, `ki`, `ff`.
-pub fn parse(fields: &BTreeMap<String, String>) -> Result<Experiment, String> {
-    let get = |k: &str| fields.get(k).map(String::as_str).unwrap_or("");
-    let loop_kind = match get("loop") {
-        "velocity" => LoopKind::Velocity,
-        "open" | "" => LoopKind::OpenLoop,
-        other => return Err(format!("unknown loop “{other}”")),
-    };
-    let n = |name: &str, label: &str| number(fields, name, label);
-    let shape = match get("signal") {
-        "constant" => Shape::Constant { level: n("level", "the level")? },
-        "step" | "" => Shape::Step {
-            initial: n("initial", "the initial level")?,
-            final_value: n("final", "the final level")?,
-            t_step_s: n("t_step", "the step time")?,
-        },
-        "sine" => Shape::Sine {
-            amplitude: n("amplitude", "the amplitude")?,
-            w_rad_s: n("w", "ω")?,
-            offset: n("offset", "the offset")?,
-        },
-        "square" => Shape::Square {
-            amplitude: n("amplitude", "the amplitude")?,
-            period_s: n("period", "the period")?,
-            width_s: n("width", "the pulse width")?,
-            delay_s: n("delay", "the delay")?,
-        },
-        "ramp" => Shape::Ramp {
-            start: n("start", "the start level")?,
-            rate_per_s: n("rate", "the rate")?,
-            t_start_s: n("t_start", "the start time")?,
-            end: n("end", "the end level")?,
-        },
-        other => return Err(format!("unknown signal “{other}”")),
-    };
-    let (kp, ki) =
-        if loop_kind == LoopKind::Velocity { (n("kp", "Kp")?, n("ki", "Ki")?) } else { (0.0, 0.0) };
-    let ff_v = if get("ff").trim().is_empty() { 0.0 } else { n("ff", "the feed-forward")? };
-    Ok(Experiment { loop_kind, shape, kp, ki, ff_pos_v: ff_v, ff_neg_v: ff_v })
-}
-
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
@@ -281,21 +225,21 @@ mod tests {
         }
     }
 
-    fn form(pairs: &[(&str, &str)]) -> BTreeMap<String, String> {
-        pairs.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()
+    /// An open-loop run of `shape`, no feed-forward.
+    fn open(shape: Shape) -> Experiment {
+        Experiment {
+            loop_kind: LoopKind::OpenLoop,
+            shape,
+            kp: 0.0,
+            ki: 0.0,
+            ff_pos_v: 0.0,
+            ff_neg_v: 0.0,
+        }
     }
 
     #[test]
     fn the_seed_step_becomes_params_then_mode() {
-        let e = parse(&form(&[
-            ("loop", "open"),
-            ("signal", "step"),
-            ("initial", "0"),
-            ("final", "7"),
-            ("t_step", "1"),
-        ]))
-        .unwrap();
-        assert_eq!(e, Experiment::STEP_0_7.with_gains(0.0, 0.0));
+        let e = Experiment::STEP_0_7.with_gains(0.0, 0.0);
         let [p, m] = e.commands(&hello()).unwrap();
         let Command::SetParams(p) = p else { panic!() };
         assert_eq!((p.kp, p.ff_pos_v, p.v_limit, p.heartbeat_timeout_ms), (0.0, 0.0, 12.0, 500));
@@ -311,18 +255,14 @@ mod tests {
 
     #[test]
     fn the_pulse_experiment_runs_the_velocity_loop() {
-        let e = parse(&form(&[
-            ("loop", "velocity"),
-            ("signal", "square"),
-            ("amplitude", "15"),
-            ("period", "4"),
-            ("width", "2"),
-            ("delay", "1"),
-            ("kp", "1"),
-            ("ki", "0"),
-            ("ff", "0.28"),
-        ]))
-        .unwrap();
+        let e = Experiment {
+            loop_kind: LoopKind::Velocity,
+            shape: Shape::Square { amplitude: 15.0, period_s: 4.0, width_s: 2.0, delay_s: 1.0 },
+            kp: 1.0,
+            ki: 0.0,
+            ff_pos_v: 0.28,
+            ff_neg_v: 0.28,
+        };
         let [p, _] = e.commands(&hello()).unwrap();
         let Command::SetParams(p) = p else { panic!() };
         assert_eq!((p.kp, p.ki, p.ff_pos_v, p.ff_neg_v), (1.0, 0.0, 0.28, 0.28));
@@ -331,53 +271,27 @@ mod tests {
 
     #[test]
     fn mistakes_are_explained_before_sending() {
-        let bad = |pairs: &[(&str, &str)]| {
-            parse(&form(pairs)).and_then(|e| e.commands(&hello()).map(|_| ())).unwrap_err()
+        let bad = |e: Experiment| e.commands(&hello()).map(|_| ()).unwrap_err();
+        let step = |final_value| open(Shape::Step { initial: 0.0, final_value, t_step_s: 1.0 });
+        assert!(bad(step(13.0)).contains("above this rig's limit of 12 V"));
+        assert_eq!(bad(step(f32::NAN)), "every field needs a number");
+        let sine = open(Shape::Sine { amplitude: 2.0, w_rad_s: 1000.0, offset: 5.0 });
+        assert!(bad(sine).contains("ω must be between"));
+        let sq = open(Shape::Square { amplitude: 5.0, period_s: 1.0, width_s: 2.0, delay_s: 0.0 });
+        assert!(bad(sq).contains("pulse width"));
+        let vel = Experiment {
+            loop_kind: LoopKind::Velocity,
+            kp: -1.0,
+            ..open(Shape::Constant { level: 15.0 })
         };
-        let step = [("signal", "step"), ("initial", "0"), ("t_step", "1")];
-        let mut f = step.to_vec();
-        f.push(("final", "13"));
-        assert!(bad(&f).contains("above this rig's limit of 12 V"));
-        let mut f = step.to_vec();
-        f.push(("final", "seven"));
-        assert!(bad(&f).contains("not a number"));
-        let mut f = step.to_vec();
-        f.push(("final", ""));
-        assert!(bad(&f).contains("type a number"));
-        let sine = [("signal", "sine"), ("amplitude", "2"), ("w", "1000"), ("offset", "5")];
-        assert!(bad(&sine).contains("ω must be between"));
-        let sq = [
-            ("signal", "square"),
-            ("amplitude", "5"),
-            ("period", "1"),
-            ("width", "2"),
-            ("delay", "0"),
-        ];
-        assert!(bad(&sq).contains("pulse width"));
-        let vel = [
-            ("loop", "velocity"),
-            ("signal", "constant"),
-            ("level", "15"),
-            ("kp", "-1"),
-            ("ki", "0"),
-        ];
-        assert!(bad(&vel).contains("Kp must be between 0 and 50"));
-        assert!(bad(&[("loop", "sideways")]).contains("unknown loop"));
+        assert!(bad(vel).contains("Kp must be between 0 and 50"));
     }
 
     #[test]
     fn a_ramp_becomes_the_ramp_signal_and_a_wrong_sign_is_explained() {
-        let ramp = |rate: &str| {
-            parse(&form(&[
-                ("signal", "ramp"),
-                ("start", "0"),
-                ("rate", rate),
-                ("end", "1.5"),
-                ("t_start", "0"),
-            ]))
-            .unwrap()
-        };
-        let [_, m] = ramp("0.1").commands(&hello()).unwrap();
+        let ramp =
+            |rate_per_s| open(Shape::Ramp { start: 0.0, rate_per_s, t_start_s: 0.0, end: 1.5 });
+        let [_, m] = ramp(0.1).commands(&hello()).unwrap();
         assert_eq!(
             m,
             Command::SetMode(Mode {
@@ -385,16 +299,10 @@ mod tests {
                 signal: Signal::Ramp { start: 0.0, rate_per_s: 0.1, t_start_s: 0.0, end: 1.5 }
             })
         );
-        assert!(ramp("0.1").describe().contains("ramp 0 → 1.5 V at 0.1 V/s"));
-        let e = ramp("-0.1").commands(&hello()).unwrap_err();
+        assert!(ramp(0.1).describe().contains("ramp 0 → 1.5 V at 0.1 V/s"));
+        let e = ramp(-0.1).commands(&hello()).unwrap_err();
         assert!(e.contains("never reaches 1.5"), "{e}");
-        assert!(ramp("0").commands(&hello()).unwrap_err().contains("cannot be 0"));
-    }
-
-    #[test]
-    fn a_unicode_minus_is_a_minus() {
-        let e = parse(&form(&[("signal", "constant"), ("level", "−3.5")])).unwrap();
-        assert_eq!(e.shape, Shape::Constant { level: -3.5 });
+        assert!(ramp(0.0).commands(&hello()).unwrap_err().contains("cannot be 0"));
     }
 
     impl Experiment {
