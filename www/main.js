@@ -49,17 +49,32 @@ const load = () => {
   });
   return bench;
 };
+// A port this site was allowed before (getPorts()) is offered again without the chooser, so a
+// reload or another page does not ask each time; "Another port…" still asks.
+let granted = null;
+const [connect, other] = bar ? bar.querySelectorAll('[data-bench-connect="serial"]') : [];
+if (bar && !navigator.serial) {
+  bar.querySelector('.lb-bench-noserial').hidden = false;
+  for (const b of [connect, other, bar.querySelector('[data-bench-baud]')]) b.disabled = b.dataset.unavailable = true;
+} else if (bar) {
+  navigator.serial.getPorts().then(([p]) => {
+    granted ??= p;
+    if (granted) {
+      connect.textContent = 'Reconnect the Arduino';
+      connect.dataset.known = 'true';
+      other.hidden = false;
+    }
+  });
+}
 if (bar) {
   for (const button of bar.querySelectorAll('[data-bench-connect]')) {
     button.addEventListener('click', () => {
       const kind = button.dataset.benchConnect;
       let port = null;
       if (kind === 'serial') {
-        if (!('serial' in navigator)) {
-          banner('This browser has no Web Serial: use the virtual bench here, or Chrome or Edge to connect the Arduino.');
-          return;
-        }
-        port = navigator.serial.requestPort();
+        if (!navigator.serial) return;
+        port = granted && !button.dataset.choose ? Promise.resolve(granted) : navigator.serial.requestPort();
+        port.then((p) => (granted = p), () => {});
       }
       Promise.all([load(), import('./recordings.js')])
         .then(([m, journal]) => m.lab_bench_mount(kind, port, journal))

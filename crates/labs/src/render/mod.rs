@@ -13,6 +13,7 @@
 //! life. Math is MathML.
 
 mod blocks;
+mod form;
 pub mod html;
 mod markdown;
 pub mod math;
@@ -253,14 +254,24 @@ pub fn render_lab(dir: &Path) -> Result<RenderedLab, LabError> {
 }
 
 /// The bench bar of a lab with experiments, as the page has it before the bench module loads:
-/// the two ways to connect (`main.js` loads the module on a click and hands it the choice) and
-/// the recordings kept in this browser (`www/recordings.js` opens the list).
+/// the ways to connect (`main.js` loads the module on a click and hands it the choice; when
+/// the browser already allows this site a port, it offers that one without the chooser and
+/// shows the "another port" button), the Arduino's baud rate (1200 is never offered: it
+/// reboots SAMD boards into their bootloader), why the Arduino cannot be used in a browser
+/// without Web Serial, and the recordings kept in this browser (`www/recordings.js` opens the
+/// list).
 const BENCH_BAR: &str = "<section class=\"lb-bench-bar\" aria-label=\"Lab bench\">\
 <span class=\"lb-bench-title\">Lab bench</span>\
 <button type=\"button\" class=\"lb-btn\" data-bench-connect=\"virtual\">Use the virtual bench</button>\
 <button type=\"button\" class=\"lb-btn\" data-bench-connect=\"serial\">Connect the Arduino</button>\
+<button type=\"button\" class=\"lb-btn\" data-bench-connect=\"serial\" data-choose=\"true\" hidden>Another port…</button>\
+<label class=\"lb-bench-baud\">baud <select data-bench-baud=\"\">\
+<option value=\"115200\" selected>115200</option><option value=\"250000\">250000</option>\
+<option value=\"500000\">500000</option><option value=\"1000000\">1000000</option></select></label>\
 <button type=\"button\" class=\"lb-btn\" data-bench-library aria-expanded=\"false\" aria-controls=\"lb-recordings\">Recordings</button>\
 <span class=\"lb-bench-state\" data-state=\"idle\">not connected: the experiments below run on a connected bench</span>\
+<p class=\"lb-bench-noserial\" hidden>This browser has no Web Serial: to use the Arduino, \
+open this page in a Chromium-based browser (Chrome, Edge). The virtual bench works everywhere.</p>\
 </section>\n";
 
 /// The lab folders under `root` (sub-folders holding a `lab.toml`), sorted by name.

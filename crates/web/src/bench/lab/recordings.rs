@@ -138,7 +138,7 @@ impl LabBench {
             e.last = None;
             let _ = dom::set_hidden(&e.exports, true);
         }
-        if let Some(c) = self.chart(i, &samples) {
+        if let Some(c) = self.chart(i, &samples, true) {
             self.draw_chart(i, c);
         }
         if let Err(e) =
@@ -194,7 +194,7 @@ impl LabBench {
             )?
             .as_ref(),
         )?;
-        if let Some(c) = self.chart(i, samples) {
+        if let Some(c) = self.chart(i, samples, true) {
             let fig = figure(&c)?;
             part.append_child(&fig)?;
         }
