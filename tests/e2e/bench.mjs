@@ -67,6 +67,114 @@ async function weight(browser, url, base) {
   return { rows, raw: rows.reduce((a, r) => a + r.raw, 0), gzip: rows.reduce((a, r) => a + r.gzip, 0) };
 }
 
+
+// The virtual bench streaming at 1 kHz for BENCH_STREAM_S seconds (default 600) on the bench
+// page: a constant 6 V run with the recording drawn live (the last 10 s, every 250 ms) and every
+// batch journalled to IndexedDB. Reported: samples expected, received, recorded and journalled,
+// and the link's losses (0 is the goal); the main thread's frame interval (16.7 ms at 60 Hz means
+// no frame was late) and its long tasks; the JS heap at the start, the middle and the end (flat
+// apart from the recording, which lives in wasm memory and the journal).
+async function stream(browser, base, seconds) {
+  const page = await browser.context.newPage();
+  const problems = [];
+  page.on('pageerror', (err) => problems.push(err.message));
+  await page.goto(base + 'bench.html');
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 30000 });
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Performance.enable');
+  const heap = async () => {
+    const { metrics } = await cdp.send('Performance.getMetrics');
+    return metrics.find((m) => m.name === 'JSHeapUsedSize').value / 1e6;
+  };
+  const FREE = '#exp-free';
+  await page.click('[data-bench-connect="virtual"]');
+  await page.waitForSelector('.lb-bench-state[data-state="ready"]', { timeout: 20000 });
+  await page.selectOption(`${FREE} select[name="sample-rate"]`, '1000');
+  await page.waitForSelector('.lb-bench-device[data-rate="1000"]');
+  await page.click('.lb-bench-arm');
+  await page.waitForSelector('.lb-bench-armed[data-armed="true"]');
+  await page.selectOption(`${FREE} select[name="signal"]`, 'constant');
+  await page.fill(`${FREE} fieldset[data-signal="constant"] input[name="level"]`, '6');
+  await page.selectOption(`${FREE} select[name="analysis"]`, 'none');
+  await page.fill(`${FREE} fieldset[data-common] input[name="duration"]`, String(seconds));
+  await page.evaluate(() => {
+    window.__frames = [];
+    window.__long = [];
+    let last = performance.now();
+    const tick = (t) => {
+      window.__frames.push(t - last);
+      last = t;
+      if (!window.__stopFrames) requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+    new PerformanceObserver((l) => {
+      for (const e of l.getEntries()) window.__long.push(e.duration);
+    }).observe({ type: 'longtask', buffered: false });
+  });
+  const before = Number((await page.getAttribute('.lb-bench-counters', 'data-samples')) || 0);
+  const heaps = [['start', await heap()]];
+  await page.click(`${FREE} .lb-experiment-run`);
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="running"]`);
+  const t0 = Date.now();
+  let middle = false;
+  while (!(await page.$(`${FREE} .lb-experiment-status[data-state="done"]`))) {
+    if ((Date.now() - t0) / 1000 > seconds + 120) throw new Error('the run did not end');
+    if (!middle && (Date.now() - t0) / 1000 > seconds / 2) {
+      heaps.push(['middle', await heap()]);
+      middle = true;
+    }
+    await page.waitForTimeout(1000);
+  }
+  heaps.push(['end', await heap()]);
+  const stats = await page.evaluate(() => {
+    window.__stopFrames = true;
+    return { frames: window.__frames.slice(2), long: window.__long.slice() };
+  });
+  const counter = async (name) => Number((await page.getAttribute('.lb-bench-counters', name)) || 0);
+  const received = (await counter('data-samples')) - before;
+  const recorded = Number(await page.getAttribute(`${FREE} .lb-experiment-status`, 'data-samples'));
+  const lost = {
+    gaps: await counter('data-gaps'),
+    frames: await counter('data-lost-frames'),
+    batches: await counter('data-lost-batches'),
+    crc: await counter('data-crc'),
+    framing: await counter('data-framing'),
+  };
+  // The journal: the samples of the newest run in IndexedDB.
+  const journalled = await page.evaluate(
+    () =>
+      new Promise((resolve, reject) => {
+        const r = indexedDB.open('loopbook-recordings');
+        r.onerror = () => reject(r.error);
+        r.onsuccess = () => {
+          const db = r.result;
+          const t = db.transaction(['runs', 'chunks'], 'readonly');
+          const runs = t.objectStore('runs').getAll();
+          runs.onsuccess = () => {
+            const newest = runs.result.sort((a, b) => String(b.date).localeCompare(String(a.date)))[0];
+            if (!newest) return resolve(0);
+            const chunks = t.objectStore('chunks').index('key').getAll(newest.key);
+            chunks.onsuccess = () => {
+              // Each chunk is a Float64Array of 7 numbers per sample (www/recordings.js).
+              resolve(chunks.result.reduce((n, c) => n + Math.floor(c.data.length / 7), 0));
+            };
+          };
+        };
+      }),
+  );
+  await page.close();
+  const f = stats.frames;
+  console.log(`\nvirtual bench at 1 kHz for ${seconds} s, recording drawn live and journalled to IndexedDB`);
+  console.log(`  samples: expected ${seconds * 1000}, received ${received}, in the recording ${recorded}, journalled ${journalled}`);
+  console.log(`  lost: ${lost.frames} frames in ${lost.gaps} gaps, ${lost.batches} batches; CRC ${lost.crc}, framing ${lost.framing} (goal 0)`);
+  console.log(`  frame interval: p50 ${fmt(pct(f, 50))} p95 ${fmt(pct(f, 95))} max ${fmt(Math.max(...f))} ms over ${f.length} frames (16.7 = on time at 60 Hz; goal p95 ≤ 16.7)`);
+  const long = stats.long;
+  console.log(`  long tasks (> 50 ms): ${long.length}${long.length ? `, longest ${Math.max(...long).toFixed(0)} ms` : ''}`);
+  console.log(`  JS heap: ${heaps.map(([k, v]) => `${k} ${v.toFixed(1)} MB`).join(', ')}`);
+  if (problems.length) console.log('  page errors:', problems);
+  return problems.length === 0;
+}
+
 const server = await serve(DIST);
 const browser = await launch();
 let failed = false;
@@ -125,6 +233,8 @@ try {
   await bp.close();
   const ratio = Number.isFinite(native) ? (wasmNs / native).toFixed(2) : 'n/a (run through cargo xtask bench-web)';
   console.log(`\nlsim, 200 000 samples, best of 7: wasm ${wasmNs.toFixed(1)} ns/sample, native ${Number.isFinite(native) ? native.toFixed(1) : '?'} ns/sample, ratio ${ratio} (goal ≤ 2)`);
+  const seconds = Number(process.env.BENCH_STREAM_S || 600);
+  if (seconds > 0 && !(await stream(browser, server.url, seconds))) failed = true;
 } finally {
   await browser.close();
   await server.close();
