@@ -82,7 +82,9 @@ async function stream(browser, base, seconds) {
   await page.waitForSelector('body[data-ready="true"]', { timeout: 30000 });
   const cdp = await page.context().newCDPSession(page);
   await cdp.send('Performance.enable');
+  // The heap after a full collection: what the page holds, not garbage waiting for the GC.
   const heap = async () => {
+    await cdp.send('HeapProfiler.collectGarbage');
     const { metrics } = await cdp.send('Performance.getMetrics');
     return metrics.find((m) => m.name === 'JSHeapUsedSize').value / 1e6;
   };
@@ -108,8 +110,9 @@ async function stream(browser, base, seconds) {
     };
     requestAnimationFrame(tick);
     new PerformanceObserver((l) => {
-      for (const e of l.getEntries()) window.__long.push(e.duration);
+      for (const e of l.getEntries()) window.__long.push([e.duration, e.startTime]);
     }).observe({ type: 'longtask', buffered: false });
+    window.__t0 = performance.now();
   });
   const before = Number((await page.getAttribute('.lb-bench-counters', 'data-samples')) || 0);
   const heaps = [['start', await heap()]];
@@ -128,7 +131,7 @@ async function stream(browser, base, seconds) {
   heaps.push(['end', await heap()]);
   const stats = await page.evaluate(() => {
     window.__stopFrames = true;
-    return { frames: window.__frames.slice(2), long: window.__long.slice() };
+    return { frames: window.__frames.slice(2), long: window.__long.map(([d, t]) => [d, (t - window.__t0) / 1000]) };
   });
   const counter = async (name) => Number((await page.getAttribute('.lb-bench-counters', name)) || 0);
   const received = (await counter('data-samples')) - before;
@@ -169,7 +172,7 @@ async function stream(browser, base, seconds) {
   console.log(`  lost: ${lost.frames} frames in ${lost.gaps} gaps, ${lost.batches} batches; CRC ${lost.crc}, framing ${lost.framing} (goal 0)`);
   console.log(`  frame interval: p50 ${fmt(pct(f, 50))} p95 ${fmt(pct(f, 95))} max ${fmt(Math.max(...f))} ms over ${f.length} frames (16.7 = on time at 60 Hz; goal p95 ≤ 16.7)`);
   const long = stats.long;
-  console.log(`  long tasks (> 50 ms): ${long.length}${long.length ? `, longest ${Math.max(...long).toFixed(0)} ms` : ''}`);
+  console.log(`  long tasks (> 50 ms): ${long.length}${long.length ? `: ${long.map(([d, t]) => `${d.toFixed(0)} ms at ${t.toFixed(1)} s`).join(', ')}` : ''}`);
   console.log(`  JS heap: ${heaps.map(([k, v]) => `${k} ${v.toFixed(1)} MB`).join(', ')}`);
   if (problems.length) console.log('  page errors:', problems);
   return problems.length === 0;

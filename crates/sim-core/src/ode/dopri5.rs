@@ -1,7 +1,9 @@
 //! The Dormand–Prince 5(4) pair: seven stages, the last one first-same-as-last, the error of
 //! the embedded order-4 solution for step control, and a continuous extension of order 4.
 
-use super::{Events, Integrator, OdeError, Reached, Result, Rhs, Stats, check_state, eval, locate};
+use super::{
+    Events, Integrator, OdeError, Reached, Result, Rhs, Stats, StepEnd, Tracker, check_state, eval,
+};
 
 /// The nodes `c`, the coefficients `a` (row by row), the order-5 weights `b`, and the error
 /// weights `e = b − b̂` of Dormand & Prince (1980).
@@ -93,12 +95,7 @@ pub struct Dopri5 {
     stats: Stats,
     work: Vec<f64>,
     x_new: Vec<f64>,
-    g0: Vec<f64>,
-    g1: Vec<f64>,
-    g_buf: Vec<f64>,
-    x_buf: Vec<f64>,
-    /// Whether `g0` holds the event values at `(t, x)`.
-    have_g: bool,
+    events: Tracker,
 }
 
 impl Dopri5 {
@@ -154,11 +151,7 @@ impl Dopri5 {
             stats: Stats::default(),
             work: vec![0.0; n],
             x_new: vec![0.0; n],
-            g0: Vec::new(),
-            g1: Vec::new(),
-            g_buf: Vec::new(),
-            x_buf: vec![0.0; n],
-            have_g: false,
+            events: Tracker::new(n),
         })
     }
 
@@ -270,7 +263,7 @@ impl Integrator for Dopri5 {
         check_state(x, Some(self.x.len()))?;
         self.x.copy_from_slice(x);
         self.have_f = false;
-        self.have_g = false;
+        self.events.have_g = false;
         Ok(())
     }
 
@@ -282,25 +275,7 @@ impl Integrator for Dopri5 {
         outputs: &[f64],
         out: &mut dyn FnMut(f64, &[f64]),
     ) -> Result<Reached> {
-        if !t_end.is_finite() {
-            return Err(OdeError::BadArgument {
-                what: "the end time",
-                value: crate::fmt::num(t_end),
-                positive: false,
-            });
-        }
-        if t_end < self.t {
-            return Err(OdeError::TimeBackwards { t: t_end, previous: self.t });
-        }
-        let ne = events.count();
-        if ne > 0 && !self.have_g {
-            self.g0.resize(ne, 0.0);
-            events.eval(self.t, &self.x, &mut self.g0);
-            self.have_g = true;
-        }
-        self.g1.resize(ne, 0.0);
-        self.g_buf.resize(ne, 0.0);
-        let mut next_out = outputs.partition_point(|&to| to <= self.t);
+        let mut next_out = self.events.start(events, (self.t, &self.x), t_end, outputs)?;
         let mut rejected_here = false;
         while self.t < t_end {
             if !self.have_f {
@@ -336,34 +311,6 @@ impl Integrator for Dopri5 {
             // Accepted.
             self.stats.steps += 1;
             let t_new = if lands { t_end } else { self.t + h };
-            let mut stop: Option<(usize, f64)> = None;
-            if ne > 0 {
-                events.eval(t_new, &self.x_new, &mut self.g1);
-                let (x0, k) = (&self.x, &self.k);
-                let mut at = |th: f64, buf: &mut [f64]| Dopri5::dense(x0, k, h, th, buf);
-                stop = locate(
-                    events,
-                    &self.g0,
-                    &self.g1,
-                    (self.t, t_new),
-                    &mut at,
-                    &mut self.x_buf,
-                    &mut self.g_buf,
-                );
-            }
-            let t_stop = match stop {
-                Some((_, th)) => self.t + th * h,
-                None => t_new,
-            };
-            while let Some(&to) = outputs.get(next_out) {
-                if to > t_stop {
-                    break;
-                }
-                let th = (to - self.t) / h;
-                Dopri5::dense(&self.x, &self.k, h, th, &mut self.x_buf);
-                out(to, &self.x_buf);
-                next_out += 1;
-            }
             let factor = if err == 0.0 { 10.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 10.0) };
             let factor = if rejected_here { factor.min(1.0) } else { factor };
             rejected_here = false;
@@ -372,15 +319,24 @@ impl Integrator for Dopri5 {
             } else if factor < 1.0 {
                 self.h = self.h.min(h * factor);
             }
-            if let Some((index, th)) = stop {
-                let mut x_ev = vec![0.0; self.x.len()];
-                Dopri5::dense(&self.x, &self.k, h, th, &mut x_ev);
-                self.x = x_ev;
+            let end = {
+                let (x0, k) = (&self.x, &self.k);
+                let mut at = |th: f64, buf: &mut [f64]| Dopri5::dense(x0, k, h, th, buf);
+                self.events.finish_step(
+                    events,
+                    (self.t, t_new, h),
+                    &self.x_new,
+                    &mut at,
+                    outputs,
+                    &mut next_out,
+                    out,
+                )
+            };
+            if let StepEnd::Event { index, t_stop, x } = end {
+                self.x = x;
                 self.t = t_stop;
                 self.have_f = false;
-                events.eval(self.t, &self.x, &mut self.g0);
-                self.have_g = true;
-                return Ok(Reached::Event { index, t: self.t });
+                return Ok(Reached::Event { index, t: t_stop });
             }
             std::mem::swap(&mut self.x, &mut self.x_new);
             self.t = t_new;
@@ -389,7 +345,6 @@ impl Integrator for Dopri5 {
             if let (Some(k0), Some(k6)) = (first.first_mut(), rest.last()) {
                 k0.copy_from_slice(k6);
             }
-            std::mem::swap(&mut self.g0, &mut self.g1);
         }
         Ok(Reached::Time)
     }

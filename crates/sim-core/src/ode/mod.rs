@@ -291,6 +291,113 @@ fn eval(f: &mut dyn Rhs, t: f64, x: &[f64], dx: &mut [f64], stats: &mut Stats) -
     }
 }
 
+/// What both integrators keep for events and outputs between steps: the event functions'
+/// values at the current point and scratch space.
+#[derive(Debug, Clone, Default)]
+struct Tracker {
+    /// The event values at the current point, when `have_g`.
+    g0: Vec<f64>,
+    g1: Vec<f64>,
+    g_buf: Vec<f64>,
+    x_buf: Vec<f64>,
+    have_g: bool,
+}
+
+/// What an accepted step ended in.
+enum StepEnd {
+    /// No event: the step's end is the new point.
+    Through,
+    /// Event `index` at `t_stop`; `x` is the state there.
+    Event { index: usize, t_stop: f64, x: Vec<f64> },
+}
+
+impl Tracker {
+    fn new(n: usize) -> Tracker {
+        Tracker { x_buf: vec![0.0; n], ..Tracker::default() }
+    }
+
+    /// Before an advance from `(t, x)` to `t_end`: checks `t_end`, computes the event values
+    /// at the current point if not known, and returns the first output still to come.
+    fn start(
+        &mut self,
+        events: &mut dyn Events,
+        (t, x): (f64, &[f64]),
+        t_end: f64,
+        outputs: &[f64],
+    ) -> Result<usize> {
+        if !t_end.is_finite() {
+            return Err(OdeError::BadArgument {
+                what: "the end time",
+                value: crate::fmt::num(t_end),
+                positive: false,
+            });
+        }
+        if t_end < t {
+            return Err(OdeError::TimeBackwards { t: t_end, previous: t });
+        }
+        let ne = events.count();
+        if ne > 0 && !self.have_g {
+            self.g0.resize(ne, 0.0);
+            events.eval(t, x, &mut self.g0);
+            self.have_g = true;
+        }
+        self.g1.resize(ne, 0.0);
+        self.g_buf.resize(ne, 0.0);
+        Ok(outputs.partition_point(|&to| to <= t))
+    }
+
+    /// After an accepted step from `t` to `t_new` (size `h`, end state `x_new`, the state
+    /// inside it given by `at(θ)`): locates the first event, passes the outputs up to where
+    /// the step stops to `out` (advancing `next_out`), and says where it stopped.
+    #[allow(clippy::too_many_arguments)]
+    fn finish_step(
+        &mut self,
+        events: &mut dyn Events,
+        (t, t_new, h): (f64, f64, f64),
+        x_new: &[f64],
+        at: &mut dyn FnMut(f64, &mut [f64]),
+        outputs: &[f64],
+        next_out: &mut usize,
+        out: &mut dyn FnMut(f64, &[f64]),
+    ) -> StepEnd {
+        let mut stop = None;
+        if events.count() > 0 {
+            events.eval(t_new, x_new, &mut self.g1);
+            stop = locate(
+                events,
+                &self.g0,
+                &self.g1,
+                (t, t_new),
+                at,
+                &mut self.x_buf,
+                &mut self.g_buf,
+            );
+        }
+        let t_stop = stop.map_or(t_new, |(_, th)| t + th * h);
+        while let Some(&to) = outputs.get(*next_out) {
+            if to > t_stop {
+                break;
+            }
+            at((to - t) / h, &mut self.x_buf);
+            out(to, &self.x_buf);
+            *next_out += 1;
+        }
+        match stop {
+            Some((index, th)) => {
+                let mut x = vec![0.0; x_new.len()];
+                at(th, &mut x);
+                events.eval(t_stop, &x, &mut self.g0);
+                self.have_g = true;
+                StepEnd::Event { index, t_stop, x }
+            }
+            None => {
+                std::mem::swap(&mut self.g0, &mut self.g1);
+                StepEnd::Through
+            }
+        }
+    }
+}
+
 /// Where inside a step the event functions are sampled, besides its ends: a function that
 /// leaves zero and comes back within one step (a ball thrown up from the ground, whose flight
 /// the integrator covers in one step because it is a parabola) is caught this way. Crossings

@@ -2,7 +2,9 @@
 //! the adaptive pair. Outputs and events inside a step use the cubic Hermite interpolant of the
 //! states and derivatives at both ends (order 3, so events are located to about h⁴).
 
-use super::{Events, Integrator, OdeError, Reached, Result, Rhs, Stats, check_state, eval, locate};
+use super::{
+    Events, Integrator, OdeError, Reached, Result, Rhs, Stats, StepEnd, Tracker, check_state, eval,
+};
 
 /// The fixed-step RK4 integrator.
 #[derive(Debug, Clone)]
@@ -17,11 +19,7 @@ pub struct Rk4 {
     work: Vec<f64>,
     x_new: Vec<f64>,
     f1: Vec<f64>,
-    x_buf: Vec<f64>,
-    g0: Vec<f64>,
-    g1: Vec<f64>,
-    g_buf: Vec<f64>,
-    have_g: bool,
+    events: Tracker,
     stats: Stats,
 }
 
@@ -58,11 +56,7 @@ impl Rk4 {
             work: z(),
             x_new: z(),
             f1: z(),
-            x_buf: z(),
-            g0: Vec::new(),
-            g1: Vec::new(),
-            g_buf: Vec::new(),
-            have_g: false,
+            events: Tracker::new(n),
             stats: Stats::default(),
         })
     }
@@ -124,7 +118,7 @@ impl Integrator for Rk4 {
         check_state(x, Some(self.x.len()))?;
         self.x.copy_from_slice(x);
         self.have_f = false;
-        self.have_g = false;
+        self.events.have_g = false;
         Ok(())
     }
 
@@ -136,25 +130,7 @@ impl Integrator for Rk4 {
         outputs: &[f64],
         out: &mut dyn FnMut(f64, &[f64]),
     ) -> Result<Reached> {
-        if !t_end.is_finite() {
-            return Err(OdeError::BadArgument {
-                what: "the end time",
-                value: crate::fmt::num(t_end),
-                positive: false,
-            });
-        }
-        if t_end < self.t {
-            return Err(OdeError::TimeBackwards { t: t_end, previous: self.t });
-        }
-        let ne = events.count();
-        if ne > 0 && !self.have_g {
-            self.g0.resize(ne, 0.0);
-            events.eval(self.t, &self.x, &mut self.g0);
-            self.have_g = true;
-        }
-        self.g1.resize(ne, 0.0);
-        self.g_buf.resize(ne, 0.0);
-        let mut next_out = outputs.partition_point(|&to| to <= self.t);
+        let mut next_out = self.events.start(events, (self.t, &self.x), t_end, outputs)?;
         while self.t < t_end {
             if !self.have_f {
                 let (t, x) = (self.t, self.x.clone());
@@ -167,43 +143,27 @@ impl Integrator for Rk4 {
             self.step(f, h)?;
             self.stats.steps += 1;
             let t_new = if lands { t_end } else { self.t + h };
-            let mut stop = None;
-            if ne > 0 {
-                events.eval(t_new, &self.x_new, &mut self.g1);
+            let end = {
                 let (x0, f0, x1, f1) = (&self.x, &self.f0, &self.x_new, &self.f1);
                 let mut at = |th: f64, buf: &mut [f64]| Rk4::hermite(x0, f0, x1, f1, h, th, buf);
-                stop = locate(
+                self.events.finish_step(
                     events,
-                    &self.g0,
-                    &self.g1,
-                    (self.t, t_new),
+                    (self.t, t_new, h),
+                    &self.x_new,
                     &mut at,
-                    &mut self.x_buf,
-                    &mut self.g_buf,
-                );
-            }
-            let t_stop = stop.map_or(t_new, |(_, th)| self.t + th * h);
-            while let Some(&to) = outputs.get(next_out) {
-                if to > t_stop {
-                    break;
-                }
-                let th = (to - self.t) / h;
-                Rk4::hermite(&self.x, &self.f0, &self.x_new, &self.f1, h, th, &mut self.x_buf);
-                out(to, &self.x_buf);
-                next_out += 1;
-            }
-            if let Some((index, th)) = stop {
-                let mut x_ev = vec![0.0; self.x.len()];
-                Rk4::hermite(&self.x, &self.f0, &self.x_new, &self.f1, h, th, &mut x_ev);
-                self.x = x_ev;
+                    outputs,
+                    &mut next_out,
+                    out,
+                )
+            };
+            if let StepEnd::Event { index, t_stop, x } = end {
+                self.x = x;
                 self.t = t_stop;
                 self.have_f = false;
-                events.eval(self.t, &self.x, &mut self.g0);
-                return Ok(Reached::Event { index, t: self.t });
+                return Ok(Reached::Event { index, t: t_stop });
             }
             std::mem::swap(&mut self.x, &mut self.x_new);
             std::mem::swap(&mut self.f0, &mut self.f1);
-            std::mem::swap(&mut self.g0, &mut self.g1);
             self.t = t_new;
         }
         Ok(Reached::Time)
