@@ -22,16 +22,27 @@ pub struct Mark {
     pub y: Option<f64>,
 }
 
-/// A recorded run: the measured speed, the signal (dashed), each model overlay (its source and
-/// its simulated points, or why it could not be simulated, which is left out) and the marks.
+/// The traces of a recorded run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RunTraces {
+    /// The measured speed, rad/s.
+    pub speed: Vec<(f64, f64)>,
+    /// The signal (the reference), in the loop's unit.
+    pub signal: Vec<(f64, f64)>,
+    /// The voltage the board applied, V, for a closed loop (in open loop it is the signal).
+    pub voltage: Option<Vec<(f64, f64)>>,
+}
+
+/// A recorded run: the measured speed, the signal (dashed), the applied voltage of a closed
+/// loop (dotted grey), each model overlay (its source and its simulated points) and the marks.
 pub fn run_chart(
     title: &str,
     unit: &str,
-    speed: Vec<(f64, f64)>,
-    signal: Vec<(f64, f64)>,
+    traces: RunTraces,
     overlays: Vec<(String, Vec<(f64, f64)>)>,
     marks: &[Mark],
 ) -> Chart {
+    let RunTraces { speed, signal, voltage } = traces;
     let mut c = Chart::new(
         title,
         Axis::linear("time t", "s"),
@@ -50,6 +61,15 @@ pub fn run_chart(
         points: signal,
         legend: true,
     });
+    if let Some(v) = voltage {
+        c.series.push(Series {
+            name: "voltage applied (V)".into(),
+            colour: Colour::Grey,
+            style: Style::Dashed,
+            points: v,
+            legend: true,
+        });
+    }
     for m in marks {
         c.annotations.push(match m.y {
             Some(y) => {
@@ -209,11 +229,16 @@ mod tests {
             Mark { label: "peak".into(), t_s: 1.2, y: Some(16.0) },
             Mark { label: "settled".into(), t_s: 1.6, y: None },
         ];
-        let c = run_chart("t", "rad/s", vec![(0.0, 0.0)], vec![(0.0, 0.0)], vec![], &marks);
+        let traces = RunTraces { speed: vec![(0.0, 0.0)], signal: vec![(0.0, 0.0)], voltage: None };
+        let c = run_chart("t", "rad/s", traces.clone(), vec![], &marks);
         assert!(
             matches!(c.annotations[0], Annotation::Point { x, y, .. } if x == 1.2 && y == 16.0)
         );
         assert!(matches!(c.annotations[1], Annotation::VLine { x, .. } if x == 1.6));
         assert_eq!(c.series.last().unwrap().style, Style::Dashed);
+        assert_eq!(c.series.len(), 2, "open loop: no separate voltage");
+        let closed = RunTraces { voltage: Some(vec![(0.0, 3.0)]), ..traces };
+        let c = run_chart("t", "rad/s", closed, vec![], &[]);
+        assert_eq!(c.series.last().unwrap().name, "voltage applied (V)");
     }
 }

@@ -1310,11 +1310,14 @@ impl LabBench {
             (Some(o), true) => &o.marks[..],
             _ => &[][..],
         };
+        // A closed loop's applied voltage (in open loop it is the signal).
+        let voltage = (ran.loop_kind != loopbook_labs::LoopKind::Open)
+            .then(|| shown.iter().map(|p| (p.t_s - t0, f64::from(p.u_v))).collect());
+        let traces = loopbook_figures::recording::RunTraces { speed: w, signal: r, voltage };
         Some(loopbook_figures::recording::run_chart(
             &e.spec.title,
             ran.loop_kind.unit(),
-            w,
-            r,
+            traces,
             overlays,
             marks,
         ))
