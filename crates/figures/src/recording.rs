@@ -31,6 +31,8 @@ pub struct RunTraces {
     pub signal: Vec<(f64, f64)>,
     /// The voltage the board applied, V, for a closed loop (in open loop it is the signal).
     pub voltage: Option<Vec<(f64, f64)>>,
+    /// `speed` holds the encoder angle, rad (a position loop), rather than the speed.
+    pub angle: bool,
 }
 
 /// A recorded run: the measured speed, the signal (dashed), the applied voltage of a closed
@@ -42,13 +44,18 @@ pub fn run_chart(
     overlays: Vec<(String, Vec<(f64, f64)>)>,
     marks: &[Mark],
 ) -> Chart {
-    let RunTraces { speed, signal, voltage } = traces;
+    let RunTraces { speed, signal, voltage, angle } = traces;
+    let (axis, name) = if angle {
+        ("θ measured, and the signal", "θ (rad)")
+    } else {
+        ("ω measured, and the signal", "ω (rad/s)")
+    };
     let mut c = Chart::new(
         title,
         Axis::linear("time t", "s"),
-        Axis { include_zero: true, ..Axis::linear("ω measured, and the signal", "") },
+        Axis { include_zero: true, ..Axis::linear(axis, "") },
     );
-    c.series.push(Series::line("ω (rad/s)", Colour::Blue, speed));
+    c.series.push(Series::line(name, Colour::Blue, speed));
     let palette = [Colour::BluishGreen, Colour::Orange, Colour::ReddishPurple];
     for (k, (src, pts)) in overlays.into_iter().enumerate() {
         let colour = palette.get(k % palette.len()).copied().unwrap_or(Colour::BluishGreen);
@@ -229,7 +236,12 @@ mod tests {
             Mark { label: "peak".into(), t_s: 1.2, y: Some(16.0) },
             Mark { label: "settled".into(), t_s: 1.6, y: None },
         ];
-        let traces = RunTraces { speed: vec![(0.0, 0.0)], signal: vec![(0.0, 0.0)], voltage: None };
+        let traces = RunTraces {
+            speed: vec![(0.0, 0.0)],
+            signal: vec![(0.0, 0.0)],
+            voltage: None,
+            angle: false,
+        };
         let c = run_chart("t", "rad/s", traces.clone(), vec![], &marks);
         assert!(
             matches!(c.annotations[0], Annotation::Point { x, y, .. } if x == 1.2 && y == 16.0)

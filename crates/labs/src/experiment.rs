@@ -18,6 +18,8 @@ pub enum LoopKind {
     Open,
     /// The signal is the velocity reference, rad/s, through the firmware's PI controller.
     Velocity,
+    /// The signal is the angle reference, rad, through the firmware's PID on the encoder angle.
+    Position,
 }
 
 impl LoopKind {
@@ -26,6 +28,7 @@ impl LoopKind {
         match self {
             LoopKind::Open => "V",
             LoopKind::Velocity => "rad/s",
+            LoopKind::Position => "rad",
         }
     }
 }
@@ -279,6 +282,9 @@ pub struct ExperimentSpec {
     /// controller keeps its integral, so the change is bumpless).
     #[serde(default, rename = "live-gains", skip_serializing_if = "std::ops::Not::not")]
     pub live_gains: bool,
+    /// Position loop: the derivative gain, V·s/rad (0 when omitted).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kd: Option<Scalar>,
     /// The friction feed-forward added for positive and negative speeds, V (0 when omitted;
     /// usually the dead zone measured earlier).
     #[serde(default, rename = "ff-pos", skip_serializing_if = "Option::is_none")]
@@ -416,6 +422,17 @@ impl ExperimentSpec {
                     return err("a velocity loop needs `kp`".into());
                 }
             }
+            LoopKind::Position => {
+                if self.kp.is_none() {
+                    return err("a position loop needs `kp`".into());
+                }
+                if self.live_gains {
+                    return err("`live-gains` belongs to `loop = \"velocity\"`".into());
+                }
+            }
+        }
+        if self.kd.is_some() && self.loop_kind != LoopKind::Position {
+            return err("`kd` belongs to `loop = \"position\"`".into());
         }
         if !self.analysis.shapes().contains(&self.signal) {
             return err(format!(
@@ -461,7 +478,7 @@ impl ExperimentSpec {
 
     /// Every expression of the block that must evaluate to a number, with its field name.
     pub fn scalars(&self) -> Vec<(&'static str, &Scalar)> {
-        let fields: [(&'static str, &Option<Scalar>); 19] = [
+        let fields: [(&'static str, &Option<Scalar>); 20] = [
             ("duration", &self.duration),
             ("level", &self.level),
             ("initial", &self.initial),
@@ -479,6 +496,7 @@ impl ExperimentSpec {
             ("per-frequency", &self.per_frequency),
             ("kp", &self.kp),
             ("ki", &self.ki),
+            ("kd", &self.kd),
             ("ff-pos", &self.ff_pos),
             ("ff-neg", &self.ff_neg),
         ];
@@ -557,6 +575,14 @@ mod tests {
         let mut e = step();
         e.live_gains = true;
         assert!(e.validate().unwrap_err().0.contains("`live-gains` belong to"));
+        let mut e = step();
+        e.kd = Some(Scalar::Number(0.1));
+        assert!(e.validate().unwrap_err().0.contains("`kd` belongs to `loop = \"position\"`"));
+        e.loop_kind = LoopKind::Position;
+        assert!(e.validate().unwrap_err().0.contains("a position loop needs `kp`"));
+        e.kp = Some(Scalar::Number(2.0));
+        e.validate().unwrap();
+        assert_eq!(LoopKind::Position.unit(), "rad");
         let mut e = step();
         e.loop_kind = LoopKind::Velocity;
         assert!(e.validate().unwrap_err().0.contains("needs `kp`"));

@@ -336,6 +336,12 @@ fn plan(spec: &ExperimentSpec) -> String {
             let live = if spec.live_gains { " (both changeable while it runs)" } else { "" };
             format!("Velocity loop with Kp = {}, Ki = {}{live}", v(&spec.kp), v(&spec.ki))
         }
+        crate::LoopKind::Position => format!(
+            "Position loop with Kp = {}, Ki = {}, Kd = {}",
+            v(&spec.kp),
+            v(&spec.ki),
+            v(&spec.kd)
+        ),
     };
     match &spec.duration {
         Some(d) => format!("{lp}: {signal}, recorded for {d} s."),

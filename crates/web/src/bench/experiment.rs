@@ -29,8 +29,10 @@ pub struct Experiment {
     pub shape: Shape,
     /// Proportional gain, V per rad/s (velocity loop only).
     pub kp: f32,
-    /// Integral gain, V per rad (velocity loop only).
+    /// Integral gain, V per rad (velocity loop) or V per rad·s (position loop).
     pub ki: f32,
+    /// Derivative gain, V·s/rad (position loop only).
+    pub kd: f32,
     /// Coulomb friction feed-forward for a positive command, V.
     pub ff_pos_v: f32,
     /// Coulomb friction feed-forward for a negative command, V (a magnitude).
@@ -45,6 +47,7 @@ impl Experiment {
         shape: Shape::Step { initial: 0.0, final_value: 7.0, t_step_s: 1.0 },
         kp: 1.0,
         ki: 0.0,
+        kd: 0.0,
         ff_pos_v: 0.0,
         ff_neg_v: 0.0,
     };
@@ -69,7 +72,10 @@ impl Experiment {
         };
         let lp = match self.loop_kind {
             LoopKind::Velocity => format!("velocity loop, Kp = {}, Ki = {}", self.kp, self.ki),
-            LoopKind::OpenLoop | LoopKind::Position => "open loop".to_string(),
+            LoopKind::Position => {
+                format!("position loop, Kp = {}, Ki = {}, Kd = {}", self.kp, self.ki, self.kd)
+            }
+            LoopKind::OpenLoop => "open loop".to_string(),
         };
         if self.ff_pos_v == self.ff_neg_v && self.ff_pos_v > 0.0 {
             format!("{lp}, {shape}, friction feed-forward {} V", self.ff_pos_v)
@@ -87,7 +93,8 @@ impl Experiment {
     pub fn unit(&self) -> &'static str {
         match self.loop_kind {
             LoopKind::Velocity => "rad/s",
-            LoopKind::OpenLoop | LoopKind::Position => "V",
+            LoopKind::Position => "rad",
+            LoopKind::OpenLoop => "V",
         }
     }
 
@@ -115,14 +122,17 @@ impl Experiment {
         let signal = self.signal();
         let p = signal.params();
         if p.iter().take(signal.param_count()).any(|v| !v.is_finite())
-            || ![self.kp, self.ki, self.ff_pos_v, self.ff_neg_v].iter().all(|v| v.is_finite())
+            || ![self.kp, self.ki, self.kd, self.ff_pos_v, self.ff_neg_v]
+                .iter()
+                .all(|v| v.is_finite())
         {
             return Err("every field needs a number".into());
         }
         let v_max = hello.v_max;
         let (bound, unit) = match self.loop_kind {
             LoopKind::Velocity => (hello.vel_ref_max_rad_s, "rad/s"),
-            LoopKind::OpenLoop | LoopKind::Position => (v_max, "V"),
+            LoopKind::Position => (hello.pos_ref_max_rad, "rad"),
+            LoopKind::OpenLoop => (v_max, "V"),
         };
         if signal.peak() > bound {
             return Err(format!(
@@ -171,7 +181,10 @@ impl Experiment {
             }
             _ => {}
         }
-        if self.loop_kind == LoopKind::Velocity {
+        if self.loop_kind == LoopKind::Position && !(0.0..=hello.kd_max).contains(&self.kd) {
+            return Err(format!("Kd must be between 0 and {}", hello.kd_max));
+        }
+        if self.loop_kind != LoopKind::OpenLoop {
             if !(0.0..=hello.kp_max).contains(&self.kp) {
                 return Err(format!("Kp must be between 0 and {}", hello.kp_max));
             }
@@ -182,10 +195,11 @@ impl Experiment {
         if !(0.0..=v_max).contains(&self.ff_pos_v) || !(0.0..=v_max).contains(&self.ff_neg_v) {
             return Err(format!("the friction feed-forward must be between 0 and {v_max} V"));
         }
-        let closed = self.loop_kind == LoopKind::Velocity;
+        let closed = self.loop_kind != LoopKind::OpenLoop;
         let params = Params {
             kp: if closed { self.kp } else { 0.0 },
             ki: if closed { self.ki } else { 0.0 },
+            kd: if self.loop_kind == LoopKind::Position { self.kd } else { 0.0 },
             ff_pos_v: self.ff_pos_v,
             ff_neg_v: self.ff_neg_v,
             ..Params::boot_defaults(v_max)
@@ -232,6 +246,7 @@ mod tests {
             shape,
             kp: 0.0,
             ki: 0.0,
+            kd: 0.0,
             ff_pos_v: 0.0,
             ff_neg_v: 0.0,
         }
@@ -260,6 +275,7 @@ mod tests {
             shape: Shape::Square { amplitude: 15.0, period_s: 4.0, width_s: 2.0, delay_s: 1.0 },
             kp: 1.0,
             ki: 0.0,
+            kd: 0.0,
             ff_pos_v: 0.28,
             ff_neg_v: 0.28,
         };

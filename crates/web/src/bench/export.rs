@@ -229,12 +229,18 @@ pub fn encode_experiment(e: &Experiment) -> Vec<f64> {
     };
     let mut v = vec![lp, kind];
     v.extend(p.iter().map(|x| f64::from(*x)));
-    v.extend([e.kp, e.ki, e.ff_pos_v, e.ff_neg_v].iter().map(|x| f64::from(*x)));
+    v.extend([e.kp, e.ki, e.ff_pos_v, e.ff_neg_v, e.kd].iter().map(|x| f64::from(*x)));
     v
 }
 
-/// The experiment back from [`encode_experiment`]'s numbers; `None` for anything else.
+/// The experiment back from [`encode_experiment`]'s numbers (ten of them, from before the
+/// position loop's Kd, read with Kd = 0); `None` for anything else.
 pub fn decode_experiment(v: &[f64]) -> Option<Experiment> {
+    let (v, kd) = match v.len() {
+        10 => (v, 0.0),
+        11 => (v.get(..10)?, v.get(10).copied()?),
+        _ => return None,
+    };
     let [lp, kind, a, b, c, d, kp, ki, ffp, ffn] = <[f64; 10]>::try_from(v).ok()?;
     let f = |x: f64| x as f32;
     let loop_kind = match lp as i32 {
@@ -251,7 +257,15 @@ pub fn decode_experiment(v: &[f64]) -> Option<Experiment> {
         4 => Shape::Ramp { start: f(a), rate_per_s: f(b), t_start_s: f(c), end: f(d) },
         _ => return None,
     };
-    Some(Experiment { loop_kind, shape, kp: f(kp), ki: f(ki), ff_pos_v: f(ffp), ff_neg_v: f(ffn) })
+    Some(Experiment {
+        loop_kind,
+        shape,
+        kp: f(kp),
+        ki: f(ki),
+        kd: f(kd),
+        ff_pos_v: f(ffp),
+        ff_neg_v: f(ffn),
+    })
 }
 
 /// A recording the journal kept, as a file in `format` (`csv`, `json`, `mat`).

@@ -1291,8 +1291,22 @@ impl LabBench {
             rec.points.partition_point(|p| p.t_s < t_end - LIVE_WINDOW_S)
         };
         let shown = rec.points.get(from..).unwrap_or_default();
-        let w: Vec<(f64, f64)> =
-            shown.iter().map(|p| (p.t_s - t0, f64::from(p.device_velocity_rad_s))).collect();
+        let angle = ran.loop_kind == loopbook_labs::LoopKind::Position;
+        let per_count = rec
+            .device
+            .map_or(0.0, |h| std::f64::consts::TAU / f64::from(h.counts_per_rev.max(1.0)));
+        let c0 = rec.points.first().map_or(0, |p| p.count);
+        let w: Vec<(f64, f64)> = shown
+            .iter()
+            .map(|p| {
+                let y = if angle {
+                    f64::from(p.count.wrapping_sub(c0)) * per_count
+                } else {
+                    f64::from(p.device_velocity_rad_s)
+                };
+                (p.t_s - t0, y)
+            })
+            .collect();
         let r: Vec<(f64, f64)> =
             shown.iter().map(|p| (p.t_s - t0, f64::from(p.setpoint))).collect();
         let mut overlays = Vec::new();
@@ -1313,7 +1327,7 @@ impl LabBench {
         // A closed loop's applied voltage (in open loop it is the signal).
         let voltage = (ran.loop_kind != loopbook_labs::LoopKind::Open)
             .then(|| shown.iter().map(|p| (p.t_s - t0, f64::from(p.u_v))).collect());
-        let traces = loopbook_figures::recording::RunTraces { speed: w, signal: r, voltage };
+        let traces = loopbook_figures::recording::RunTraces { speed: w, signal: r, voltage, angle };
         Some(loopbook_figures::recording::run_chart(
             &e.spec.title,
             ran.loop_kind.unit(),

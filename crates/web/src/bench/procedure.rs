@@ -81,12 +81,14 @@ pub fn plan(spec: &ExperimentSpec, values: &Env) -> Result<Vec<Run>, String> {
     let loop_kind = match spec.loop_kind {
         SpecLoop::Open => LoopKind::OpenLoop,
         SpecLoop::Velocity => LoopKind::Velocity,
+        SpecLoop::Position => LoopKind::Position,
     };
     let base = Experiment {
         loop_kind,
         shape: Shape::Constant { level: 0.0 },
         kp: v(&spec.kp, "kp")?,
         ki: v(&spec.ki, "ki")?,
+        kd: v(&spec.kd, "kd")?,
         ff_pos_v: v(&spec.ff_pos, "ff-pos")?,
         ff_neg_v: v(&spec.ff_neg, "ff-neg")?.abs(),
     };
@@ -346,7 +348,7 @@ pub type Overlay = (String, Result<Vec<(f64, f64)>, String>);
 /// the points over the recording's time). An overlay that does not evaluate or simulate is
 /// left out with its reason.
 pub fn overlays(spec: &ExperimentSpec, values: &Env, rec: &Recording) -> Vec<Overlay> {
-    let (t, r, _) = columns(rec);
+    let (t, r, _) = columns(rec, spec.loop_kind);
     spec.overlays
         .iter()
         .map(|src| {
@@ -362,13 +364,23 @@ pub fn overlays(spec: &ExperimentSpec, values: &Env, rec: &Recording) -> Vec<Ove
         .collect()
 }
 
-/// The recording's columns, s from its start: time, reference, the device's filtered speed.
-fn columns(rec: &Recording) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+/// The recording's columns, s from its start: time, reference, and what the loop controls:
+/// the device's filtered speed, or for a position loop the encoder angle (rad, from the first
+/// sample's count).
+fn columns(rec: &Recording, loop_kind: SpecLoop) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let t0 = rec.points.first().map_or(0.0, |p| p.t_s);
     let t = rec.points.iter().map(|p| p.t_s - t0).collect();
     let r = rec.points.iter().map(|p| f64::from(p.setpoint)).collect();
-    let w = rec.points.iter().map(|p| f64::from(p.device_velocity_rad_s)).collect();
-    (t, r, w)
+    let y = match loop_kind {
+        SpecLoop::Position => {
+            let cpr = rec.device.map_or(0.0, |h| f64::from(h.counts_per_rev));
+            let c0 = rec.points.first().map_or(0, |p| p.count);
+            let per_count = if cpr > 0.0 { std::f64::consts::TAU / cpr } else { 0.0 };
+            rec.points.iter().map(|p| f64::from(p.count.wrapping_sub(c0)) * per_count).collect()
+        }
+        _ => rec.points.iter().map(|p| f64::from(p.device_velocity_rad_s)).collect(),
+    };
+    (t, r, y)
 }
 
 fn window(t: &[f64], cols: [&[f64]; 2], t0: f64, t1: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
@@ -388,7 +400,7 @@ pub fn analyse(
     segments: &[Segment],
     filter_s: f64,
 ) -> Result<Outcome, String> {
-    let (t, r, w) = columns(rec);
+    let (t, r, w) = columns(rec, spec.loop_kind);
     let mut rows = Vec::new();
     let mut sweep_fit = None;
     let mut marks = Vec::new();
@@ -768,6 +780,31 @@ mod tests {
         assert_eq!(runner.first().map(|e| (e.kp, e.ki)), Some((0.5, 12.0)));
         assert_eq!(runner.retunes().len(), 1);
         assert!(runner.finish(&mut rig.page).is_ok());
+    }
+
+    #[test]
+    fn a_position_loop_turns_the_shaft_to_the_reference() {
+        // The firmware's position PD on the encoder angle: a 0 → 3 rad step at 0.5 s. The
+        // analysis reads the angle (counts × 2π/979.62), not the speed.
+        let mut rig = armed();
+        let s = spec(
+            r#"{"id":"pos","title":"t","loop":"position","signal":"step","initial":0,"final":3,
+                "at":0.5,"duration":3,"kp":3,"kd":0.1,"ff-pos":0.3,"ff-neg":0.3,
+                "analysis":"step-info",
+                "measurements":[{"output":"t_peak","name":"tp"},{"output":"t_settle","name":"ts"}]}"#,
+        );
+        let out = run(&mut rig, &s, &Env::new());
+        let rec = rig.page.recording().unwrap();
+        assert!(rec.label.contains("position loop, Kp = 3"), "{}", rec.label);
+        let (_, r, theta) = columns(rec, SpecLoop::Position);
+        assert_eq!(r.last().copied(), Some(3.0));
+        let last = *theta.last().unwrap();
+        // P control of an integrating plant: no steady error but the friction's band,
+        // ff-corrected; the 979.62-count encoder resolves 6.4 mrad.
+        assert!((last - 3.0).abs() < 0.05, "θ = {last} rad");
+        let tp = get(&out.measured, "tp");
+        assert!(tp > 0.05 && tp < 1.5, "t_peak {tp} s");
+        assert!(out.marks.len() == 2, "{:?}", out.marks);
     }
 
     #[test]
