@@ -145,6 +145,20 @@ enum Discrete {
     Noise(Noise),
 }
 
+/// The signals a node's output depends on at the same instant (direct feedthrough).
+fn feedthrough(n: &Node) -> Vec<usize> {
+    match n {
+        Node::Sum(t) => t.iter().map(|(s, _)| *s).collect(),
+        Node::Gain(i, _)
+        | Node::Saturation { input: i, .. }
+        | Node::DeadZone { input: i, .. }
+        | Node::Quantizer { input: i, .. }
+        | Node::Pwm { input: i, .. } => vec![*i],
+        Node::Tf { input, d, .. } if *d != 0.0 => vec![*input],
+        _ => Vec::new(),
+    }
+}
+
 /// A model compiled for simulation.
 #[derive(Debug, Clone)]
 struct Compiled {
@@ -475,18 +489,7 @@ impl Compiled {
     /// instant (direct feedthrough) comes after the node of that input.
     fn order(nodes: &[(Node, usize)], names: &[String]) -> Result<Vec<usize>> {
         let producer = |signal: usize| nodes.iter().rposition(|(_, s)| *s <= signal);
-        let deps = |n: &Node| -> Vec<usize> {
-            match n {
-                Node::Sum(t) => t.iter().map(|(s, _)| *s).collect(),
-                Node::Gain(i, _)
-                | Node::Saturation { input: i, .. }
-                | Node::DeadZone { input: i, .. }
-                | Node::Quantizer { input: i, .. }
-                | Node::Pwm { input: i, .. } => vec![*i],
-                Node::Tf { input, d, .. } if *d != 0.0 => vec![*input],
-                _ => Vec::new(),
-            }
-        };
+        let deps = feedthrough;
         let mut state = vec![0u8; nodes.len()]; // 0 new, 1 visiting, 2 done
         let mut order = Vec::with_capacity(nodes.len());
         fn visit(
@@ -536,18 +539,7 @@ impl Compiled {
     /// sensor before the controller that reads it). A cycle keeps the blocks' order.
     fn discrete_order(&self) -> Vec<usize> {
         let producer = |signal: usize| self.nodes.iter().rposition(|(_, s)| *s <= signal);
-        let feeds = |n: &Node| -> Vec<usize> {
-            match n {
-                Node::Sum(t) => t.iter().map(|(s, _)| *s).collect(),
-                Node::Gain(i, _)
-                | Node::Saturation { input: i, .. }
-                | Node::DeadZone { input: i, .. }
-                | Node::Quantizer { input: i, .. }
-                | Node::Pwm { input: i, .. } => vec![*i],
-                Node::Tf { input, d, .. } if *d != 0.0 => vec![*input],
-                _ => Vec::new(),
-            }
-        };
+        let feeds = feedthrough;
         let disc: Vec<usize> = (0..self.nodes.len())
             .filter(|&k| {
                 matches!(self.nodes.get(k), Some((Node::Pid { .. } | Node::Sensor { .. }, _)))
