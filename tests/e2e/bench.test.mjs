@@ -219,6 +219,77 @@ test('virtual bench: a slow ramp from rest breaks the shaft loose near the dead 
   await page.close();
 });
 
+test('virtual bench: the form runs a chirp and the position loop', async (t) => {
+  const { page, problems } = await openBench(t);
+  await connectVirtual(page);
+  await arm(page);
+  // The position loop shows Kd with Kp and Ki, in the position loop's units.
+  await page.selectOption(`${FREE} select[name="loop"]`, 'position');
+  assert.equal(await page.isVisible(`${FREE} fieldset[data-loops="position"] input[name="kd"]`), true);
+  assert.equal(await page.isVisible(`${FREE} input[name="kp"]`), true);
+  assert.equal(await page.textContent(`${FREE} [data-gain="kp"]`), 'V/rad');
+  assert.equal(await page.textContent(`${FREE} fieldset[data-signal="step"] [data-unit="signal"]`), 'rad');
+  // A step to 3 rad with Kp = 3, Kd = 0.1 and the dead zone fed forward.
+  const step = `${FREE} fieldset[data-signal="step"]`;
+  await page.fill(`${step} input[name="initial"]`, '0');
+  await page.fill(`${step} input[name="final"]`, '3');
+  await page.fill(`${step} input[name="at"]`, '0.5');
+  await page.fill(`${FREE} input[name="kp"]`, '3');
+  await page.fill(`${FREE} input[name="kd"]`, '0.1');
+  await page.fill(`${FREE} input[name="ff-pos"]`, '0.3');
+  await page.fill(`${FREE} input[name="ff-neg"]`, '0.3');
+  await page.fill(`${FREE} fieldset[data-common] input[name="duration"]`, '3');
+  await page.selectOption(`${FREE} select[name="analysis"]`, 'step-info');
+  await runFree(page);
+  const status = await page.textContent(`${FREE} .lb-experiment-status`);
+  t.diagnostic(`position step: ${status}`);
+  assert.match(status, /t_peak = [0-9.]+/);
+  // The CSV's count column: the shaft turned about 3 rad (979.62 counts a turn).
+  let rows = csvRows((await download(page, () => page.click(`${FREE} [data-format="csv"]`))).bytes, 500);
+  const turned = ((Number(rows[rows.length - 1][2]) - Number(rows[0][2])) * 2 * Math.PI) / 979.62;
+  t.diagnostic(`position step: turned ${turned} rad`);
+  assert.ok(Math.abs(turned - 3) < 0.1, `turned ${turned} rad`);
+
+  // A chirp of 7 V from 2 to 40 rad/s over 6 s, a second of rest after it, fitted K/(τs + 1).
+  await page.selectOption(`${FREE} select[name="loop"]`, 'open');
+  assert.equal(await page.isVisible(`${FREE} input[name="kd"]`), false);
+  await page.selectOption(`${FREE} select[name="signal"]`, 'chirp');
+  await page.selectOption(`${FREE} select[name="analysis"]`, 'chirp');
+  const chirp = `${FREE} fieldset[data-signal="chirp"]`;
+  assert.equal(await page.isVisible(chirp), true);
+  await page.fill(`${chirp} input[name="amplitude"]`, '7');
+  await page.fill(`${chirp} input[name="omega"]`, '2');
+  await page.fill(`${chirp} input[name="omega-end"]`, '40');
+  await page.fill(`${chirp} input[name="chirp-time"]`, '8');
+  await page.fill(`${FREE} fieldset[data-common] input[name="duration"]`, '7');
+  await page.click(`${FREE} .lb-experiment-run`);
+  await page.waitForSelector(`${FREE} .lb-experiment-status[data-state="refused"]`);
+  assert.match(await page.textContent(`${FREE} .lb-experiment-status`), /cannot be longer than the run/);
+  await page.fill(`${chirp} input[name="chirp-time"]`, '6');
+  await runFree(page);
+  const k = await measured(page, 'K_bench');
+  const tau = await measured(page, 'tau_bench');
+  const points = await page.$$eval(`${FREE} .lb-sweep-rows tbody tr`, (trs) =>
+    trs.map((tr) => [Number(tr.dataset.w), Number(tr.dataset.gainDb), Number(tr.dataset.phaseDeg)]));
+  t.diagnostic(`chirp: K = ${k}, τ = ${tau}, ${points.length} points`);
+  assert.ok(points.length >= 8, `${points.length} points`);
+  assert.ok(points.every(([w]) => w >= 2 && w <= 40), 'every point lies inside the band');
+  assert.ok(Math.abs(k - K) < 0.1 * K, `K = ${k}`);
+  assert.ok(Math.abs(tau - TAU) < 0.1 * TAU, `τ = ${tau}`);
+  // Each point near the model through the 0.05 s velocity filter.
+  for (const [w, db, ph] of points) {
+    const mag = K / Math.hypot(1, w * TAU) / Math.hypot(1, w * 0.05);
+    const phase = -(Math.atan(w * TAU) + Math.atan(w * 0.05)) * 180 / Math.PI;
+    assert.ok(Math.abs(db - 20 * Math.log10(mag)) < 1, `${w} rad/s: ${db} dB`);
+    assert.ok(Math.abs(ph - phase) < 8, `${w} rad/s: ${ph}°`);
+  }
+  assert.ok((await page.locator(`${FREE} .lb-experiment-bode canvas`).count()) >= 2);
+  rows = csvRows((await download(page, () => page.click(`${FREE} [data-format="csv"]`))).bytes, 1000);
+  assert.ok(rows.length > 1000);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 // ---------------------------------------------------------------------------------------------
 // A fake Web Serial port. This function runs inside the page (page.addInitScript), so it is
 // self-contained (with `{ granted: true }`, the browser already allows the page one port): a small device speaking docs/protocol.md (COBS, CRC-16/CCITT-FALSE,

@@ -99,13 +99,37 @@ pub struct SweepFit {
     pub filter_s: f64,
 }
 
-/// A sweep on Bode axes: the gain (dB) and the phase (°) of each measured row as points, over
+/// One measured point of a frequency response as a Bode chart draws it: a sweep's row (a sine
+/// fitted at one frequency) or a point a chirp's estimate gave.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrfRow {
+    /// Frequency, rad/s.
+    pub w_rad_s: f64,
+    /// Gain, dB.
+    pub gain_db: f64,
+    /// Phase, degrees (unwrapped across the rows by the chart).
+    pub phase_deg: f64,
+}
+
+impl From<&FreqPoint> for FrfRow {
+    fn from(p: &FreqPoint) -> FrfRow {
+        FrfRow { w_rad_s: p.w_rad_s, gain_db: p.gain_db, phase_deg: p.phase_deg }
+    }
+}
+
+impl From<&sim_core::ident::FrfPoint> for FrfRow {
+    fn from(p: &sim_core::ident::FrfPoint) -> FrfRow {
+        FrfRow { w_rad_s: p.w_rad_s, gain_db: p.gain_db, phase_deg: p.phase_deg }
+    }
+}
+
+/// A sweep (or a chirp's points) on Bode axes: the gain (dB) and the phase (°) of each measured row as points, over
 /// the fitted `K/(τs + 1)` seen through the measurement filter `1/(T_f s + 1)` (what the rows
 /// measure) and the fitted plant alone (dashed), with the cutoff `1/τ` marked.
 ///
 /// # Errors
 /// No rows, or a fit that sim-core cannot evaluate (a non-positive τ), in words for a student.
-pub fn sweep_charts(rows: &[FreqPoint], fit: Option<SweepFit>) -> Result<[Chart; 2], String> {
+pub fn sweep_charts(rows: &[FrfRow], fit: Option<SweepFit>) -> Result<[Chart; 2], String> {
     if rows.is_empty() {
         return Err("the sweep has no measured frequencies".into());
     }
@@ -165,33 +189,12 @@ mod tests {
     use sim_core::Complex64;
 
     /// Rows as a perfect sweep of K/(τs + 1)·1/(T_f s + 1) would measure them.
-    fn rows(k: f64, tau: f64, tf_s: f64, ws: &[f64]) -> Vec<FreqPoint> {
+    fn rows(k: f64, tau: f64, tf_s: f64, ws: &[f64]) -> Vec<FrfRow> {
         ws.iter()
             .map(|&w| {
                 let s = Complex64::new(0.0, w);
                 let h = k / ((s * tau + 1.0) * (s * tf_s + 1.0));
-                let fit = sim_core::ident::SineFit {
-                    w_rad_s: w,
-                    amplitude: 1.0,
-                    phase_rad: 0.0,
-                    offset: 0.0,
-                    residual_rms: 0.0,
-                    t_start: 0.0,
-                    t_end: 1.0,
-                    samples: 100,
-                };
-                FreqPoint {
-                    w_rad_s: w,
-                    amp_in: 7.0,
-                    amp_out: 7.0 * h.norm(),
-                    max_out: 7.0 * h.norm(),
-                    gain: h.norm(),
-                    gain_db: 20.0 * h.norm().log10(),
-                    phase_deg: h.arg().to_degrees(),
-                    delay_s: -h.arg() / w,
-                    input: fit,
-                    output: fit,
-                }
+                FrfRow::from(&sim_core::ident::FrfPoint::new(w, h))
             })
             .collect()
     }

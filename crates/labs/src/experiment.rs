@@ -50,17 +50,21 @@ pub enum SignalShape {
     Ramp,
     /// Sines of `amplitude` at each of `frequencies` (rad/s), `per_frequency` seconds each.
     Sweep,
+    /// A sine of `amplitude` whose frequency rises linearly from `omega` to `omega-end` (rad/s)
+    /// over `chirp-time` seconds, then 0 (the rest of the run lets the response die out).
+    Chirp,
 }
 
 impl SignalShape {
     /// Every shape, in the order of the format's documentation.
-    pub const ALL: [SignalShape; 6] = [
+    pub const ALL: [SignalShape; 7] = [
         SignalShape::Constant,
         SignalShape::Step,
         SignalShape::Sine,
         SignalShape::Square,
         SignalShape::Ramp,
         SignalShape::Sweep,
+        SignalShape::Chirp,
     ];
 
     /// The shape's name in a block.
@@ -72,6 +76,7 @@ impl SignalShape {
             SignalShape::Square => "square",
             SignalShape::Ramp => "ramp",
             SignalShape::Sweep => "sweep",
+            SignalShape::Chirp => "chirp",
         }
     }
 
@@ -89,6 +94,7 @@ impl SignalShape {
             SignalShape::Square => &["amplitude", "period", "width", "delay"],
             SignalShape::Ramp => &["start", "rate", "end"],
             SignalShape::Sweep => &["amplitude", "frequencies", "per-frequency"],
+            SignalShape::Chirp => &["amplitude", "omega", "omega-end", "chirp-time"],
         }
     }
 }
@@ -110,6 +116,10 @@ pub enum Analysis {
     /// A phasor per frequency and the first-order fit through the velocity filter: outputs
     /// `K`, `tau`, `w_cutoff`.
     Sweep,
+    /// The frequency response estimated from a chirp (the ratio of the output's and the
+    /// input's Fourier transforms at frequencies inside its band) and the first-order fit
+    /// through the velocity filter: outputs `K`, `tau`, `w_cutoff`.
+    Chirp,
     /// The mean error at the end of each plateau of a pulse train: output `e_ss`.
     SteadyError,
     /// Peak and settling time of the response to the first rise of the reference (a pulse
@@ -119,13 +129,14 @@ pub enum Analysis {
 
 impl Analysis {
     /// Every analysis, in the order of the format's documentation.
-    pub const ALL: [Analysis; 8] = [
+    pub const ALL: [Analysis; 9] = [
         Analysis::None,
         Analysis::Extremes,
         Analysis::Breakaway,
         Analysis::StepFit,
         Analysis::Sine,
         Analysis::Sweep,
+        Analysis::Chirp,
         Analysis::SteadyError,
         Analysis::StepInfo,
     ];
@@ -144,6 +155,7 @@ impl Analysis {
             Analysis::StepFit => "first-order fit K, τ (step)",
             Analysis::Sine => "gain and phase (sine)",
             Analysis::Sweep => "first-order fit of a sweep",
+            Analysis::Chirp => "first-order fit of a chirp",
             Analysis::SteadyError => "steady-state error (pulses, step)",
             Analysis::StepInfo => "peak time, settling, overshoot (step, pulses)",
         }
@@ -158,6 +170,7 @@ impl Analysis {
             Analysis::StepFit => "step-fit",
             Analysis::Sine => "sine",
             Analysis::Sweep => "sweep",
+            Analysis::Chirp => "chirp",
             Analysis::SteadyError => "steady-error",
             Analysis::StepInfo => "step-info",
         }
@@ -171,7 +184,7 @@ impl Analysis {
             Analysis::Breakaway => &["u_breakaway"],
             Analysis::StepFit => &["K", "tau", "y0"],
             Analysis::Sine => &["gain", "phase_deg"],
-            Analysis::Sweep => &["K", "tau", "w_cutoff"],
+            Analysis::Sweep | Analysis::Chirp => &["K", "tau", "w_cutoff"],
             Analysis::SteadyError => &["e_ss"],
             Analysis::StepInfo => &["t_peak", "t_settle", "overshoot_pct"],
         }
@@ -186,6 +199,7 @@ impl Analysis {
             Analysis::StepFit => &[S::Step],
             Analysis::Sine => &[S::Sine],
             Analysis::Sweep => &[S::Sweep],
+            Analysis::Chirp => &[S::Chirp],
             Analysis::SteadyError => &[S::Square, S::Step],
             Analysis::StepInfo => &[S::Step, S::Square],
         }
@@ -245,9 +259,15 @@ pub struct ExperimentSpec {
     /// Sine: the offset (0 when omitted).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub offset: Option<Scalar>,
-    /// Sine: the frequency, rad/s (changeable while running).
+    /// Sine: the frequency, rad/s (changeable while running); chirp: the frequency it starts at.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub omega: Option<Scalar>,
+    /// Chirp: the frequency it ends at, rad/s.
+    #[serde(default, rename = "omega-end", skip_serializing_if = "Option::is_none")]
+    pub omega_end: Option<Scalar>,
+    /// Chirp: how long the frequency takes to rise, s (at most the run's `duration`).
+    #[serde(default, rename = "chirp-time", skip_serializing_if = "Option::is_none")]
+    pub chirp_time: Option<Scalar>,
     /// Square: the period, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub period: Option<Scalar>,
@@ -341,7 +361,7 @@ impl ExperimentSpec {
 
     /// The signal fields that are set, by their block names.
     pub fn signal_fields(&self) -> Vec<&'static str> {
-        let all: [(&str, bool); 14] = [
+        let all: [(&str, bool); 16] = [
             ("level", self.level.is_some()),
             ("initial", self.initial.is_some()),
             ("final", self.final_value.is_some()),
@@ -349,6 +369,8 @@ impl ExperimentSpec {
             ("amplitude", self.amplitude.is_some()),
             ("offset", self.offset.is_some()),
             ("omega", self.omega.is_some()),
+            ("omega-end", self.omega_end.is_some()),
+            ("chirp-time", self.chirp_time.is_some()),
             ("period", self.period.is_some()),
             ("width", self.width.is_some()),
             ("delay", self.delay.is_some()),
@@ -401,7 +423,29 @@ impl ExperimentSpec {
         if self.signal != SignalShape::Sweep && self.duration.is_none() {
             return err("needs a `duration` (seconds to record)".into());
         }
-        for (name, v) in [("duration", &self.duration), ("per-frequency", &self.per_frequency)] {
+        if self.signal == SignalShape::Chirp {
+            if let (Some(Scalar::Number(a)), Some(Scalar::Number(b))) =
+                (&self.omega, &self.omega_end)
+                && !(*a >= 0.0 && b > a)
+            {
+                return err(
+                    "a chirp's `omega-end` must be above its `omega` (rad/s, from 0 up)".into()
+                );
+            }
+            if let (Some(Scalar::Number(c)), Some(Scalar::Number(d))) =
+                (&self.chirp_time, &self.duration)
+                && c > d
+            {
+                return err(
+                    "a chirp's `chirp-time` cannot be longer than the run's `duration`".into()
+                );
+            }
+        }
+        for (name, v) in [
+            ("duration", &self.duration),
+            ("per-frequency", &self.per_frequency),
+            ("chirp-time", &self.chirp_time),
+        ] {
             if let Some(Scalar::Number(x)) = v
                 && !(x.is_finite() && *x > 0.0)
             {

@@ -17,8 +17,32 @@ use crate::{
 /// The form's fields common to every signal, in the order shown.
 pub const COMMON_FIELDS: [&str; 3] = ["ff-pos", "ff-neg", "duration"];
 
-/// The velocity loop's fields.
+/// The closed loops' fields (velocity and position).
 pub const GAIN_FIELDS: [&str; 2] = ["kp", "ki"];
+
+/// The position loop's own field.
+pub const POSITION_FIELDS: [&str; 1] = ["kd"];
+
+/// The controller fields the form shows for `loop_kind`.
+pub fn gain_fields(loop_kind: LoopKind) -> &'static [&'static str] {
+    match loop_kind {
+        LoopKind::Open => &[],
+        LoopKind::Velocity => &GAIN_FIELDS,
+        LoopKind::Position => &["kp", "ki", "kd"],
+    }
+}
+
+/// The unit of a gain in `loop_kind` (the controller's output is volts; its input the speed
+/// error in rad/s, or the angle error in rad).
+pub fn gain_unit(field: &str, loop_kind: LoopKind) -> &'static str {
+    match (loop_kind, field) {
+        (LoopKind::Position, "kp") => "V/rad",
+        (LoopKind::Position, "ki") => "V/(rad·s)",
+        (LoopKind::Position, "kd") | (_, "kp") => "V·s/rad",
+        (_, "ki") => "V/rad",
+        _ => "",
+    }
+}
 
 /// The fields the form shows for `shape`: those it needs and the optional ones.
 pub fn shape_fields(shape: SignalShape) -> &'static [&'static str] {
@@ -29,6 +53,7 @@ pub fn shape_fields(shape: SignalShape) -> &'static [&'static str] {
         SignalShape::Square => &["amplitude", "period", "width", "delay"],
         SignalShape::Ramp => &["start", "rate", "end", "at"],
         SignalShape::Sweep => &["amplitude", "frequencies", "per-frequency"],
+        SignalShape::Chirp => &["amplitude", "omega", "omega-end", "chirp-time"],
     }
 }
 
@@ -42,6 +67,8 @@ pub fn field_label(field: &str) -> (&'static str, FieldUnit) {
         "at" => ("at t =", FieldUnit::Seconds),
         "amplitude" => ("amplitude", FieldUnit::Signal),
         "omega" => ("ω", FieldUnit::Text("rad/s")),
+        "omega-end" => ("rising to ω =", FieldUnit::Text("rad/s")),
+        "chirp-time" => ("over", FieldUnit::Seconds),
         "offset" => ("offset", FieldUnit::Signal),
         "period" => ("period", FieldUnit::Seconds),
         "width" => ("pulse width", FieldUnit::Seconds),
@@ -51,8 +78,9 @@ pub fn field_label(field: &str) -> (&'static str, FieldUnit) {
         "end" => ("to", FieldUnit::Signal),
         "frequencies" => ("frequencies", FieldUnit::Text("rad/s, separated by commas")),
         "per-frequency" => ("at each frequency", FieldUnit::Seconds),
-        "kp" => ("Kp", FieldUnit::Text("V·s/rad")),
-        "ki" => ("Ki", FieldUnit::Text("V/rad")),
+        "kp" => ("Kp", FieldUnit::Gain),
+        "ki" => ("Ki", FieldUnit::Gain),
+        "kd" => ("Kd", FieldUnit::Gain),
         "ff-pos" => ("friction feed-forward, forwards", FieldUnit::Text("V")),
         "ff-neg" => ("friction feed-forward, backwards", FieldUnit::Text("V")),
         "duration" => ("record for", FieldUnit::Seconds),
@@ -69,6 +97,8 @@ pub enum FieldUnit {
     SignalPerSecond,
     /// Seconds.
     Seconds,
+    /// A controller gain's, which depends on the loop ([`gain_unit`]).
+    Gain,
     /// Written out.
     Text(&'static str),
 }
@@ -92,6 +122,8 @@ pub fn default_value(field: &str) -> &'static str {
         "end" => "1.5",
         "frequencies" => "2, 4, 7, 10, 15, 20, 30",
         "per-frequency" => "3",
+        "omega-end" => "60",
+        "chirp-time" => "4",
         "kp" => "1",
         "ki" => "0",
         "duration" => "5",
@@ -126,6 +158,8 @@ fn slot<'a>(spec: &'a mut ExperimentSpec, field: &str) -> Option<&'a mut Option<
         "at" => &mut spec.at,
         "amplitude" => &mut spec.amplitude,
         "omega" => &mut spec.omega,
+        "omega-end" => &mut spec.omega_end,
+        "chirp-time" => &mut spec.chirp_time,
         "offset" => &mut spec.offset,
         "period" => &mut spec.period,
         "width" => &mut spec.width,
@@ -136,6 +170,7 @@ fn slot<'a>(spec: &'a mut ExperimentSpec, field: &str) -> Option<&'a mut Option<
         "per-frequency" => &mut spec.per_frequency,
         "kp" => &mut spec.kp,
         "ki" => &mut spec.ki,
+        "kd" => &mut spec.kd,
         "ff-pos" => &mut spec.ff_pos,
         "ff-neg" => &mut spec.ff_neg,
         "duration" => &mut spec.duration,
@@ -185,8 +220,8 @@ fn frequencies(text: &str) -> Result<Vec<f64>, String> {
 
 /// The run a filled form asks for: `base` (the block) with the form's loop, signal, numbers,
 /// sample rate and analysis. `form` holds `loop`, `signal`, `analysis`, `sample-rate` (empty:
-/// the device's rate) and the fields of the chosen signal, of the velocity loop when chosen,
-/// and [`COMMON_FIELDS`]. The block's measurements stay where the chosen analysis makes them;
+/// the device's rate) and the fields of the chosen signal, of the chosen loop's controller
+/// ([`gain_fields`]), and [`COMMON_FIELDS`]. The block's measurements stay where the chosen analysis makes them;
 /// every other output of that analysis is reported under its own name.
 ///
 /// # Errors
@@ -200,6 +235,7 @@ pub fn apply(
     let loop_kind = match get("loop").as_str() {
         "open" => LoopKind::Open,
         "velocity" => LoopKind::Velocity,
+        "position" => LoopKind::Position,
         other => return Err(format!("choose a loop (not “{other}”)")),
     };
     let signal = SignalShape::from_name(&get("signal"))
@@ -225,6 +261,8 @@ pub fn apply(
         amplitude: None,
         offset: None,
         omega: None,
+        omega_end: None,
+        chirp_time: None,
         period: None,
         width: None,
         delay: None,
@@ -235,6 +273,8 @@ pub fn apply(
         per_frequency: None,
         kp: None,
         ki: None,
+        kd: None,
+        live_gains: base.live_gains && loop_kind == LoopKind::Velocity,
         ff_pos: None,
         ff_neg: None,
         duration: None,
@@ -243,9 +283,7 @@ pub fn apply(
         ..base.clone()
     };
     let mut fields: Vec<&str> = shape_fields(signal).to_vec();
-    if loop_kind == LoopKind::Velocity {
-        fields.extend(GAIN_FIELDS);
-    }
+    fields.extend(gain_fields(loop_kind));
     fields.extend(COMMON_FIELDS);
     for f in fields {
         if f == "duration" && signal == SignalShape::Sweep {
@@ -295,7 +333,7 @@ pub fn apply(
 
 #[cfg(test)]
 mod tests {
-    #![allow(clippy::unwrap_used)]
+    #![allow(clippy::unwrap_used, clippy::panic)]
     use super::*;
 
     fn block() -> ExperimentSpec {
@@ -376,6 +414,47 @@ mod tests {
         let names: Vec<&str> = s.measurements.iter().map(|m| m.name.as_str()).collect();
         assert_eq!(names, ["K_bench", "tau", "y0"]);
         assert_eq!(s.sample_rate, None);
+    }
+
+    #[test]
+    fn every_loop_and_every_shape_can_be_chosen() {
+        let mut f = form(&[("sample-rate", ""), ("ff-pos", "0"), ("ff-neg", "0")]);
+        for shape in SignalShape::ALL {
+            for field in shape_fields(shape) {
+                f.insert((*field).to_string(), default_value(field).to_string());
+            }
+        }
+        for field in ["kp", "ki", "kd", "duration"] {
+            f.insert(field.to_string(), default_value(field).to_string());
+        }
+        for (lp, kind) in [
+            ("open", LoopKind::Open),
+            ("velocity", LoopKind::Velocity),
+            ("position", LoopKind::Position),
+        ] {
+            for shape in SignalShape::ALL {
+                f.insert("loop".into(), lp.into());
+                f.insert("signal".into(), shape.name().into());
+                f.insert("analysis".into(), "none".into());
+                // The form's starting values make a run of every shape in every loop.
+                let s =
+                    apply(&block(), &f).unwrap_or_else(|e| panic!("{lp} {}: {e}", shape.name()));
+                assert_eq!((s.loop_kind, s.signal), (kind, shape));
+                assert_eq!(s.kd.is_some(), kind == LoopKind::Position);
+            }
+        }
+        f.insert("loop".into(), "position".into());
+        f.insert("signal".into(), "step".into());
+        f.insert("kd".into(), "0,05".into());
+        assert_eq!(apply(&block(), &f).unwrap().kd, Some(Scalar::Number(0.05)));
+        f.insert("signal".into(), "chirp".into());
+        f.insert("analysis".into(), "chirp".into());
+        f.insert("chirp-time".into(), "9".into());
+        let msg = apply(&block(), &f).unwrap_err();
+        assert!(msg.contains("cannot be longer than the run"), "{msg}");
+        f.insert("omega-end".into(), "1".into());
+        f.insert("chirp-time".into(), "4".into());
+        assert!(apply(&block(), &f).unwrap_err().contains("must be above its `omega`"));
     }
 
     #[test]

@@ -263,11 +263,10 @@ fn render_experiment(
     let (plan, form) = if spec.free_form {
         let p = format!(
             "{} Change anything below before you press Run.",
-            plan(&spec).replacen("Open loop", "It starts as open loop", 1).replacen(
-                "Velocity loop",
-                "It starts as a velocity loop",
-                1
-            )
+            plan(&spec)
+                .replacen("Open loop", "It starts as open loop", 1)
+                .replacen("Velocity loop", "It starts as a velocity loop", 1)
+                .replacen("Position loop", "It starts as a position loop", 1)
         );
         (p, super::form::html(&spec))
     } else {
@@ -329,6 +328,13 @@ fn plan(spec: &ExperimentSpec) -> String {
                 v(&spec.per_frequency)
             )
         }
+        crate::SignalShape::Chirp => format!(
+            "a chirp of amplitude {} {unit}, its frequency rising from {} to {} rad/s over {} s",
+            v(&spec.amplitude),
+            v(&spec.omega),
+            v(&spec.omega_end),
+            v(&spec.chirp_time)
+        ),
     };
     let lp = match spec.loop_kind {
         crate::LoopKind::Open => "Open loop".to_string(),

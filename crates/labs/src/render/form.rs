@@ -15,6 +15,15 @@ fn shape_title(shape: SignalShape) -> &'static str {
         SignalShape::Square => "Pulses (square)",
         SignalShape::Ramp => "Ramp, held at its end",
         SignalShape::Sweep => "Sine sweep",
+        SignalShape::Chirp => "Chirp: amplitude·sin, its frequency rising linearly, then 0",
+    }
+}
+
+fn loop_name(l: LoopKind) -> &'static str {
+    match l {
+        LoopKind::Open => "open",
+        LoopKind::Velocity => "velocity",
+        LoopKind::Position => "position",
     }
 }
 
@@ -38,6 +47,11 @@ fn field(spec: &ExperimentSpec, name: &str) -> String {
             "<span class=\"lb-form-unit\"><span data-unit=\"signal\">{signal_unit}</span>/s</span>"
         ),
         FieldUnit::Seconds => "<span class=\"lb-form-unit\">s</span>".to_string(),
+        FieldUnit::Gain => format!(
+            "<span class=\"lb-form-unit\" data-gain=\"{}\">{}</span>",
+            escape(name),
+            free_form::gain_unit(name, spec.loop_kind)
+        ),
         FieldUnit::Text(t) => format!("<span class=\"lb-form-unit\">{}</span>", escape(t)),
     };
     let wide = if name == "frequencies" { " lb-form-wide" } else { "" };
@@ -69,6 +83,11 @@ pub(super) fn html(spec: &ExperimentSpec) -> String {
         "velocity P/PI loop: the signal is the speed reference (rad/s)",
         spec.loop_kind == LoopKind::Velocity,
     ));
+    s.push_str(&option(
+        "position",
+        "position PID loop: the signal is the angle reference (rad)",
+        spec.loop_kind == LoopKind::Position,
+    ));
     s.push_str("</select></label><label class=\"lb-form-field\"><span>Signal</span> <select name=\"signal\">");
     for shape in SignalShape::ALL {
         s.push_str(&option(shape.name(), shape.name(), shape == spec.signal));
@@ -86,16 +105,24 @@ pub(super) fn html(spec: &ExperimentSpec) -> String {
         }
         s.push_str("</fieldset>");
     }
-    let hidden = if spec.loop_kind == LoopKind::Velocity { "" } else { " hidden" };
-    s.push_str(&format!(
-        "<fieldset class=\"lb-form-group\" data-loop=\"velocity\"{hidden}><legend>Controller</legend>"
-    ));
-    for f in free_form::GAIN_FIELDS {
-        s.push_str(&field(spec, f));
+    // Kp and Ki in both closed loops, Kd in the position loop; the page shows the group of the
+    // chosen loop, and `data-loops` names the loops a group belongs to.
+    let groups: [(&str, &str, &[&str]); 2] = [
+        ("velocity position", "Controller", &free_form::GAIN_FIELDS),
+        ("position", "Derivative action", &free_form::POSITION_FIELDS),
+    ];
+    for (loops, legend, fields) in groups {
+        let shown = loops.split(' ').any(|l| l == loop_name(spec.loop_kind));
+        let hidden = if shown { "" } else { " hidden" };
+        s.push_str(&format!(
+            "<fieldset class=\"lb-form-group\" data-loops=\"{loops}\"{hidden}><legend>{legend}</legend>"
+        ));
+        for f in fields {
+            s.push_str(&field(spec, f));
+        }
+        s.push_str("</fieldset>");
     }
-    s.push_str(
-        "</fieldset><fieldset class=\"lb-form-group\" data-common=\"\"><legend>Run</legend>",
-    );
+    s.push_str("<fieldset class=\"lb-form-group\" data-common=\"\"><legend>Run</legend>");
     for f in free_form::COMMON_FIELDS {
         s.push_str(&field(spec, f));
     }

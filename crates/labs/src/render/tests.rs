@@ -325,7 +325,13 @@ fn a_free_form_block_renders_its_form_with_the_blocks_values() {
             format!("<fieldset class=\"lb-form-group\" data-signal=\"{}\"{hidden}>", shape.name());
         assert!(form.contains(&tag), "{tag}");
     }
-    assert!(form.contains("data-loop=\"velocity\" hidden>"));
+    assert!(form.contains("data-loops=\"velocity position\" hidden><legend>Controller"));
+    assert!(form.contains("data-loops=\"position\" hidden><legend>Derivative action"));
+    assert!(form.contains("<option value=\"position\">position PID loop"));
+    assert!(form.contains(
+        "name=\"kd\" value=\"0\"> <span class=\"lb-form-unit\" data-gain=\"kd\">V·s/rad"
+    ));
+    assert!(form.contains("name=\"omega-end\" value=\"60\""));
     // The block's values, including an expression and another shape's starting value.
     assert!(form.contains("name=\"final\" value=\"7\""));
     assert!(form.contains("name=\"ff-pos\" value=\"V_dead\""));

@@ -47,6 +47,7 @@
 //! can be fitted without typing its step time.
 
 mod breakaway;
+mod etfe;
 mod first_order;
 mod frf;
 mod frf_tf;
@@ -55,6 +56,7 @@ mod sine;
 mod step;
 
 pub use breakaway::{Breakaway, BreakawayOptions, find_breakaway};
+pub use etfe::{FrfPoint, chirp_frequencies, etfe};
 pub use first_order::{FirstOrderFit, FirstOrderGuess, StepData, StepFitOptions, fit_first_order};
 pub use frf::{FrfFit, FrfFitOptions, FrfGuess, fit_first_order_frf, frd_points};
 pub use frf_tf::{TfFit, fit_tf_frf};

@@ -19,6 +19,9 @@ pub enum Shape {
     Square { amplitude: f32, period_s: f32, width_s: f32, delay_s: f32 },
     /// From `start` at `rate_per_s` from `t_start_s` on, until `end`, then held.
     Ramp { start: f32, rate_per_s: f32, t_start_s: f32, end: f32 },
+    /// `amplitude·sin` with the frequency rising linearly from `w0_rad_s` to `w1_rad_s` over
+    /// `chirp_s`, then 0.
+    Chirp { amplitude: f32, w0_rad_s: f32, w1_rad_s: f32, chirp_s: f32 },
 }
 
 /// One experiment: a loop, its reference, the gains and the friction feed-forward.
@@ -69,6 +72,9 @@ impl Experiment {
             Shape::Ramp { start, rate_per_s, t_start_s, end } => {
                 format!("ramp {start} → {end} {unit} at {rate_per_s} {unit}/s from {t_start_s} s")
             }
+            Shape::Chirp { amplitude, w0_rad_s, w1_rad_s, chirp_s } => format!(
+                "chirp of {amplitude} {unit}, {w0_rad_s} → {w1_rad_s} rad/s over {chirp_s} s"
+            ),
         };
         let lp = match self.loop_kind {
             LoopKind::Velocity => format!("velocity loop, Kp = {}, Ki = {}", self.kp, self.ki),
@@ -113,6 +119,12 @@ impl Experiment {
             Shape::Ramp { start, rate_per_s, t_start_s, end } => {
                 Signal::Ramp { start, rate_per_s, t_start_s, end }
             }
+            Shape::Chirp { amplitude, w0_rad_s, w1_rad_s, chirp_s } => Signal::Chirp {
+                amplitude,
+                f0_hz: w0_rad_s / std::f32::consts::TAU,
+                f1_hz: w1_rad_s / std::f32::consts::TAU,
+                duration_s: chirp_s,
+            },
         }
     }
 
@@ -177,6 +189,20 @@ impl Experiment {
                 }
                 if let Err((reason, _)) = signal.check(bound, hello.rate_hz) {
                     return Err(format!("the device would refuse this ramp ({reason:?})"));
+                }
+            }
+            Shape::Chirp { w0_rad_s, w1_rad_s, chirp_s, .. } => {
+                let nyquist = std::f32::consts::PI * f32::from(hello.rate_hz);
+                if !(0.0 <= w0_rad_s && w0_rad_s < w1_rad_s && w1_rad_s < nyquist) {
+                    return Err(format!(
+                        "the chirp must rise from 0 rad/s or more to below {nyquist:.0} rad/s (half the loop's sample rate)"
+                    ));
+                }
+                if chirp_s <= 0.0 {
+                    return Err("the chirp must last longer than 0 s".into());
+                }
+                if let Err((reason, _)) = signal.check(bound, hello.rate_hz) {
+                    return Err(format!("the device would refuse this chirp ({reason:?})"));
                 }
             }
             _ => {}

@@ -81,6 +81,13 @@ pub fn signal(shape: Shape) -> Signal {
             t_start_s: f(t_start_s),
             end: f(end),
         },
+        // What the device runs: the frequencies in Hz, as the protocol carries them.
+        Shape::Chirp { amplitude, w0_rad_s, w1_rad_s, chirp_s } => Signal::Chirp {
+            amplitude: f(amplitude),
+            f0_hz: f(w0_rad_s / std::f32::consts::TAU),
+            f1_hz: f(w1_rad_s / std::f32::consts::TAU),
+            duration_s: f(chirp_s),
+        },
     }
 }
 
@@ -207,7 +214,8 @@ pub struct JournalMeta {
 }
 
 /// An experiment as numbers: loop (0 open, 1 velocity, 2 position), shape (0 constant, 1 step,
-/// 2 sine, 3 square, 4 ramp), four shape parameters, kp, ki, the two feed-forwards.
+/// 2 sine, 3 square, 4 ramp, 5 chirp), four shape parameters, kp, ki, the two feed-forwards,
+/// kd.
 pub fn encode_experiment(e: &Experiment) -> Vec<f64> {
     let (kind, p): (f64, [f32; 4]) = match e.shape {
         Shape::Constant { level } => (0.0, [level, 0.0, 0.0, 0.0]),
@@ -220,6 +228,9 @@ pub fn encode_experiment(e: &Experiment) -> Vec<f64> {
         }
         Shape::Ramp { start, rate_per_s, t_start_s, end } => {
             (4.0, [start, rate_per_s, t_start_s, end])
+        }
+        Shape::Chirp { amplitude, w0_rad_s, w1_rad_s, chirp_s } => {
+            (5.0, [amplitude, w0_rad_s, w1_rad_s, chirp_s])
         }
     };
     let lp = match e.loop_kind {
@@ -255,6 +266,7 @@ pub fn decode_experiment(v: &[f64]) -> Option<Experiment> {
         2 => Shape::Sine { amplitude: f(a), w_rad_s: f(b), offset: f(c) },
         3 => Shape::Square { amplitude: f(a), period_s: f(b), width_s: f(c), delay_s: f(d) },
         4 => Shape::Ramp { start: f(a), rate_per_s: f(b), t_start_s: f(c), end: f(d) },
+        5 => Shape::Chirp { amplitude: f(a), w0_rad_s: f(b), w1_rad_s: f(c), chirp_s: f(d) },
         _ => return None,
     };
     Some(Experiment {
@@ -363,6 +375,15 @@ mod tests {
             Experiment::STEP_0_7,
             Experiment {
                 shape: Shape::Ramp { start: 0.0, rate_per_s: -0.1, t_start_s: 0.5, end: -1.0 },
+                ..Experiment::STEP_0_7
+            },
+            Experiment {
+                shape: Shape::Chirp {
+                    amplitude: 5.0,
+                    w0_rad_s: 1.0,
+                    w1_rad_s: 60.0,
+                    chirp_s: 20.0,
+                },
                 ..Experiment::STEP_0_7
             },
         ] {

@@ -681,16 +681,26 @@ fn show_form_fields(form: &Element) -> Res<()> {
             .unwrap_or_default()
     };
     let signal = value("signal");
-    let velocity = value("loop") == "velocity";
+    let lp = value("loop");
+    let kind = match lp.as_str() {
+        "velocity" => loopbook_labs::LoopKind::Velocity,
+        "position" => loopbook_labs::LoopKind::Position,
+        _ => loopbook_labs::LoopKind::Open,
+    };
     for fs in dom::query_all(form, "fieldset[data-signal]")? {
         let mine = fs.get_attribute("data-signal").is_some_and(|s| s == signal);
         dom::set_hidden(&fs, !mine)?;
     }
-    for fs in dom::query_all(form, "fieldset[data-loop=\"velocity\"]")? {
-        dom::set_hidden(&fs, !velocity)?;
+    for fs in dom::query_all(form, "fieldset[data-loops]")? {
+        let mine = fs.get_attribute("data-loops").is_some_and(|l| l.split(' ').any(|x| x == lp));
+        dom::set_hidden(&fs, !mine)?;
     }
     for u in dom::query_all(form, "[data-unit=\"signal\"]")? {
-        u.set_text_content(Some(if velocity { "rad/s" } else { "V" }));
+        u.set_text_content(Some(kind.unit()));
+    }
+    for u in dom::query_all(form, "[data-gain]")? {
+        let gain = u.get_attribute("data-gain").unwrap_or_default();
+        u.set_text_content(Some(loopbook_labs::free_form::gain_unit(&gain, kind)));
     }
     Ok(())
 }
@@ -716,12 +726,18 @@ fn read_form(form: &Element) -> Res<std::collections::BTreeMap<String, String>> 
         }
     }
     let signal = fields.get("signal").cloned().unwrap_or_default();
-    let mut groups = vec![
+    let groups = [
         format!("fieldset[data-signal=\"{signal}\"] input"),
-        "fieldset[data-common] input".into(),
+        "fieldset[data-common] input".to_string(),
     ];
-    if fields.get("loop").is_some_and(|l| l == "velocity") {
-        groups.push("fieldset[data-loop=\"velocity\"] input".into());
+    let lp = fields.get("loop").cloned().unwrap_or_default();
+    for fs in dom::query_all(form, "fieldset[data-loops]")? {
+        if fs.get_attribute("data-loops").is_some_and(|l| l.split(' ').any(|x| x == lp)) {
+            for i in dom::query_all(&fs, "input")? {
+                let input = dom::input(&i)?;
+                fields.insert(input.name(), input.value());
+            }
+        }
     }
     for g in groups {
         for i in dom::query_all(form, &g)? {
@@ -1171,10 +1187,20 @@ impl LabBench {
     }
 
     /// A sweep's rows as the handout tables them (frequency, input amplitude, largest speed,
-    /// delay, gain, gain in dB, phase), and drawn on Bode axes over the fitted model.
+    /// delay, gain, gain in dB, phase), or a chirp's estimated points, drawn on Bode axes over
+    /// the fitted model.
     fn show_sweep(&mut self, i: usize) -> Res<()> {
         let Some(e) = self.experiments.get_mut(i) else { return Ok(()) };
-        let Some(out) = e.outcome.as_ref().filter(|o| !o.rows.is_empty()) else { return Ok(()) };
+        let Some(out) = e.outcome.as_ref() else { return Ok(()) };
+        let points = out.bode_rows();
+        // A free-form block's earlier sweep or chirp is hidden when this run has neither.
+        let wrap = e.sweep.as_ref().and_then(|(table, _)| table.parent_element());
+        if let Some(w) = &wrap {
+            dom::set_hidden(w, points.is_empty())?;
+        }
+        if points.is_empty() {
+            return Ok(());
+        }
         if e.sweep.is_none() {
             let wrap = dom::el("div", "lb-experiment-sweep")?;
             let table = dom::el("div", "lb-freq-table")?;
@@ -1188,42 +1214,35 @@ impl LabBench {
             e.sweep = Some((table, [mag, phase]));
         }
         let Some((table, [mag, phase])) = e.sweep.as_ref() else { return Ok(()) };
-        let head = [
-            "ω (rad/s)",
-            "input amplitude (V)",
-            "largest speed (rad/s)",
-            "delay (s)",
-            "gain (rad/s per V)",
-            "gain (dB)",
-            "phase (°)",
-        ];
-        let mut html = String::from(
-            "<table class=\"lb-table lb-sweep-rows\"><caption>The sweep, one row per frequency</caption><thead><tr>",
+        let (head, rows) = out.freq_table();
+        let caption = if out.rows.is_empty() {
+            "The chirp's frequency response, estimated at these frequencies"
+        } else {
+            "The sweep, one row per frequency"
+        };
+        let mut html = format!(
+            "<table class=\"lb-table lb-sweep-rows\"><caption>{caption}</caption><thead><tr>"
         );
         for h in head {
             html.push_str(&format!("<th scope=\"col\">{h}</th>"));
         }
         html.push_str("</tr></thead><tbody>");
-        let mut phases: Vec<f64> = out.rows.iter().map(|p| p.phase_deg).collect();
-        sim_core::ident::unwrap_phase_deg(&mut phases);
-        for (p, ph) in out.rows.iter().zip(phases) {
+        for (p, cells) in points.iter().zip(&rows) {
             html.push_str(&format!(
-                "<tr data-w=\"{}\" data-gain-db=\"{}\" data-phase-deg=\"{}\"><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                "<tr data-w=\"{}\" data-gain-db=\"{}\" data-phase-deg=\"{}\">",
                 p.w_rad_s,
                 p.gain_db,
-                ph,
-                num(p.w_rad_s, 3),
-                num(p.amp_in, 3),
-                num(p.max_out, 3),
-                num(p.delay_s, 3),
-                num(p.gain, 3),
-                num(p.gain_db, 3),
-                num(ph, 3)
+                // The unwrapped phase: the last column of a sweep's row, the fourth of a chirp's.
+                cells.get(if out.rows.is_empty() { 3 } else { 6 }).copied().unwrap_or(p.phase_deg),
             ));
+            for c in cells {
+                html.push_str(&format!("<td>{}</td>", num(*c, 3)));
+            }
+            html.push_str("</tr>");
         }
         html.push_str("</tbody></table>");
         table.set_inner_html(&html);
-        match loopbook_figures::recording::sweep_charts(&out.rows, out.sweep_fit) {
+        match loopbook_figures::recording::sweep_charts(&points, out.sweep_fit) {
             Ok([m, p]) => {
                 ChartView::set_chart(mag, m);
                 ChartView::set_chart(phase, p);

@@ -207,6 +207,7 @@ pub fn check(
         SignalShape::Sine | SignalShape::Sweep => "sine",
         SignalShape::Square => "square",
         SignalShape::Ramp => "ramp",
+        SignalShape::Chirp => "chirp",
     };
     match (&meta.signal, expected_signal(spec, values)) {
         (None, _) => notes.push(format!(
@@ -269,6 +270,7 @@ fn segments(spec: &ExperimentSpec, values: &Env, rec: &Recording, total_s: f64) 
             t0_s: starts.get(k).copied().unwrap_or(total_s),
             t1_s: starts.get(k + 1).copied().unwrap_or(total_s),
             omega: run.omega,
+            band: run.band(),
         })
         .collect()
 }

@@ -33,18 +33,86 @@ pub struct Run {
     pub omega: Option<f64>,
 }
 
+impl Run {
+    /// The band a chirp sweeps, rad/s.
+    pub fn band(&self) -> Option<(f64, f64)> {
+        match self.experiment.shape {
+            Shape::Chirp { w0_rad_s, w1_rad_s, .. } => {
+                Some((f64::from(w0_rad_s), f64::from(w1_rad_s)))
+            }
+            _ => None,
+        }
+    }
+}
+
 /// What an analysis found: the block's measurements and, for a sweep, the table's rows.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Outcome {
     pub measured: Vec<Measured>,
     /// One row per frequency of a sweep (the handout's table), in the order run.
     pub rows: Vec<sim_core::ident::FreqPoint>,
+    /// A chirp's estimated frequency response, one point per analysed frequency.
+    pub chirp_points: Vec<sim_core::ident::FrfPoint>,
     /// Every output of the analysis by its name, measured or not (the result table).
     pub outputs: Vec<(&'static str, f64)>,
     /// A sweep's fitted first-order model, for its Bode figure.
     pub sweep_fit: Option<SweepFit>,
     /// What the analysis marks on the recording (the peak, the settling instant).
     pub marks: Vec<Mark>,
+}
+
+impl Outcome {
+    /// The measured frequency response as Bode charts draw it: a sweep's rows, or a chirp's
+    /// points.
+    pub fn bode_rows(&self) -> Vec<loopbook_figures::recording::FrfRow> {
+        if self.rows.is_empty() {
+            self.chirp_points.iter().map(Into::into).collect()
+        } else {
+            self.rows.iter().map(Into::into).collect()
+        }
+    }
+
+    /// The frequency-response table: its column headings and its rows of numbers (the phase
+    /// unwrapped across the rows), a sweep's as the handout tables them, a chirp's estimate
+    /// with what it gives (frequency, gain, phase, delay). Empty without either.
+    pub fn freq_table(&self) -> (&'static [&'static str], Vec<Vec<f64>>) {
+        let unwrapped = |mut ph: Vec<f64>| {
+            sim_core::ident::unwrap_phase_deg(&mut ph);
+            ph
+        };
+        if self.rows.is_empty() {
+            let head: &[&str] =
+                &["ω (rad/s)", "gain (rad/s per V)", "gain (dB)", "phase (°)", "delay (s)"];
+            let ph = unwrapped(self.chirp_points.iter().map(|p| p.phase_deg).collect());
+            let rows = self
+                .chirp_points
+                .iter()
+                .zip(ph)
+                .map(|(p, ph)| vec![p.w_rad_s, p.gain, p.gain_db, ph, p.delay_s])
+                .collect();
+            (head, rows)
+        } else {
+            let head: &[&str] = &[
+                "ω (rad/s)",
+                "input amplitude (V)",
+                "largest speed (rad/s)",
+                "delay (s)",
+                "gain (rad/s per V)",
+                "gain (dB)",
+                "phase (°)",
+            ];
+            let ph = unwrapped(self.rows.iter().map(|p| p.phase_deg).collect());
+            let rows = self
+                .rows
+                .iter()
+                .zip(ph)
+                .map(|(p, ph)| {
+                    vec![p.w_rad_s, p.amp_in, p.max_out, p.delay_s, p.gain, p.gain_db, ph]
+                })
+                .collect();
+            (head, rows)
+        }
+    }
 }
 
 /// A measurement made: the block's name for it and its value.
@@ -146,6 +214,15 @@ pub fn plan(spec: &ExperimentSpec, values: &Env) -> Result<Vec<Run>, String> {
             },
             None,
         ),
+        SignalShape::Chirp => one(
+            Shape::Chirp {
+                amplitude: v(&spec.amplitude, "amplitude")?,
+                w0_rad_s: v(&spec.omega, "omega")?,
+                w1_rad_s: v(&spec.omega_end, "omega-end")?,
+                chirp_s: v(&spec.chirp_time, "chirp-time")?,
+            },
+            None,
+        ),
         SignalShape::Sweep => {
             let amplitude = v(&spec.amplitude, "amplitude")?;
             let each = duration(&spec.per_frequency)?;
@@ -183,6 +260,8 @@ pub struct Segment {
     pub t0_s: f64,
     pub t1_s: f64,
     pub omega: Option<f64>,
+    /// A chirp's band, rad/s.
+    pub band: Option<(f64, f64)>,
 }
 
 /// One experiment block on its way through the bench.
@@ -316,6 +395,7 @@ impl Runner {
                 t0_s: t0,
                 t1_s: self.starts.get(i + 1).copied().unwrap_or(recorded_s),
                 omega: run.omega,
+                band: run.band(),
             })
             .collect()
     }
@@ -402,6 +482,7 @@ pub fn analyse(
 ) -> Result<Outcome, String> {
     let (t, r, w) = columns(rec, spec.loop_kind);
     let mut rows = Vec::new();
+    let mut chirp_points = Vec::new();
     let mut sweep_fit = None;
     let mut marks = Vec::new();
     if t.len() < 10 {
@@ -448,6 +529,19 @@ pub fn analyse(
             sweep_fit = Some(SweepFit { k: f.k, tau_s: f.tau_s, filter_s });
             vec![("K", f.k), ("tau", f.tau_s), ("w_cutoff", f.w_cutoff_rad_s)]
         }
+        Analysis::Chirp => {
+            let (w0, w1) =
+                segments.first().and_then(|s| s.band).ok_or("the chirp has no frequency band")?;
+            let pts = chirp_response(&t, &r, &w, w0, w1)?;
+            let ws: Vec<f64> = pts.iter().map(|p| p.w_rad_s).collect();
+            let hs: Vec<sim_core::Complex64> = pts.iter().map(|p| p.response).collect();
+            let filter = tf(&[1.0], &[filter_s, 1.0]).map_err(|e| e.to_string())?;
+            let opts = FrfFitOptions { known_factor: Some(filter), ..FrfFitOptions::default() };
+            let f = fit_first_order_frf(&ws, &hs, &opts).map_err(|e| e.to_string())?;
+            sweep_fit = Some(SweepFit { k: f.k, tau_s: f.tau_s, filter_s });
+            chirp_points = pts;
+            vec![("K", f.k), ("tau", f.tau_s), ("w_cutoff", f.w_cutoff_rad_s)]
+        }
         Analysis::SteadyError => vec![("e_ss", steady_error(&t, &r, &w)?)],
         Analysis::StepInfo => {
             let (i, t0) = first_rise(&t, &r, &w)?;
@@ -484,7 +578,33 @@ pub fn analyse(
             })
         })
         .collect();
-    Ok(Outcome { measured, rows, outputs, sweep_fit, marks })
+    Ok(Outcome { measured, rows, chirp_points, outputs, sweep_fit, marks })
+}
+
+/// Points of the frequency response a chirp from `w0` to `w1` rad/s measured: sim-core's
+/// estimate at 12 frequencies spread on a log scale over the inner part of the band (its ends
+/// carry half the input of its middle), on the recording's frequency grid.
+fn chirp_response(
+    t: &[f64],
+    r: &[f64],
+    y: &[f64],
+    w0: f64,
+    w1: f64,
+) -> Result<Vec<sim_core::ident::FrfPoint>, String> {
+    let len = t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0);
+    // At least three grid steps above 0: the lowest frequencies need several periods.
+    let lo = (w0 * 1.2).max(3.0 * std::f64::consts::TAU / len.max(f64::MIN_POSITIVE));
+    let hi = w1 * 0.9;
+    if hi <= lo {
+        return Err(format!(
+            "the chirp's band ({} to {} rad/s) is too narrow for a {} s recording: widen it or record for longer",
+            crate::plot::format::num(w0, 3),
+            crate::plot::format::num(w1, 3),
+            crate::plot::format::num(len, 3)
+        ));
+    }
+    let ws = sim_core::ident::chirp_frequencies(t, lo, hi, 12).map_err(|e| e.to_string())?;
+    sim_core::ident::etfe(t, r, y, &ws).map_err(|e| e.to_string())
 }
 
 /// sim-core's step metrics of the response to the first rise of the reference to its largest
@@ -690,12 +810,40 @@ mod tests {
             (get(&out.measured, "K_frf"), get(&out.measured, "tau_frf"), f64::from(0.05_f32))
         );
         assert_eq!(out.outputs.iter().map(|o| o.0).collect::<Vec<_>>(), ["K", "tau", "w_cutoff"]);
-        assert!(loopbook_figures::recording::sweep_charts(&out.rows, out.sweep_fit).is_ok());
+        assert!(loopbook_figures::recording::sweep_charts(&out.bode_rows(), out.sweep_fit).is_ok());
         let m = out.measured;
         let (k, tau) = (get(&m, "K_frf"), get(&m, "tau_frf"));
         assert!((k - hm::K_RAD_S_PER_V).abs() < 0.05 * hm::K_RAD_S_PER_V, "sweep: K = {k}");
         assert!((tau - hm::TAU_S).abs() < 0.05 * hm::TAU_S, "sweep: τ = {tau}");
         assert!((get(&m, "wc_frf") - 1.0 / tau).abs() < 1e-9);
+
+        // 4b. The same model from one chirp, 1 → 60 rad/s over 20 s, a second of rest after it:
+        //     every estimated point within 0.5 dB and 5° of the model through the filter, and K
+        //     and τ within 5 %.
+        let s = spec(
+            r#"{"id":"chirp","title":"t","loop":"open","signal":"chirp","amplitude":7,
+                "omega":1,"omega-end":60,"chirp-time":20,"duration":21,"ff-pos":"V_dead_pos",
+                "ff-neg":"V_dead_neg","analysis":"chirp",
+                "measurements":[{"output":"K","name":"K_chirp"},{"output":"tau","name":"tau_chirp"}]}"#,
+        );
+        let out = run(&mut rig, &s, &values);
+        assert!(out.rows.is_empty() && out.chirp_points.len() >= 10, "{:?}", out.chirp_points);
+        for p in &out.chirp_points {
+            assert!((1.2..=54.0).contains(&p.w_rad_s), "{} rad/s lies outside the band", p.w_rad_s);
+            let sj = sim_core::Complex64::new(0.0, p.w_rad_s);
+            let model = hm::K_RAD_S_PER_V / (hm::TAU_S * sj + 1.0) / (0.05 * sj + 1.0);
+            let db = 20.0 * (p.gain / model.norm()).log10();
+            let dphase = (p.response / model).arg().to_degrees();
+            assert!(db.abs() < 0.5, "chirp, {} rad/s: {db} dB off", p.w_rad_s);
+            assert!(dphase.abs() < 5.0, "chirp, {} rad/s: {dphase}° off", p.w_rad_s);
+        }
+        let (head, rows) = out.freq_table();
+        assert_eq!((head.len(), rows.len()), (5, out.chirp_points.len()));
+        assert_eq!(out.bode_rows().len(), out.chirp_points.len());
+        let m = out.measured;
+        let (k, tau) = (get(&m, "K_chirp"), get(&m, "tau_chirp"));
+        assert!((k - hm::K_RAD_S_PER_V).abs() < 0.05 * hm::K_RAD_S_PER_V, "chirp: K = {k}");
+        assert!((tau - hm::TAU_S).abs() < 0.05 * hm::TAU_S, "chirp: τ = {tau}");
 
         // 5. Unity feedback, Kp = 1, pulses of 15 rad/s: e_ss against r/(1 + K·Kp) with the
         //    measured K, friction fed forward.

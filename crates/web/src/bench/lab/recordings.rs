@@ -221,27 +221,16 @@ impl LabBench {
                 let results =
                     table("lb-report-results", &["Result", "Measurement", "Value", "Unit"], &rows)?;
                 part.append_child(&results)?;
-                if !o.rows.is_empty() {
-                    let rows: Vec<Vec<String>> = o
-                        .rows
-                        .iter()
-                        .map(|p| {
-                            vec![
-                                num(p.w_rad_s, 4),
-                                num(p.amp_in, 4),
-                                num(p.amp_out, 4),
-                                num(p.gain, 4),
-                                num(p.phase_deg, 4),
-                            ]
-                        })
-                        .collect();
-                    let head =
-                        ["ω (rad/s)", "input amplitude", "output amplitude", "gain", "phase (°)"];
-                    let sweep = table("lb-report-sweep", &head, &rows)?;
+                let points = o.bode_rows();
+                if !points.is_empty() {
+                    let (head, rows) = o.freq_table();
+                    let rows: Vec<Vec<String>> =
+                        rows.iter().map(|r| r.iter().map(|v| num(*v, 4)).collect()).collect();
+                    let sweep = table("lb-report-sweep", head, &rows)?;
                     part.append_child(&sweep)?;
                     // The rows on Bode axes over the fitted model, as the page draws them.
                     if let Ok(charts) =
-                        loopbook_figures::recording::sweep_charts(&o.rows, o.sweep_fit)
+                        loopbook_figures::recording::sweep_charts(&points, o.sweep_fit)
                     {
                         for c in &charts {
                             let fig = figure(c)?;
