@@ -28,6 +28,7 @@ if (page === 'lab' && !/^loopbook_lab[a-z_]*$/.test(module)) {
     .then(async (m) => {
       await m.default();
       m.start(readMeasured);
+      deferFigures();
     })
     .catch((err) => {
       banner('This page could not start its interactive parts: ' + String(err && err.message ? err.message : err));
@@ -35,6 +36,46 @@ if (page === 'lab' && !/^loopbook_lab[a-z_]*$/.test(module)) {
     });
 } else {
   document.body.dataset.ready = 'true';
+}
+
+// Figures of the kinds the page's module lacks (block models, filters, identification: see
+// DEFERRED in crates/xtask/src/web/site.rs) come from a second module, loaded when the first of
+// them scrolls into view, so that the page's first load stays within its budget.
+function deferFigures() {
+  const deferred = document.body.dataset.deferredModule || '';
+  const waiting = [...document.querySelectorAll('figure.lb-figure[data-deferred="waiting"]')];
+  if (!deferred || waiting.length === 0) return;
+  if (!/^loopbook_lab[a-z_]*$/.test(deferred)) {
+    banner('This page could not load the module of some of its figures: its name is not one.');
+    return;
+  }
+  let loading = null;
+  const load = () => {
+    loading ??= import(`./pkg/${deferred}.js`)
+      .then(async (m) => {
+        await m.default();
+        m.start_deferred(readMeasured);
+      })
+      .catch((err) => {
+        banner('Some figures of this page could not start: ' + String(err && err.message ? err.message : err));
+        console.error(err);
+      });
+    return loading;
+  };
+  if (!('IntersectionObserver' in window)) {
+    load();
+    return;
+  }
+  const seen = new IntersectionObserver(
+    (entries) => {
+      if (entries.some((e) => e.isIntersecting)) {
+        seen.disconnect();
+        load();
+      }
+    },
+    { rootMargin: '0px' },
+  );
+  for (const f of waiting) seen.observe(f);
 }
 
 // A lab with a bench: its module (the bench, the protocol, the virtual bench) loads on the

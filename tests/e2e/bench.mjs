@@ -1,5 +1,6 @@
 // `cargo xtask bench-web`: slider-to-frame latency on a step and a Bode figure at 2 000 points
-// in headless Chromium, and the gzip weight of the first page. A measurement, not a test:
+// and on the nonlinear chapters' figures (block models, filters, PI map, identification) in
+// headless Chromium, and the gzip weight of each page's first load (and of what it loads later). A measurement, not a test:
 // it prints the figures and fails only if the page does not work.
 //
 // Latency is measured by the page itself: each figure, after drawing the frame that follows an
@@ -62,9 +63,20 @@ async function weight(browser, url, base) {
   await page.goto(url);
   await page.waitForSelector('body[data-ready="true"]');
   await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  await page.waitForLoadState('networkidle');
+  const first = bodies.length;
+  // What the page loads only when a deferred figure scrolls into view.
+  const waiting = await page.$('figure.lb-figure[data-deferred="waiting"]');
+  if (waiting) {
+    await waiting.scrollIntoViewIfNeeded();
+    await page.waitForSelector('body[data-deferred-ready="true"]');
+    await page.waitForLoadState('networkidle');
+  }
   await page.close();
-  const rows = bodies.map((b) => ({ url: b.url, raw: b.body.length, gzip: zlib.gzipSync(b.body, { level: 9 }).length }));
-  return { rows, raw: rows.reduce((a, r) => a + r.raw, 0), gzip: rows.reduce((a, r) => a + r.gzip, 0) };
+  const measure = (b) => ({ url: b.url, raw: b.body.length, gzip: zlib.gzipSync(b.body, { level: 9 }).length });
+  const rows = bodies.slice(0, first).map(measure);
+  const deferred = bodies.slice(first).map(measure);
+  return { rows, deferred, raw: rows.reduce((a, r) => a + r.raw, 0), gzip: rows.reduce((a, r) => a + r.gzip, 0) };
 }
 
 
@@ -182,37 +194,45 @@ const server = await serve(DIST);
 const browser = await launch();
 let failed = false;
 try {
-  const lab = labPages().find((f) => f.startsWith('hexamotor')) || labPages()[0];
-  const { page, problems } = await open(browser.context, server.url + lab, server.url);
-  const pick = async (kind) =>
-    page.$$eval(`figure.lb-figure[data-kind="${kind}"]`, (fs) => fs.filter((f) => f.querySelector('input.lb-slider-range')).map((f) => f.id)[0]);
-  const targets = [['step', await pick('step')], ['bode', await pick('bode')]];
-  console.log(`slider-to-frame latency on ${lab}, ${N} slider moves per figure, 2 000 samples per response`);
-  console.log('figure                     charts   latency p50    p95 |  simulate p50   p95 |  draw p50    p95  (ms)');
+  // The LTI figures of the HexaMotor chapter, then the block models (nonlinear, phase
+  // portrait), the filters, the sampled-PI map and the identification of the later chapters.
+  const runs = [
+    ['hexamotor-velocity.html', ['step', 'bode']],
+    ['nonlinear.html', ['friction', 'nonlinear', 'phase-portrait']],
+    ['estimation.html', ['estimator', 'pi-map', 'identify']],
+  ];
   const all = [];
-  for (const [kind, id] of targets) {
-    if (!id) {
-      console.log(`no ${kind} figure with a slider on ${lab}`);
-      failed = true;
-      continue;
+  for (const [lab, kinds] of runs) {
+    const { page, problems } = await open(browser.context, server.url + lab, server.url);
+    const pick = async (kind) =>
+      page.$$eval(`figure.lb-figure[data-kind="${kind}"]`, (fs) => fs.filter((f) => f.querySelector('input.lb-slider-range')).map((f) => f.id)[0]);
+    console.log(`\nslider-to-frame latency on ${lab}, ${N} slider moves per figure`);
+    console.log('figure                     charts   latency p50    p95 |  simulate p50   p95 |  draw p50    p95  (ms)');
+    for (const kind of kinds) {
+      const id = await pick(kind);
+      if (!id) {
+        console.log(`no ${kind} figure with a slider on ${lab}`);
+        failed = true;
+        continue;
+      }
+      const { points, samples } = await sliderRun(page, id);
+      const l = samples.map((s) => s.latency);
+      const sm = samples.map((s) => s.simulate);
+      const d = samples.map((s) => s.draw);
+      all.push(...samples);
+      console.log(
+        `${(kind + ' ' + id).padEnd(28)} ${String(points).padStart(3)}   ${fmt(pct(l, 50))} ${fmt(pct(l, 95))} | ${fmt(pct(sm, 50))} ${fmt(pct(sm, 95))} | ${fmt(pct(d, 50))} ${fmt(pct(d, 95))}`,
+      );
     }
-    const { points, samples } = await sliderRun(page, id);
-    const l = samples.map((s) => s.latency);
-    const sm = samples.map((s) => s.simulate);
-    const d = samples.map((s) => s.draw);
-    all.push(...samples);
-    console.log(
-      `${(kind + ' ' + id).padEnd(28)} ${String(points).padStart(3)}   ${fmt(pct(l, 50))} ${fmt(pct(l, 95))} | ${fmt(pct(sm, 50))} ${fmt(pct(sm, 95))} | ${fmt(pct(d, 50))} ${fmt(pct(d, 95))}`,
-    );
+    if (problems.length) {
+      console.log('page problems:', problems);
+      failed = true;
+    }
+    await page.close();
   }
   const work = all.map((s) => s.simulate + s.draw);
   const lat = all.map((s) => s.latency);
   console.log(`all                               latency p50 ${fmt(pct(lat, 50))}  p95 ${fmt(pct(lat, 95))}   work (simulate + draw) p50 ${fmt(pct(work, 50))}  p95 ${fmt(pct(work, 95))}   goal p95 ≤ 16 ms`);
-  if (problems.length) {
-    console.log('page problems:', problems);
-    failed = true;
-  }
-  await page.close();
 
   // Every lab page (each loads its own lab module), then the contents page.
   const weighed = [...labPages().map((f) => ['lab page', f]), ['contents page', 'index.html']];
@@ -222,6 +242,11 @@ try {
     const kb = (n) => `${(n / 1000).toFixed(1)} KB (${(n / 1024).toFixed(1)} KiB)`;
     console.log(`\n${name} (${file}), cold cache: ${w.rows.length} requests, ${kb(w.raw)} raw, ${kb(w.gzip)} gzip (goal ≤ 300 KB gzip)`);
     for (const r of w.rows) console.log(`  ${r.url.padEnd(40)} ${String(r.raw).padStart(9)} B  ${String(r.gzip).padStart(8)} B gzip`);
+    if (w.deferred.length) {
+      const g = w.deferred.reduce((a, r) => a + r.gzip, 0);
+      console.log(`  then, scrolled to its first deferred figure: ${kb(g)} gzip more`);
+      for (const r of w.deferred) console.log(`  ${r.url.padEnd(40)} ${String(r.raw).padStart(9)} B  ${String(r.gzip).padStart(8)} B gzip`);
+    }
   }
   // sim-core's lsim in the bench module against the same call natively (cargo xtask bench-web
   // runs crates/sim-core/examples/lsim_timing.rs first and passes its figure).

@@ -115,11 +115,24 @@ export async function open(context, url, base) {
   const kind = await page.getAttribute('body', 'data-page');
   if (['lab', 'index', '404'].includes(kind)) {
     await page.waitForSelector('body[data-ready="true"]', { timeout: 30000 });
+    await hydrateDeferred(page);
   } else {
     await page.waitForLoadState('load');
     await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
   }
   return { page, problems };
+}
+
+/// On a page whose figures of some kinds come from a second module (`data-deferred-module`),
+/// scrolls to the first of them, waits until that module has brought them to life, and scrolls
+/// back to the top: the tests then see every figure as a student who scrolled does.
+export async function hydrateDeferred(page) {
+  if (!(await page.getAttribute('body', 'data-deferred-module'))) return;
+  const waiting = await page.$('figure.lb-figure[data-deferred="waiting"]');
+  if (!waiting) return;
+  await waiting.scrollIntoViewIfNeeded();
+  await page.waitForSelector('body[data-deferred-ready="true"]', { timeout: 30000 });
+  await page.evaluate(() => window.scrollTo(0, 0));
 }
 
 /// The HTML pages of the built site.

@@ -28,7 +28,21 @@ for (const file of labPages()) {
     await page.goto(site.server.url + file);
     await page.waitForSelector('body[data-ready="true"]', { timeout: 30000 });
     const named = await page.getAttribute('body', 'data-module');
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
     assert.deepEqual(modules, [named]);
+    // The kinds the page's module lacks come from its second module, once one of their figures
+    // nears the viewport, and not before.
+    const deferred = await page.getAttribute('body', 'data-deferred-module');
+    if (deferred) {
+      const waiting = await page.$$('figure.lb-figure[data-deferred="waiting"]');
+      assert.ok(waiting.length > 0, 'a page with a deferred module has figures waiting for it');
+      assert.match(await waiting[0].textContent(), /loads as you scroll to it/);
+      await waiting[0].scrollIntoViewIfNeeded();
+      await page.waitForSelector('body[data-deferred-ready="true"]', { timeout: 30000 });
+      assert.deepEqual(modules, [named, deferred]);
+      assert.equal(await page.$('figure.lb-figure[data-deferred]'), null, 'every waiting figure is set up');
+      assert.equal(await page.$('.lb-figure-loading'), null);
+    }
     // The HexaMotor chapter needs no pole-zero plot, root locus, animation or workbench.
     if (file === 'hexamotor-velocity.html') assert.doesNotMatch(named, /pzmap|rlocus|ball_beam|workbench/);
     await page.close();
@@ -53,6 +67,7 @@ for (const file of labPages()) {
     assert.ok(figures.length > 0 || (file === 'bench.html' && experiments.length > 0), 'a lab page has figures');
     for (const fig of figures) {
       const id = await fig.getAttribute('id');
+      await fig.scrollIntoViewIfNeeded();
       assert.equal(await fig.getAttribute('data-error'), null, `${id} shows an error: ${await fig.$eval('.lb-figure-error', (e) => e.textContent).catch(() => '')}`);
       await page.waitForFunction((f) => [...f.querySelectorAll('.lb-chart')].every((c) => Number(c.dataset.draws || 0) > 0), fig, { timeout: 15000 });
       const stats = await canvasStats(page, `#${id} canvas.lb-plot, #${id} canvas.lb-beam-canvas`);

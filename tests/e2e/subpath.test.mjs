@@ -4,7 +4,7 @@ import assert from 'node:assert/strict';
 import fsp from 'node:fs/promises';
 import os from 'node:os';
 import path from 'node:path';
-import { serve, launch, open, labPages, canvasStats, DIST } from './helpers.mjs';
+import { serve, launch, open, labPages, canvasStats, hydrateDeferred, DIST } from './helpers.mjs';
 
 test('dist/ works under /sub/path/', async () => {
   const root = await fsp.mkdtemp(path.join(os.tmpdir(), 'loopbook-subpath-'));
@@ -19,6 +19,8 @@ test('dist/ works under /sub/path/', async () => {
     for (const lab of labPages()) {
       await Promise.all([page.waitForNavigation(), page.click(`.lb-lab-list a[href="${lab}"]`)]);
       await page.waitForSelector('body[data-ready="true"]');
+      // A page's second module (its deferred figures) loads from the sub-path too.
+      await hydrateDeferred(page);
       assert.equal(new URL(page.url()).pathname, `/sub/path/${lab}`);
       if (await page.$('figure.lb-figure')) {
         await page.waitForFunction(() => [...document.querySelectorAll('.lb-chart')].every((c) => Number(c.dataset.draws || 0) > 0));

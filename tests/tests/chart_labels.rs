@@ -122,7 +122,8 @@ fn no_label_hides_another_label_or_the_data() {
     for lab in &labs {
         let params = lab.lab.param_values(None);
         for f in &lab.figures {
-            let model = Model::new(f.clone()).unwrap();
+            let mut model = Model::new(f.clone()).unwrap();
+            model.read_setup().unwrap();
             let opts = Opts { sensor_on: true, points: 2000, ..Opts::default() };
             let out = model.compute(&env_of(f, &params), &opts).unwrap();
             for (k, chart) in out.charts.iter().enumerate() {

@@ -92,7 +92,8 @@ fn check_figure(f: &FigureSpec, params: &Env) {
             Err(e) => panic!("{what}.{field}: `{src}` failed: {e}"),
         }
     }
-    let model = Model::new(f.clone()).unwrap_or_else(|e| panic!("{what}: {e}"));
+    let mut model = Model::new(f.clone()).unwrap_or_else(|e| panic!("{what}: {e}"));
+    model.read_setup().unwrap_or_else(|e| panic!("{what}: {e}"));
     let out = model.compute(&env, &Opts::default()).unwrap_or_else(|e| panic!("{what}: {e}"));
     assert!(!out.charts.is_empty(), "{what}: no chart");
     for c in &out.charts {

@@ -22,7 +22,13 @@
         feature = "closed-loop",
         feature = "pzmap",
         feature = "rlocus",
-        feature = "ball-beam"
+        feature = "ball-beam",
+        feature = "nonlinear",
+        feature = "phase-portrait",
+        feature = "friction",
+        feature = "estimator",
+        feature = "pi-map",
+        feature = "identify"
     )),
     allow(dead_code, unused_imports, unused_variables)
 )]
@@ -32,6 +38,7 @@
 )]
 
 pub mod beam;
+pub mod beyond;
 pub mod chart;
 pub mod facts;
 pub mod format;
@@ -170,6 +177,9 @@ pub struct Model {
     ball_radius: Num,
     pub y: Signal,
     pub u: Signal,
+    /// The `[setup]` of the nonlinear kinds, read by the caller ([`Model::read_setup`] with
+    /// serde, or the page's own reader) so that a page without them carries no reader.
+    setup: Option<loopbook_labs::setup::Setup>,
 }
 
 fn opt_expr(e: &Option<String>) -> Result<Option<Expr>, String> {
@@ -185,7 +195,8 @@ impl Model {
             _ => (("output y", ""), ("control effort u", "")),
         };
         Ok(Model {
-            plant: Expr::parse(&spec.plant)?,
+            // The kinds that read no plant (or, `nonlinear`, may leave it out) have a unit one.
+            plant: Expr::parse(if spec.plant.trim().is_empty() { "1" } else { &spec.plant })?,
             controller: opt_expr(&spec.controller)?,
             sensor: opt_expr(&spec.sensor)?,
             prefilter: opt_expr(&spec.prefilter)?,
@@ -200,7 +211,38 @@ impl Model {
             y: Signal::from(&spec.y_axis, y_default.0, y_default.1),
             u: Signal::from(&spec.u_axis, u_default.0, u_default.1),
             spec,
+            setup: None,
         })
+    }
+
+    /// Gives the figure its `[setup]`, read from the spec's JSON by the caller.
+    ///
+    /// # Errors
+    /// A setup of another kind.
+    pub fn set_setup(&mut self, setup: loopbook_labs::setup::Setup) -> Result<(), String> {
+        if setup.kind() != self.spec.kind {
+            return Err(format!(
+                "a `{}` setup given to a `{}` figure",
+                setup.kind(),
+                self.spec.kind
+            ));
+        }
+        self.setup = Some(setup);
+        Ok(())
+    }
+
+    /// Reads the spec's `[setup]` with serde (the native callers: the tests, the CLI); a kind
+    /// without one is left as it is.
+    ///
+    /// # Errors
+    /// A setup that does not read or check.
+    pub fn read_setup(&mut self) -> Result<(), String> {
+        if loopbook_labs::setup::Setup::needed(self.spec.kind) {
+            let s = loopbook_labs::setup::Setup::parse(self.spec.kind, &self.spec.setup)
+                .map_err(|e| e.0)?;
+            self.setup = Some(s);
+        }
+        Ok(())
     }
 
     pub fn has(&self, m: Marker) -> bool {
@@ -249,6 +291,18 @@ impl Model {
             FigureKind::Rlocus => plane::rlocus_figure(self, env, opts),
             #[cfg(feature = "ball-beam")]
             FigureKind::BallBeam => beam::ball_beam_figure(self, env, opts, points),
+            #[cfg(feature = "nonlinear")]
+            FigureKind::Nonlinear => beyond::nonlinear_figure(self, env),
+            #[cfg(feature = "phase-portrait")]
+            FigureKind::PhasePortrait => beyond::portrait_figure(self, env),
+            #[cfg(feature = "friction")]
+            FigureKind::Friction => beyond::friction_figure(self, env),
+            #[cfg(feature = "estimator")]
+            FigureKind::Estimator => beyond::estimator_figure(self, env),
+            #[cfg(feature = "pi-map")]
+            FigureKind::PiMap => beyond::design_figure(self, env),
+            #[cfg(feature = "identify")]
+            FigureKind::Identify => beyond::identify_figure(self, env),
             #[cfg(not(all(
                 feature = "step",
                 feature = "sine",
@@ -257,7 +311,13 @@ impl Model {
                 feature = "closed-loop",
                 feature = "pzmap",
                 feature = "rlocus",
-                feature = "ball-beam"
+                feature = "ball-beam",
+                feature = "nonlinear",
+                feature = "phase-portrait",
+                feature = "friction",
+                feature = "estimator",
+                feature = "pi-map",
+                feature = "identify"
             )))]
             #[allow(unreachable_patterns)]
             kind => Err(format!(

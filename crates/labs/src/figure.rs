@@ -24,11 +24,24 @@ pub enum FigureKind {
     Rlocus,
     /// The ball rolling on the tilting beam, driven by the simulated response.
     BallBeam,
+    /// A block model (nonlinear, sampled-data) simulated over time, with `plant` as its
+    /// linearisation driven by one of its signals (`[setup]`: [`crate::setup::NonlinearSetup`]).
+    Nonlinear,
+    /// Two signals of a block model against each other, one trajectory per starting point.
+    PhasePortrait,
+    /// Friction against speed: Coulomb, breakaway, viscous and Stribeck.
+    Friction,
+    /// The Kalman and the complementary filter of a tilt angle on simulated IMU data.
+    Estimator,
+    /// The (Kp, Ki) plane of the sampled PI loop: iso-overshoot curves and the chosen gains.
+    PiMap,
+    /// Data measured from `plant` with noise, and an ARX model identified from them.
+    Identify,
 }
 
 impl FigureKind {
     /// Every kind, in documentation order.
-    pub const ALL: [FigureKind; 8] = [
+    pub const ALL: [FigureKind; 14] = [
         FigureKind::Step,
         FigureKind::Sine,
         FigureKind::FreqTable,
@@ -37,6 +50,12 @@ impl FigureKind {
         FigureKind::Pzmap,
         FigureKind::Rlocus,
         FigureKind::BallBeam,
+        FigureKind::Nonlinear,
+        FigureKind::PhasePortrait,
+        FigureKind::Friction,
+        FigureKind::Estimator,
+        FigureKind::PiMap,
+        FigureKind::Identify,
     ];
 
     /// The name used in the block (`kind = "freq-table"`).
@@ -50,6 +69,12 @@ impl FigureKind {
             FigureKind::Pzmap => "pzmap",
             FigureKind::Rlocus => "rlocus",
             FigureKind::BallBeam => "ball-beam",
+            FigureKind::Nonlinear => "nonlinear",
+            FigureKind::PhasePortrait => "phase-portrait",
+            FigureKind::Friction => "friction",
+            FigureKind::Estimator => "estimator",
+            FigureKind::PiMap => "pi-map",
+            FigureKind::Identify => "identify",
         }
     }
 
@@ -90,6 +115,11 @@ impl FigureKind {
                 "y_axis",
                 "u_axis",
             ],
+            FigureKind::Nonlinear | FigureKind::Identify => &["setup", "y_axis", "u_axis"],
+            FigureKind::PhasePortrait
+            | FigureKind::Friction
+            | FigureKind::Estimator
+            | FigureKind::PiMap => &["setup"],
         }
     }
 
@@ -250,7 +280,9 @@ pub struct FigureSpec {
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub caption: String,
     /// The system, as an expression over parameters and sliders (for `rlocus`: the open loop
-    /// L(s) without the gain).
+    /// L(s) without the gain; for `nonlinear`: the linearisation, optional; not read by
+    /// `phase-portrait`, `friction`, `estimator` and `pi-map`).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub plant: String,
     /// Controller C(s) in the forward path (`closed-loop`, `ball-beam`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -315,6 +347,10 @@ pub struct FigureSpec {
     /// Offer "import CSV" to overlay measured (t, y) or (t, u, y) data (`step`).
     #[serde(default, skip_serializing_if = "is_false")]
     pub csv_overlay: bool,
+    /// The `[setup]` table of the kinds that have one, as JSON text (the renderer converts the
+    /// block's table; [`crate::setup::Setup::parse`] reads it).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub setup: String,
 }
 
 impl FigureSpec {
@@ -365,12 +401,16 @@ impl FigureSpec {
         add(self.ball_radius.is_some(), "ball_radius");
         add(self.editable, "editable");
         add(self.csv_overlay, "csv_overlay");
+        add(!self.setup.is_empty(), "setup");
         f
     }
 
     /// Every expression of the figure with the field it came from, for evaluation checks.
     pub fn expressions(&self) -> Vec<(&'static str, String)> {
-        let mut out = vec![("plant", self.plant.clone())];
+        let mut out = Vec::new();
+        if !self.plant.is_empty() {
+            out.push(("plant", self.plant.clone()));
+        }
         let opt = |name: &'static str, e: &Option<String>, out: &mut Vec<_>| {
             if let Some(e) = e {
                 out.push((name, e.clone()));
@@ -435,8 +475,21 @@ impl FigureSpec {
         if self.title.trim().is_empty() {
             return err("needs a `title`".into());
         }
-        if self.plant.trim().is_empty() {
+        let no_plant = matches!(
+            self.kind,
+            FigureKind::PhasePortrait
+                | FigureKind::Friction
+                | FigureKind::Estimator
+                | FigureKind::PiMap
+        );
+        if no_plant && !self.plant.is_empty() {
+            return err(format!("kind `{}` does not read `plant`", self.kind));
+        }
+        if !no_plant && self.kind != FigureKind::Nonlinear && self.plant.trim().is_empty() {
             return err("needs a `plant` expression".into());
+        }
+        if crate::setup::Setup::needed(self.kind) && self.setup.trim().is_empty() {
+            return err(format!("kind `{}` needs a `[setup]` table", self.kind));
         }
         let allowed = self.kind.fields();
         for field in self.present_fields() {

@@ -38,7 +38,7 @@ pub fn gain_unit(field: &str, loop_kind: LoopKind) -> &'static str {
     match (loop_kind, field) {
         (LoopKind::Position, "kp") => "V/rad",
         (LoopKind::Position, "ki") => "V/(rad·s)",
-        (LoopKind::Position, "kd") | (_, "kp") => "V·s/rad",
+        (_, "kd" | "kp") => "V·s/rad",
         (_, "ki") => "V/rad",
         _ => "",
     }

@@ -26,6 +26,7 @@ mod figure;
 pub mod free_form;
 mod manifest;
 mod scalar;
+pub mod setup;
 mod tolerance;
 pub mod variant;
 

@@ -248,3 +248,173 @@ impl Complementary {
         self.angle
     }
 }
+
+/// A tilt estimation experiment on simulated IMU data: a body tilting with rate
+/// `rate_amplitude·sin(rate_omega·t)`, a gyro with a bias that drifts as a random walk, and an
+/// accelerometer angle with white noise; the Kalman filter of the angle and the gyro's bias
+/// against the complementary filter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TiltCase {
+    /// Sample time, s.
+    pub dt: f64,
+    /// Process noise of the angle, rad²/s (the model's `Q_angle`).
+    pub q_angle: f64,
+    /// Process noise of the gyro bias, (rad/s)²/s (`Q_bias`).
+    pub q_bias: f64,
+    /// Variance of the accelerometer angle, rad² (`R`).
+    pub r: f64,
+    /// The complementary filter's time constant, s.
+    pub tau: f64,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// The gyro's bias at the start, rad/s.
+    pub bias: f64,
+    /// Amplitude of the tilt rate, rad/s.
+    pub rate_amplitude: f64,
+    /// Its frequency, rad/s.
+    pub rate_omega: f64,
+    /// The noise generator's seed.
+    pub seed: u64,
+}
+
+/// What [`tilt_run`] gives: every sample's true angle, accelerometer angle and both estimates,
+/// and the error variances over the second half (after the filters have converged).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TiltRun {
+    /// Times, s.
+    pub t: Vec<f64>,
+    /// The true angle, rad.
+    pub angle: Vec<f64>,
+    /// The accelerometer's angle, rad.
+    pub accel: Vec<f64>,
+    /// The Kalman filter's angle, rad.
+    pub kalman: Vec<f64>,
+    /// The complementary filter's angle, rad.
+    pub complementary: Vec<f64>,
+    /// The Kalman filter's error variance, rad².
+    pub kalman_var: f64,
+    /// The variance the Kalman filter predicts for its own error in steady state, rad².
+    pub kalman_predicted_var: f64,
+    /// The complementary filter's error variance, rad².
+    pub complementary_var: f64,
+}
+
+/// Simulates [`TiltCase`] and runs both filters on the same data. The Kalman filter's model is
+/// the simulation's: `θ[k+1] = θ[k] + dt·(gyro[k] − b[k])`, `b[k+1] = b[k]`, process noise
+/// `diag(Q_angle, Q_bias)·dt`, measurement `θ_acc = θ + v`, `var v = R`.
+///
+/// # Errors
+/// A case that is not one (a non-positive sample time, duration, variance or τ, or more than
+/// 2 000 000 samples).
+pub fn tilt_run(c: &TiltCase) -> Result<TiltRun> {
+    for (what, v) in [
+        ("the sample time", c.dt),
+        ("the duration", c.duration),
+        ("Q_angle", c.q_angle),
+        ("Q_bias", c.q_bias),
+        ("R", c.r),
+        ("the complementary filter's τ", c.tau),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(format!(
+                "{what} must be a positive number, not {}",
+                crate::fmt::num(v)
+            )));
+        }
+    }
+    for (what, v) in [("the bias", c.bias), ("the rate", c.rate_amplitude), ("ω", c.rate_omega)] {
+        if !v.is_finite() {
+            return Err(bad(format!("{what} must be a finite number")));
+        }
+    }
+    let n = (c.duration / c.dt).round() as usize + 1;
+    if n > 2_000_000 {
+        return Err(bad(
+            "more than 2 000 000 samples: raise the sample time or shorten the run".into()
+        ));
+    }
+    let dt = c.dt;
+    let a = DMatrix::from_row_slice(2, 2, &[1.0, -dt, 0.0, 1.0]);
+    let b = DMatrix::from_row_slice(2, 1, &[dt, 0.0]);
+    let cm = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+    let q = DMatrix::from_row_slice(2, 2, &[c.q_angle * dt, 0.0, 0.0, c.q_bias * dt]);
+    let r = DMatrix::from_element(1, 1, c.r);
+    let (_, _, p_upd) = steady_state(&a, &cm, &q, &r)?;
+    let mut kf = Kalman::new((a, b, cm), (q, r), &[0.0, 0.0], DMatrix::identity(2, 2))?;
+    let mut comp = Complementary { tau: c.tau, angle: 0.0 };
+    let mut noise = crate::noise::Noise::new(c.seed);
+    let (mut angle, mut bias) = (0.0_f64, c.bias);
+    let mut run = TiltRun {
+        t: Vec::with_capacity(n),
+        angle: Vec::with_capacity(n),
+        accel: Vec::with_capacity(n),
+        kalman: Vec::with_capacity(n),
+        complementary: Vec::with_capacity(n),
+        kalman_var: 0.0,
+        kalman_predicted_var: p_upd.get((0, 0)).copied().unwrap_or(f64::NAN),
+        complementary_var: 0.0,
+    };
+    let skip = n / 2;
+    for k in 0..n {
+        let t = k as f64 * dt;
+        let gyro = c.rate_amplitude * (c.rate_omega * t).sin() + bias;
+        angle += dt * (gyro - bias) + noise.gaussian((c.q_angle * dt).sqrt());
+        bias += noise.gaussian((c.q_bias * dt).sqrt());
+        let accel = angle + noise.gaussian(c.r.sqrt());
+        kf.predict(&[gyro])?;
+        kf.update(&[accel])?;
+        let est = kf.x().first().copied().unwrap_or(f64::NAN);
+        let cf = comp.update(gyro, accel, dt);
+        if k >= skip {
+            run.kalman_var += (est - angle).powi(2);
+            run.complementary_var += (cf - angle).powi(2);
+        }
+        run.t.push(t);
+        run.angle.push(angle);
+        run.accel.push(accel);
+        run.kalman.push(est);
+        run.complementary.push(cf);
+    }
+    let m = (n - skip).max(1) as f64;
+    run.kalman_var /= m;
+    run.complementary_var /= m;
+    Ok(run)
+}
+
+#[cfg(test)]
+mod tilt_tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// The gimbal thesis's noise figures (Q 0.001/0.003, R 0.03) at 200 Hz.
+    fn case() -> TiltCase {
+        TiltCase {
+            dt: 0.005,
+            q_angle: 0.001,
+            q_bias: 0.003,
+            r: 0.03,
+            tau: 0.5,
+            duration: 400.0,
+            bias: 0.02,
+            rate_amplitude: 0.8,
+            rate_omega: 0.5,
+            seed: 7,
+        }
+    }
+
+    #[test]
+    fn the_kalman_filter_meets_its_own_prediction_and_beats_the_complementary_one() {
+        let run = tilt_run(&case()).unwrap();
+        assert_eq!(run.t.len(), 80_001);
+        let ratio = run.kalman_var / run.kalman_predicted_var;
+        assert!((ratio - 1.0).abs() < 0.1, "{} vs {}", run.kalman_var, run.kalman_predicted_var);
+        assert!(run.complementary_var > run.kalman_var);
+    }
+
+    #[test]
+    fn bad_cases_are_refused_in_words() {
+        let e = tilt_run(&TiltCase { r: 0.0, ..case() }).unwrap_err();
+        assert!(e.to_string().contains("R must be a positive number"), "{e}");
+        assert!(tilt_run(&TiltCase { duration: 1e9, ..case() }).is_err());
+    }
+}

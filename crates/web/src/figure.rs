@@ -100,6 +100,27 @@ fn labelled(text: &str, class: &str) -> Res<Element> {
     Ok(l)
 }
 
+/// Whether this module was built with the figure kind `k` (a page's module has only its
+/// page's kinds; `cargo xtask build` chooses them).
+pub fn compiled(k: FigureKind) -> bool {
+    match k {
+        FigureKind::Step => cfg!(feature = "step"),
+        FigureKind::Sine => cfg!(feature = "sine"),
+        FigureKind::FreqTable => cfg!(feature = "freq-table"),
+        FigureKind::Bode => cfg!(feature = "bode"),
+        FigureKind::ClosedLoop => cfg!(feature = "closed-loop"),
+        FigureKind::Pzmap => cfg!(feature = "pzmap"),
+        FigureKind::Rlocus => cfg!(feature = "rlocus"),
+        FigureKind::BallBeam => cfg!(feature = "ball-beam"),
+        FigureKind::Nonlinear => cfg!(feature = "nonlinear"),
+        FigureKind::PhasePortrait => cfg!(feature = "phase-portrait"),
+        FigureKind::Friction => cfg!(feature = "friction"),
+        FigureKind::Estimator => cfg!(feature = "estimator"),
+        FigureKind::PiMap => cfg!(feature = "pi-map"),
+        FigureKind::Identify => cfg!(feature = "identify"),
+    }
+}
+
 impl FigureWidget {
     /// Builds the figure inside its `<figure>` placeholder.
     pub fn mount(state: &Rc<LabState>, el: &Element) -> Res<FigureRef> {
@@ -107,7 +128,16 @@ impl FigureWidget {
         let spec: FigureSpec =
             crate::json::from_str(&json).map_err(|e| Fail(format!("figure spec JSON: {e}")))?;
         spec.validate().map_err(|e| Fail(e.0))?;
-        let model = Model::new(spec).map_err(Fail)?;
+        #[cfg_attr(not(feature = "setup"), allow(unused_mut))]
+        let mut model = Model::new(spec).map_err(Fail)?;
+        // The nonlinear kinds' `[setup]`, read by the page's own reader (only the modules built
+        // with those kinds carry it).
+        #[cfg(feature = "setup")]
+        if loopbook_labs::setup::Setup::needed(model.spec.kind) {
+            let setup = crate::json::setup::read(model.spec.kind, &model.spec.setup)
+                .map_err(|e| Fail(format!("figure `{}`: {e}", model.spec.id)))?;
+            model.set_setup(setup).map_err(Fail)?;
+        }
         let caption = el.query_selector("figcaption")?;
         let body = dom::el("div", "lb-figure-body")?;
         match &caption {

@@ -764,5 +764,7 @@ macro_rules! json_object {
 pub(crate) use json_object;
 
 mod labs;
+#[cfg(feature = "setup")]
+pub(crate) mod setup;
 #[cfg(test)]
 mod tests;

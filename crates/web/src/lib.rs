@@ -49,6 +49,26 @@ pub fn start(read_measured: Option<js_sys::Function>) -> Result<(), JsError> {
     Ok(())
 }
 
+/// Brings to life the figures that the page's own module left for this one (the deferred
+/// kinds, `data-deferred-module`): called by `main.js` when the first of them nears the
+/// viewport, after `start` of the page's module. Marks the body `data-deferred-ready="true"`.
+/// Only the modules of deferred kinds (all of which read a `[setup]`) have it.
+#[cfg(feature = "setup")]
+#[wasm_bindgen]
+pub fn start_deferred(read_measured: Option<js_sys::Function>) -> Result<(), JsError> {
+    panic::install();
+    if let Some(f) = read_measured {
+        import::set_reader(f);
+    }
+    let document = dom::document().map_err(|e| JsError::new(&e.0))?;
+    let page = page::hydrate_deferred().map_err(|e| JsError::new(&e.0))?;
+    PAGE.with(|p| *p.borrow_mut() = page);
+    if let Some(body) = document.body() {
+        body.set_attribute("data-deferred-ready", "true").map_err(|_| JsError::new("no body"))?;
+    }
+    Ok(())
+}
+
 /// The crate version.
 #[wasm_bindgen]
 pub fn version() -> Result<String, JsError> {

@@ -34,10 +34,106 @@ pub fn show_value(x: f64) -> String {
     if x == 0.0 { "0".into() } else { format!("{x}") }
 }
 
+/// Whether the page loads a second module for the figure kinds this one lacks.
+fn has_deferred_module(doc: &web_sys::Document) -> bool {
+    doc.body().and_then(|b| b.get_attribute("data-deferred-module")).is_some_and(|m| !m.is_empty())
+}
+
+/// The kind a figure placeholder names, when this module was built with it.
+fn kind_here(el: &Element) -> Option<loopbook_labs::FigureKind> {
+    let name = el.get_attribute("data-kind")?;
+    loopbook_labs::FigureKind::ALL
+        .into_iter()
+        .find(|k| k.name() == name)
+        .filter(|k| crate::figure::compiled(*k))
+}
+
+/// Hydrates the figures of the kinds the page's own module lacks, which it marked
+/// `data-deferred="waiting"` (see [`hydrate`]): this module was built with those kinds.
+#[cfg(feature = "setup")]
+pub fn hydrate_deferred() -> Res<Option<Rc<Page>>> {
+    let doc = dom::document()?;
+    let Some(article) = doc.query_selector("article.lb-lab")? else { return Ok(None) };
+    let slug = article.get_attribute("data-lab").unwrap_or_default();
+    let params: Vec<Param> = article
+        .get_attribute("data-params")
+        .and_then(|j| crate::json::from_str(&j).ok())
+        .unwrap_or_default();
+    // The same student's numbers as the page's module (both read them from the storage); this
+    // module answers nothing, so it saves no progress.
+    let state = Rc::new(LabState::new(
+        slug.clone(),
+        doc.title(),
+        params,
+        store::student_id(),
+        store::load(&slug),
+        Box::new(|_: &str, _: &LabProgress| {}),
+    ));
+    if !dom::query_all(&article, "tr[data-measurement]")?.is_empty() {
+        state.set_measured(store::load_measurements(&state.slug));
+    }
+    let page = Rc::new(Page {
+        state,
+        figures: Rc::new(RefCell::new(Vec::new())),
+        exercises: RefCell::new(Vec::new()),
+        article: article.clone(),
+    });
+    for el in dom::query_all(&article, "figure.lb-figure[data-deferred=\"waiting\"]")? {
+        if kind_here(&el).is_none() {
+            continue;
+        }
+        for p in dom::query_all(&el, ".lb-figure-loading")? {
+            p.remove();
+        }
+        el.remove_attribute("data-deferred")?;
+        mount_figure(&page, &el)?;
+    }
+    redraw_on_resize(&page)?;
+    Ok(Some(page))
+}
+
+fn mount_figure(page: &Rc<Page>, el: &Element) -> Res<()> {
+    match FigureWidget::mount(&page.state, el) {
+        Ok(w) => page.figures.borrow_mut().push(w),
+        Err(e) => {
+            let msg = dom::text_el(
+                "p",
+                "lb-figure-error",
+                &format!("This figure could not be set up: {e}"),
+            )?;
+            el.append_child(&msg)?;
+        }
+    }
+    Ok(())
+}
+
+/// Charts are drawn at the canvas's pixel size: redraws them when the window changes size (or
+/// the zoom, which changes the device pixel ratio), once per frame.
+fn redraw_on_resize(page: &Rc<Page>) -> Res<()> {
+    let p = page.clone();
+    let pending = Rc::new(std::cell::Cell::new(false));
+    let window = dom::window()?;
+    dom::on(&window, "resize", move |_| {
+        if pending.replace(true) {
+            return;
+        }
+        let p = p.clone();
+        let pending = pending.clone();
+        let _ = dom::next_frame(move || {
+            pending.set(false);
+            for f in p.figures.borrow().iter() {
+                f.borrow().redraw();
+            }
+        });
+    })?;
+    Ok(())
+}
+
 /// Hydrates the lab on this page, if there is one.
 pub fn hydrate() -> Res<Option<Rc<Page>>> {
     let doc = dom::document()?;
     let Some(article) = doc.query_selector("article.lb-lab")? else { return Ok(None) };
+    let deferred = has_deferred_module(&doc);
     let slug = article.get_attribute("data-lab").unwrap_or_default();
     let params: Vec<Param> = article
         .get_attribute("data-params")
@@ -102,17 +198,19 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
         )));
     }
     for el in dom::query_all(&article, "figure.lb-figure")? {
-        match FigureWidget::mount(&page.state, &el) {
-            Ok(w) => page.figures.borrow_mut().push(w),
-            Err(e) => {
-                let msg = dom::text_el(
-                    "p",
-                    "lb-figure-error",
-                    &format!("This figure could not be set up: {e}"),
-                )?;
-                el.append_child(&msg)?;
-            }
+        // A kind this module lacks is the page's second module's, which loads when the figure
+        // nears the viewport.
+        if deferred && kind_here(&el).is_none() {
+            el.set_attribute("data-deferred", "waiting")?;
+            let note = dom::text_el(
+                "p",
+                "lb-figure-loading",
+                "The simulation of this figure loads as you scroll to it.",
+            )?;
+            el.prepend_with_node_1(&note)?;
+            continue;
         }
+        mount_figure(&page, &el)?;
     }
     for el in exercises {
         match ExerciseWidget::mount(&page.state, &el) {
@@ -127,24 +225,7 @@ pub fn hydrate() -> Res<Option<Rc<Page>>> {
             }
         }
     }
-    // Charts are drawn at the canvas's pixel size: redraw them when the window changes size
-    // (or the zoom, which changes the device pixel ratio), once per frame.
-    let p = page.clone();
-    let pending = Rc::new(std::cell::Cell::new(false));
-    let window = dom::window()?;
-    dom::on(&window, "resize", move |_| {
-        if pending.replace(true) {
-            return;
-        }
-        let p = p.clone();
-        let pending = pending.clone();
-        let _ = dom::next_frame(move || {
-            pending.set(false);
-            for f in p.figures.borrow().iter() {
-                f.borrow().redraw();
-            }
-        });
-    })?;
+    redraw_on_resize(&page)?;
     Ok(Some(page))
 }
 

@@ -123,6 +123,29 @@ fn check_sliders(f: &FigureSpec, params: &[Param]) -> Result<(), String> {
     Ok(())
 }
 
+/// A figure block: its `[setup]` table (the nonlinear kinds' settings) becomes the spec's
+/// `setup` JSON text, and the rest is read as the spec.
+fn parse_figure(body: &str, body_line: usize, file: &Path) -> Result<FigureSpec, LabError> {
+    let mut table: toml::Table = parse_toml(body, body_line, file, "figure")?;
+    if !table.contains_key("setup") {
+        // Read straight from the text, so that a mistake is reported at its own line.
+        return parse_toml(body, body_line, file, "figure");
+    }
+    if let Some(setup) = table.remove("setup") {
+        let json = serde_json::to_string(&setup).map_err(|e| LabError {
+            file: file.to_path_buf(),
+            line: Some(body_line),
+            message: format!("figure block: its `[setup]` table cannot be read: {e}"),
+        })?;
+        table.insert("setup".into(), toml::Value::String(json));
+    }
+    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| LabError {
+        file: file.to_path_buf(),
+        line: Some(body_line),
+        message: format!("figure block: {}", e.message().trim()),
+    })
+}
+
 pub(crate) fn render_block(
     kind: BlockKind,
     body: &str,
@@ -138,8 +161,12 @@ pub(crate) fn render_block(
         return render_experiment(body, fence_line, body_line, file, params, state);
     }
     if kind == BlockKind::Figure {
-        let spec: FigureSpec = parse_toml(body, body_line, file, "figure")?;
+        let spec = parse_figure(body, body_line, file)?;
         spec.validate().map_err(|e| at_fence(e.0))?;
+        if !spec.setup.is_empty() {
+            crate::setup::Setup::parse(spec.kind, &spec.setup)
+                .map_err(|e| at_fence(format!("figure `{}`: {}", spec.id, e.0)))?;
+        }
         check_sliders(&spec, params).map_err(|m| at_fence(format!("figure `{}`: {m}", spec.id)))?;
         let id = format!("fig-{}", spec.id);
         if !state.ids.insert(id.clone()) {

@@ -39,6 +39,25 @@ impl Friction {
         self.coulomb + extra
     }
 
+    /// The friction opposing a body sliding at speed `v` (signed: positive for `v > 0`), the
+    /// Coulomb, Stribeck and viscous parts together; 0 at `v = 0`, where a stuck body's friction
+    /// is whatever balances the applied force, up to the breakaway value [`Self::stiction`].
+    pub fn force(&self, v: f64) -> f64 {
+        if v == 0.0 || !v.is_finite() {
+            return 0.0;
+        }
+        v.signum() * self.sliding_force(v.abs()) + self.viscous * v
+    }
+
+    /// Whether the parameters describe a friction (non-negative, finite, breakaway at least
+    /// the Coulomb value, a positive Stribeck speed), with the reason in words when not.
+    ///
+    /// # Errors
+    /// The first parameter that is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        self.check().map_err(|e| e.to_string())
+    }
+
     fn check(&self) -> Result<(), OdeError> {
         for (what, v) in [
             ("the Coulomb friction", self.coulomb),

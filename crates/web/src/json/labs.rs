@@ -104,7 +104,7 @@ impl FromJson for FigureSpec {
             kind: f.required_or("kind", FigureKind::Step),
             title: f.required("title"),
             caption: f.or_default("caption"),
-            plant: f.required("plant"),
+            plant: f.or_default("plant"),
             controller: f.or_default("controller"),
             sensor: f.or_default("sensor"),
             prefilter: f.or_default("prefilter"),
@@ -126,6 +126,7 @@ impl FromJson for FigureSpec {
             ball_radius: f.or_default("ball_radius"),
             editable: f.or_default("editable"),
             csv_overlay: f.or_default("csv_overlay"),
+            setup: f.or_default("setup"),
         };
         f.finish(true)?;
         Ok(s)

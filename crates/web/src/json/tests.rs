@@ -54,13 +54,20 @@ fn reads_and_refuses() {
 fn every_spec_of_every_lab_reads_as_serde_wrote_it() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../labs");
     let labs = loopbook_labs::render::render_labs(&root).unwrap();
-    let (mut figures, mut exercises) = (0, 0);
+    let (mut figures, mut exercises, mut setups) = (0, 0, 0);
     for lab in &labs {
         for f in &lab.figures {
             reads_back(f);
             let page = FigureSpec { caption: String::new(), ..f.clone() };
             assert_eq!(from_str::<FigureSpec>(&f.page_json()).unwrap(), page);
             figures += 1;
+        }
+        for f in lab.figures.iter().filter(|f| !f.setup.is_empty()) {
+            let serde = loopbook_labs::setup::Setup::parse(f.kind, &f.setup).unwrap();
+            let ours = super::setup::read(f.kind, &f.setup)
+                .unwrap_or_else(|e| panic!("figure `{}`: {e}", f.id));
+            assert_eq!(ours, serde, "figure `{}`", f.id);
+            setups += 1;
         }
         for e in &lab.exercises {
             reads_back(e);
@@ -87,6 +94,7 @@ fn every_spec_of_every_lab_reads_as_serde_wrote_it() {
         }
     }
     assert!(figures > 5 && exercises > 5, "{figures} figures, {exercises} exercises");
+    assert!(setups >= 9, "{setups} setups");
     assert!(labs.iter().any(|l| l.lab.workbench.is_some()));
 }
 
@@ -111,7 +119,7 @@ fn specs_written_by_hand_read_as_serde_reads_them() {
         r#"{"id":"bb","kind":"ball-beam","title":"t","plant":"1/s^2","beam_length":1,
             "ball_radius":"0.02","csv_overlay":false}"#,
         // Refused by both: a required field missing, an unknown kind or marker, wrong types.
-        r#"{"id":"s","kind":"step","title":"t"}"#,
+        r#"{"id":"s","kind":"step","plant":"1/s"}"#,
         r#"{"id":"s","kind":"nyquist","title":"t","plant":"1/s"}"#,
         r#"{"id":"s","kind":"step","title":"t","plant":"1/s","markers":["Final"]}"#,
         r#"{"id":"s","kind":"step","title":"t","plant":1}"#,

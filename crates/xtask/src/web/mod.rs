@@ -99,7 +99,9 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
         ));
     }
     for (name, package, features, fast) in MODULES {
-        built.push((name.to_string(), build_wasm(name, package, features, true, *fast)?, *fast));
+        // Without the crates' defaults: the bench module needs no figure kind of its own (the
+        // page's lab module draws the figures), and would otherwise carry all of them.
+        built.push((name.to_string(), build_wasm(name, package, features, false, *fast)?, *fast));
     }
     prepare_out_dir(&opts.out)?;
     let pkg = opts.out.join("pkg");
@@ -115,6 +117,7 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
         let raw = file_len(&bg)?;
         if opts.optimise {
             optimise_wasm(&bg, *fast)?;
+            minify_glue(&pkg.join(format!("{name}.js")))?;
         }
         let shipped = std::fs::read(&bg).map_err(|e| format!("could not read wasm: {e}"))?;
         sizes.push((name.clone(), raw, shipped.len(), gzip_len(&shipped)));
@@ -130,6 +133,34 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
     }
     eprintln!("xtask: site written to {}", opts.out.display());
     Ok(opts.out.clone())
+}
+
+/// Minifies the JS glue wasm-bindgen wrote, in place: local names mangled, whitespace and
+/// comments dropped (oxc's parser, mangler and printer; no compression passes, so every
+/// statement stays as wasm-bindgen wrote it). Glue that does not parse stops the build.
+fn minify_glue(js: &Path) -> Result<(), String> {
+    use oxc_codegen::{Codegen, CodegenOptions};
+    use oxc_minifier::{Minifier, MinifierOptions};
+    let source =
+        std::fs::read_to_string(js).map_err(|e| format!("could not read {}: {e}", js.display()))?;
+    let allocator = oxc_allocator::Allocator::default();
+    let parsed = oxc_parser::Parser::new(&allocator, &source, oxc_span::SourceType::mjs()).parse();
+    if let Some(d) = parsed.diagnostics.first() {
+        return Err(format!("{} does not parse as a JS module: {d:?}", js.display()));
+    }
+    let mut program = parsed.program;
+    let options = MinifierOptions {
+        mangle: Some(Default::default()),
+        compress: None,
+        ..MinifierOptions::default()
+    };
+    let minified = Minifier::new(options).minify(&allocator, &mut program);
+    let code = Codegen::new()
+        .with_options(CodegenOptions::minify())
+        .with_scoping(minified.scoping)
+        .build(&program)
+        .code;
+    std::fs::write(js, code).map_err(|e| format!("could not write {}: {e}", js.display()))
 }
 
 /// Empties `out`, refusing to delete a folder that a build did not write.

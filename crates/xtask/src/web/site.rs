@@ -18,6 +18,9 @@ struct Page {
     slug: String,
     /// The lab module the page loads (`data-module`), empty for pages without one.
     module: String,
+    /// The module of the page's deferred figures (`data-deferred-module`), loaded when the
+    /// first of them nears the viewport; empty when it has none.
+    deferred: String,
     body: String,
 }
 
@@ -38,6 +41,7 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
         kind: "index",
         slug: String::new(),
         module: String::new(),
+        deferred: String::new(),
         body: index_body(&labs),
     }];
     for lab in &labs {
@@ -51,6 +55,7 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
             kind: "lab",
             slug: lab.slug().to_string(),
             module: lab_module(lab),
+            deferred: deferred_module(lab),
             body: lab.article_html(),
         });
     }
@@ -61,6 +66,7 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
         kind: "404",
         slug: String::new(),
         module: String::new(),
+        deferred: String::new(),
         body: "<h1>Page not found</h1>\n<p><a href=\"index.html\">Back to the labs</a></p>".into(),
     });
     let nav = nav(&labs);
@@ -73,14 +79,39 @@ pub fn render(root: &Path, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// The web crate's features a lab page needs: its figure kinds (the features are named as the
-/// kinds are in the lab format) and `workbench` on the workbench page, in a fixed order.
-fn lab_features(lab: &RenderedLab) -> Vec<String> {
-    let mut features: Vec<String> = FigureKind::ALL
+/// The figure kinds whose code a page loads only when one of them nears the viewport, in a
+/// second module: each brings a part of sim-core that no other kind uses (block models and the
+/// ODE solver; dynamic matrices, the Riccati equation and least squares), some 40 KB of gzip
+/// that would take a page over its first-load budget of 300 KB.
+pub const DEFERRED: [FigureKind; 5] = [
+    FigureKind::Nonlinear,
+    FigureKind::PhasePortrait,
+    FigureKind::Estimator,
+    FigureKind::PiMap,
+    FigureKind::Identify,
+];
+
+/// The figure kinds of `lab`, in the fixed order of [`FigureKind::ALL`], deferred or not.
+fn kinds(lab: &RenderedLab, deferred: bool) -> Vec<String> {
+    FigureKind::ALL
         .iter()
         .filter(|k| lab.figures.iter().any(|f| f.kind == **k))
+        .filter(|k| DEFERRED.contains(k) == deferred)
         .map(|k| k.name().to_string())
-        .collect();
+        .collect()
+}
+
+/// The module of a lab's deferred figures: the lab module with those kinds, empty without any.
+fn deferred_module(lab: &RenderedLab) -> String {
+    let kinds = kinds(lab, true);
+    if kinds.is_empty() { String::new() } else { module_name(&kinds) }
+}
+
+/// The web crate's features a lab page needs: its figure kinds that are not deferred (the
+/// features are named as the kinds are in the lab format) and `workbench` on the workbench
+/// page, in a fixed order.
+fn lab_features(lab: &RenderedLab) -> Vec<String> {
+    let mut features = kinds(lab, false);
     if lab.lab.workbench.is_some() {
         features.push("workbench".into());
     }
@@ -108,10 +139,16 @@ pub fn lab_modules(root: &Path) -> Result<Vec<(String, Vec<String>)>, String> {
     let labs = render_labs(&root.join("labs")).map_err(|e| format!("lab content: {e}"))?;
     let mut modules: Vec<(String, Vec<String>)> = Vec::new();
     for lab in &labs {
-        let features = lab_features(lab);
-        let name = module_name(&features);
-        if !modules.iter().any(|(n, _)| *n == name) {
-            modules.push((name, features));
+        let mut wanted = vec![lab_features(lab)];
+        let deferred = kinds(lab, true);
+        if !deferred.is_empty() {
+            wanted.push(deferred);
+        }
+        for features in wanted {
+            let name = module_name(&features);
+            if !modules.iter().any(|(n, _)| *n == name) {
+                modules.push((name, features));
+            }
         }
     }
     Ok(modules)
@@ -166,6 +203,7 @@ fn fill(shell: &str, page: &Page, nav: &str) -> String {
         .replace("{{kind}}", page.kind)
         .replace("{{slug}}", &escape(&page.slug))
         .replace("{{module}}", &page.module)
+        .replace("{{deferred}}", &page.deferred)
         .replace("{{nav}}", nav)
         .replace("{{version}}", env!("CARGO_PKG_VERSION"))
         .replace("{{body}}", &page.body)
@@ -213,8 +251,17 @@ mod tests {
         assert_eq!(module("workbench"), "loopbook_lab_step_bode_pzmap_workbench");
         // The bench page has no figures: its module is the bare lab module.
         assert_eq!(module("bench"), "loopbook_lab");
+        // The nonlinear chapters load their deferred kinds' module as those figures near the
+        // viewport; the page's own module has the rest.
+        assert_eq!(module("nonlinear"), "loopbook_lab_friction");
+        let deferred =
+            |slug: &str| deferred_module(labs.iter().find(|l| l.slug() == slug).unwrap());
+        assert_eq!(deferred("nonlinear"), "loopbook_lab_nonlinear_phase_portrait");
+        assert_eq!(module("estimation"), "loopbook_lab");
+        assert_eq!(deferred("estimation"), "loopbook_lab_estimator_pi_map_identify");
+        assert_eq!(deferred("hexamotor-velocity"), "");
         let modules = lab_modules(&crate::sh::root()).unwrap();
-        assert_eq!(modules.len(), 4);
+        assert_eq!(modules.len(), 7);
         for (name, features) in &modules {
             assert_eq!(*name, module_name(features));
         }
