@@ -92,7 +92,7 @@ test('virtual bench: connect, arm, record a 0 → 7 V step, fit K and τ, export
   await page.evaluate(() => localStorage.clear());
   // The page is an ordinary bench lab: the bar, a free-form run and the ready-made ones.
   assert.equal(await page.isVisible('.lb-bench-bar'), true);
-  assert.equal(await page.$$eval('section.lb-experiment', (s) => s.length), 5);
+  assert.equal(await page.$$eval('section.lb-experiment', (s) => s.length), 7);
   assert.equal(await page.getAttribute(`${FREE} select[name="signal"]`, 'name'), 'signal');
   assert.equal(await page.inputValue(`${FREE} select[name="signal"]`), 'step');
   assert.equal(await page.inputValue(`${FREE} select[name="analysis"]`), 'step-fit');

@@ -261,15 +261,19 @@ pub fn estimator_figure(m: &Model, env: &Env) -> Result<Output, String> {
         seed: s.seed,
     };
     let run = sim(sim_core::estimate::tilt_run(&case))?;
-    // Draw at most about 2000 samples of each trace: every k-th.
-    let every = (run.t.len() / 2000).max(1);
+    // Draw at most about 1000 samples of each trace: every k-th.
+    let every = (run.t.len() / 1000).max(1);
     let thin = |y: &[f64]| -> Vec<(f64, f64)> {
         run.t.iter().copied().zip(y.iter().copied()).step_by(every).collect()
     };
     let deg = |y: &[f64]| -> Vec<f64> { y.iter().map(|v| v.to_degrees()).collect() };
     let mut angles =
         Chart::new(&m.spec.title, crate::time::time_axis(), Axis::linear("tilt angle", "°"));
-    let mut acc = Series::points("accelerometer", Colour::Grey, Shape::Dot, thin(&deg(&run.accel)));
+    // The accelerometer's scatter as about 400 dots: enough to show its noise, and a marker
+    // costs far more to draw than a line segment.
+    let sparse = (run.t.len() / 400).max(1);
+    let dots = run.t.iter().copied().zip(deg(&run.accel)).step_by(sparse).collect();
+    let mut acc = Series::points("accelerometer", Colour::Grey, Shape::Dot, dots);
     acc.legend = true;
     angles.series.push(acc);
     angles.series.push(Series::line("true angle", Colour::Black, thin(&deg(&run.angle))));
@@ -319,13 +323,27 @@ pub fn design_figure(m: &Model, env: &Env) -> Result<Output, String> {
     let r = v(&s.r, "r")?;
     let (kp, ki) = (v(&s.kp, "kp")?, v(&s.ki, "ki")?);
     let [lo, hi] = s.kp_range;
-    let grid: Vec<f64> = (0..24).map(|k| lo * (hi / lo).powf(k as f64 / 23.0)).collect();
     let mut map =
         Chart::new(&m.spec.title, Axis::linear("Kp", "V·s/rad"), Axis::linear("Ki", "V/rad"));
-    for (k, target) in s.overshoots.iter().enumerate() {
-        let family = sim(sim_core::control::iso_overshoot(&plant, *target, r, &grid, s.ki_max))?;
-        let pts: Vec<(f64, f64)> =
-            family.iter().filter_map(|p| p.ki.map(|ki| (p.kp, ki))).collect();
+    // The curves depend on the loop, not on the student's gains: while only the gains move (a
+    // slider drag), the curves of the last computation are drawn again.
+    let key = [plant.k, plant.tau_s, plant.filter_s, plant.ts, plant.u_max, r];
+    let cached = m.curves.borrow().as_ref().filter(|(k, _)| *k == key).map(|(_, c)| c.clone());
+    let curves = match cached {
+        Some(c) => c,
+        None => {
+            let grid: Vec<f64> = (0..24).map(|k| lo * (hi / lo).powf(k as f64 / 23.0)).collect();
+            let mut curves = Vec::with_capacity(s.overshoots.len());
+            for target in &s.overshoots {
+                let family =
+                    sim(sim_core::control::iso_overshoot(&plant, *target, r, &grid, s.ki_max))?;
+                curves.push(family.iter().filter_map(|p| p.ki.map(|ki| (p.kp, ki))).collect());
+            }
+            *m.curves.borrow_mut() = Some((key, curves.clone()));
+            curves
+        }
+    };
+    for (k, (target, pts)) in s.overshoots.iter().zip(curves).enumerate() {
         map.series.push(Series::line(&format!("{} % overshoot", num(*target, 3)), colour(k), pts));
     }
     let over = sim(sim_core::control::sampled_overshoot(&plant, kp, ki, r))?;

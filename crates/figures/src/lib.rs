@@ -180,7 +180,13 @@ pub struct Model {
     /// The `[setup]` of the nonlinear kinds, read by the caller ([`Model::read_setup`] with
     /// serde, or the page's own reader) so that a page without them carries no reader.
     setup: Option<loopbook_labs::setup::Setup>,
+    /// A `pi-map`'s iso-overshoot curves with the loop they were computed for (K, τ, filter,
+    /// sample time, limit, reference): a drag of the gains does not search them again.
+    curves: std::cell::RefCell<Option<CurveCache>>,
 }
+
+/// The loop's numbers and, per overshoot target, the curve's points.
+type CurveCache = ([f64; 6], Vec<Vec<(f64, f64)>>);
 
 fn opt_expr(e: &Option<String>) -> Result<Option<Expr>, String> {
     e.as_deref().map(Expr::parse).transpose()
@@ -212,6 +218,7 @@ impl Model {
             u: Signal::from(&spec.u_axis, u_default.0, u_default.1),
             spec,
             setup: None,
+            curves: std::cell::RefCell::new(None),
         })
     }
 

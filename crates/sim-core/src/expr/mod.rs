@@ -25,6 +25,7 @@ mod builtins;
 mod eval;
 mod lexer;
 mod names;
+mod numeric;
 mod parser;
 
 use std::collections::BTreeMap;
@@ -33,6 +34,7 @@ use std::fmt;
 pub use ast::{BinOp, Expr, ExprKind, Program, Stmt};
 pub use eval::{Value, eval, eval_program};
 pub use names::{Builtin, Cost, FUNCTIONS, FunctionDoc};
+pub use numeric::NumericProgram;
 pub use parser::parse;
 
 use crate::error::SimError;

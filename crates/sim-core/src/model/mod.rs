@@ -119,15 +119,59 @@ enum Node {
     Source(Source),
     Sum(Vec<(usize, f64)>),
     Gain(usize, f64),
-    Tf { input: usize, state: usize, a: DMatrix<f64>, b: DVector<f64>, c: RowDVector<f64>, d: f64 },
-    Saturation { input: usize, min: f64, max: f64 },
-    DeadZone { input: usize, lower: f64, upper: f64 },
-    Quantizer { input: usize, step: f64 },
-    Pwm { input: usize, step: f64, supply: f64 },
-    Pid { input: usize, hold: usize, dt: f64 },
-    Sensor { input: usize, hold: usize, dt: f64, sd: f64 },
+    Tf {
+        input: usize,
+        state: usize,
+        a: DMatrix<f64>,
+        b: DVector<f64>,
+        c: RowDVector<f64>,
+        d: f64,
+    },
+    Saturation {
+        input: usize,
+        min: f64,
+        max: f64,
+    },
+    DeadZone {
+        input: usize,
+        lower: f64,
+        upper: f64,
+    },
+    Quantizer {
+        input: usize,
+        step: f64,
+    },
+    Pwm {
+        input: usize,
+        step: f64,
+        supply: f64,
+    },
+    Pid {
+        input: usize,
+        hold: usize,
+        dt: f64,
+    },
+    Sensor {
+        input: usize,
+        hold: usize,
+        dt: f64,
+        sd: f64,
+    },
     Motor(MotorBlock),
-    Ode { inputs: Vec<(String, usize)>, state: usize, names: Vec<String>, programs: Vec<Program> },
+    Ode {
+        inputs: Vec<(String, usize)>,
+        state: usize,
+        names: Vec<String>,
+        programs: Vec<Program>,
+        /// The variables the derivatives read (the parameters, `t`, the states, the inputs),
+        /// built once and updated in place at each evaluation: the right-hand side runs some
+        /// ten times per step, and a map built afresh each time would allocate every name.
+        env: std::cell::RefCell<Env>,
+        /// The derivatives compiled to slots (`NumericProgram`), when every one is a real
+        /// expression of the variables; the slots are the parameters in `env`'s order, `t`,
+        /// the states and the inputs.
+        fast: Option<(Vec<crate::expr::NumericProgram>, std::cell::RefCell<Vec<f64>>)>,
+    },
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -164,7 +208,6 @@ fn feedthrough(n: &Node) -> Vec<usize> {
 struct Compiled {
     /// The discrete blocks' states, by hold.
     discrete: Vec<Discrete>,
-    params: Env,
     /// Each node's output signal(s): (node, first signal).
     nodes: Vec<(Node, usize)>,
     /// The order in which outputs are computed.
@@ -473,8 +516,30 @@ impl Compiled {
                         .iter()
                         .map(|i| Ok((i.clone(), find(name, i)?)))
                         .collect::<Result<Vec<_>>>()?;
-                    let node =
-                        Node::Ode { inputs: ins, state: n_states, names: states.clone(), programs };
+                    let mut env = params.clone();
+                    env.insert("t".into(), 0.0);
+                    for n in states.iter().chain(inputs.iter()) {
+                        env.insert(n.clone(), 0.0);
+                    }
+                    let mut slot_names: Vec<&str> = params.keys().map(String::as_str).collect();
+                    slot_names.push("t");
+                    slot_names.extend(states.iter().map(String::as_str));
+                    slot_names.extend(inputs.iter().map(String::as_str));
+                    let compiled: Option<Vec<crate::expr::NumericProgram>> = programs
+                        .iter()
+                        .map(|p| crate::expr::NumericProgram::compile(p, &slot_names))
+                        .collect();
+                    let mut slots: Vec<f64> = params.values().copied().collect();
+                    slots.resize(slot_names.len(), 0.0);
+                    let fast = compiled.map(|c| (c, std::cell::RefCell::new(slots)));
+                    let node = Node::Ode {
+                        inputs: ins,
+                        state: n_states,
+                        names: states.clone(),
+                        programs,
+                        env: std::cell::RefCell::new(env),
+                        fast,
+                    };
                     n_states += states.len();
                     node
                 }
@@ -482,7 +547,7 @@ impl Compiled {
             nodes.push((node, sig));
         }
         let order = Self::order(&nodes, &signal_names)?;
-        Ok(Compiled { discrete, params, nodes, order, signal_names, x0, holds, motors, events })
+        Ok(Compiled { discrete, nodes, order, signal_names, x0, holds, motors, events })
     }
 
     /// The order of the nodes' outputs: a node whose output depends on an input at the same
@@ -672,14 +737,33 @@ impl Compiled {
                     set(m.state + 1, dw);
                     set(m.state + 2, w);
                 }
-                Node::Ode { inputs, state, names, programs } => {
-                    let mut env = self.params.clone();
-                    env.insert("t".into(), t);
+                Node::Ode { inputs, state, names, fast: Some((fast, slots)), .. } => {
+                    let mut slots = slots.borrow_mut();
+                    // After the parameters: t, the states, the inputs.
+                    let first = slots.len().saturating_sub(1 + names.len() + inputs.len());
+                    let values = std::iter::once(t)
+                        .chain((0..names.len()).map(|j| g(x, state + j)))
+                        .chain(inputs.iter().map(|(_, s)| g(sig, *s)));
+                    for (slot, v) in slots.iter_mut().skip(first).zip(values) {
+                        *slot = v;
+                    }
+                    for (j, p) in fast.iter().enumerate() {
+                        set(state + j, p.eval(&slots));
+                    }
+                }
+                Node::Ode { inputs, state, names, programs, env, fast: None } => {
+                    let mut env = env.borrow_mut();
+                    let mut put = |name: &str, v: f64| {
+                        if let Some(slot) = env.get_mut(name) {
+                            *slot = v;
+                        }
+                    };
+                    put("t", t);
                     for (j, n) in names.iter().enumerate() {
-                        env.insert(n.clone(), g(x, state + j));
+                        put(n, g(x, state + j));
                     }
                     for (n, s) in inputs {
-                        env.insert(n.clone(), g(sig, *s));
+                        put(n, g(sig, *s));
                     }
                     for (j, p) in programs.iter().enumerate() {
                         let v = eval_program(p, &env)
