@@ -137,7 +137,7 @@ impl NumericProgram {
 
 #[cfg(test)]
 mod tests {
-    #![allow(clippy::unwrap_used, clippy::float_cmp)]
+    #![allow(clippy::unwrap_used, clippy::float_cmp, clippy::panic)]
     use super::*;
     use crate::expr::{Env, Value, eval_program, parse};
 
