@@ -150,3 +150,51 @@ if (bar && 'indexedDB' in window) {
     .then((yes) => yes && import('./recordings.js').then((journal) => journal.offer(bar, lab, load)))
     .catch((err) => banner('The recordings kept in this browser could not be read: ' + String(err && err.message ? err.message : err)));
 }
+
+// Offline: the service worker (sw.js, written by `cargo xtask build`) caches the whole site on
+// the first visit. When a new version has been deployed, its worker fills its cache and waits;
+// the page says so and reloads only when the student asks, so nothing changes under an open lab.
+if ('serviceWorker' in navigator && location.protocol !== 'file:') {
+  let accepted = false;
+  const offer = (worker) => {
+    if (document.querySelector('.lb-update')) return;
+    const div = document.createElement('div');
+    div.className = 'lb-banner lb-update';
+    div.setAttribute('role', 'status');
+    div.textContent = 'A new version of this book is ready. Your answers and recordings stay. ';
+    const button = document.createElement('button');
+    button.className = 'lb-btn lb-update-reload';
+    button.textContent = 'Reload to use it';
+    button.addEventListener('click', () => {
+      accepted = true;
+      worker.postMessage('skip-waiting');
+    });
+    div.append(button);
+    document.body.prepend(div);
+  };
+  navigator.serviceWorker.addEventListener('controllerchange', () => {
+    if (accepted) location.reload();
+  });
+  // After the page has loaded: the worker then fetches the rest of the site for offline use
+  // without competing with this page's own files.
+  const register = () => navigator.serviceWorker
+    .register('./sw.js')
+    .then((reg) => {
+      if (reg.waiting && navigator.serviceWorker.controller) offer(reg.waiting);
+      reg.addEventListener('updatefound', () => {
+        const worker = reg.installing;
+        if (!worker) return;
+        worker.addEventListener('statechange', () => {
+          if (worker.state === 'installed' && navigator.serviceWorker.controller) offer(worker);
+        });
+      });
+      document.body.dataset.offline = 'registered';
+    })
+    .catch((err) => {
+      // A site served without HTTPS (other than localhost) cannot register a worker: it still
+      // works online.
+      console.warn('offline copy unavailable: ' + String(err && err.message ? err.message : err));
+    });
+  if (document.readyState === 'complete') register();
+  else window.addEventListener('load', register, { once: true });
+}

@@ -59,8 +59,9 @@ export const CHROMIUM_ARGS = [
   '--disable-sync',
 ];
 
-/// Starts Debian's Chromium with a fresh profile.
-export async function launch() {
+/// Starts Debian's Chromium with a fresh profile. The site's service worker is blocked unless
+/// `serviceWorkers: 'allow'` (the offline test): the other tests see the network as it is.
+export async function launch({ serviceWorkers = 'block' } = {}) {
   const userDataDir = await fsp.mkdtemp(path.join(os.tmpdir(), 'loopbook-chromium-'));
   const context = await chromium.launchPersistentContext(userDataDir, {
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
@@ -68,6 +69,7 @@ export async function launch() {
     args: CHROMIUM_ARGS,
     acceptDownloads: true,
     viewport: { width: 1200, height: 900 },
+    serviceWorkers,
   });
   return {
     context,

@@ -673,8 +673,11 @@ fn firmware_in_the_loop() {
     say!(
         "fil: heartbeat stopped: PWM 0 at {latency_ms:.3} ms (simulated) after the last heartbeat"
     );
+    // The firmware feeds its watchdog when its loop handles the heartbeat frame, which can be
+    // a few milliseconds after the frame's last byte reached the pin (the loop may be encoding
+    // a batch or a Status then): docs/protocol.md, "Heartbeat watchdog".
     assert!(latency_ms >= 499.0, "the watchdog fired early: {latency_ms} ms");
-    assert!(latency_ms <= 501.0, "the watchdog fired late: {latency_ms} ms");
+    assert!(latency_ms <= 503.0, "the watchdog fired late: {latency_ms} ms");
     let st = bench.status();
     assert!(!st.armed);
     assert_eq!(st.disarm_reason, DisarmReason::Watchdog);

@@ -20,6 +20,7 @@ use std::path::{Path, PathBuf};
 use crate::sh;
 
 mod browser;
+mod offline;
 mod patch;
 mod server;
 mod site;
@@ -124,6 +125,9 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
     }
     copy_www(&root.join("www"), &opts.out)?;
     site::render(&root, &opts.out)?;
+    // Last: the worker lists, and hashes, every other file of the build.
+    let (version, files) = offline::write_service_worker(&root.join("www"), &opts.out)?;
+    eprintln!("xtask: sw.js precaches {files} files as version {version}");
     std::fs::write(opts.out.join(MARKER), "written by cargo xtask build\n")
         .map_err(|e| format!("could not write {}: {e}", opts.out.join(MARKER).display()))?;
     for (name, raw, size, gz) in sizes {

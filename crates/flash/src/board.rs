@@ -1,0 +1,37 @@
+//! The boards the flasher programs, with what their bootloaders need.
+
+/// A board's chip and bootloader.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Board {
+    /// The name a student knows it by.
+    pub name: &'static str,
+    /// The chip's three signature bytes (its datasheet's "signature bytes").
+    pub signature: [u8; 3],
+    /// Flash bytes the sketch may use (the chip's flash less the bootloader).
+    pub app_bytes: usize,
+    /// The flash page, bytes.
+    pub page_bytes: usize,
+    /// The bootloader's baud rate.
+    pub baud: u32,
+}
+
+/// The Arduino Uno: ATmega328P with optiboot (512 bytes at the top of its 32 KiB), 115200 baud.
+pub const UNO: Board = Board {
+    name: "Arduino Uno (ATmega328P)",
+    signature: [0x1e, 0x95, 0x0f],
+    app_bytes: 32 * 1024 - 512,
+    page_bytes: 128,
+    baud: 115_200,
+};
+
+/// The chip a signature names, when it is one the book knows.
+pub fn chip_name(signature: [u8; 3]) -> Option<&'static str> {
+    match signature {
+        [0x1e, 0x95, 0x0f] => Some("ATmega328P (Arduino Uno, Nano)"),
+        [0x1e, 0x95, 0x14] => Some("ATmega328 (not P)"),
+        [0x1e, 0x94, 0x06] => Some("ATmega168 (older Arduino boards)"),
+        [0x1e, 0x98, 0x01] => Some("ATmega2560 (Arduino Mega 2560)"),
+        [0x1e, 0x95, 0x87] => Some("ATmega32U4 (Arduino Leonardo, Micro)"),
+        _ => None,
+    }
+}
