@@ -4,6 +4,13 @@
  * pseudo-terminal.
  *
  *   loopbook-fil FIRMWARE.elf [--speed X] [--max-sim-s S] [--baud B] [--corrupt-tx N]
+ *   loopbook-fil --bootloader BOOT.hex [FIRMWARE.elf] [...]
+ *
+ * With --bootloader the chip starts from the bootloader's address (the BOOTRST fuse set, as on
+ * every Arduino), with the bootloader's image at the top of the flash and the rest erased (a
+ * blank board) unless FIRMWARE.elf is given too; the stdin command "reset" is the external
+ * reset a host makes by pulsing DTR, which keeps optiboot in the bootloader, and "power" a
+ * power-on reset, after which optiboot starts the sketch.
  *
  * The motor is the HexaMotor rig's first-order model (K = 2.42 rad/s/V, tau = 0.0705 s) with
  * Coulomb friction 0.28 V, stiction 0.32 V and a 12 V supply, driven by the averaged PWM voltage
@@ -24,7 +31,10 @@
  *                               tx_bytes and tx_corrupted count the bytes the AVR sent and
  *                               those --corrupt-tx altered
  *
- * Commands on stdin, one per line: "lock" (block the rotor), "free", "quit". Closing stdin
+ *   reset t_us=T                an external reset (the "reset" command)
+ *   power t_us=T                a power-on reset (the "power" command)
+ *
+ * Commands on stdin, one per line: "lock" (block the rotor), "free", "reset", "power", "quit". Closing stdin
  * also quits, so the harness never outlives the test that started it.
  *
  * --speed X (default 1.0) keeps simulated time from running ahead of X times wall-clock time,
@@ -52,6 +62,7 @@
 #include <simavr/avr_uart.h>
 #include <simavr/sim_avr.h>
 #include <simavr/sim_elf.h>
+#include <simavr/sim_regbit.h>
 #include <simavr/sim_irq.h>
 #include <simavr/sim_time.h>
 
@@ -88,6 +99,7 @@ static unsigned long tx_bytes = 0, tx_corrupted = 0;
 static long corrupt_tx_at = -1;
 static int quit = 0;
 static const char *quit_reason = "";
+static long boot_base = -1; /* the bootloader's byte address, with --bootloader */
 
 static uint64_t sim_us(void) { return avr->cycle / (avr->frequency / 1000000u); }
 
@@ -211,6 +223,34 @@ static void uart_xoff_cb(struct avr_irq_t *irq, uint32_t value, void *param) {
   uart_xon = 0;
 }
 
+/* The harness's periodic work (the motor, the UART's input, the report). A reset of the chip
+ * (the "reset" command, or the watchdog reset with which optiboot starts a new sketch) clears
+ * simavr's cycle timers, so they are put back whenever they are gone. */
+static void ensure_timers(void) {
+  if (avr_cycle_timer_status(avr, uart_feed, NULL) != 0) return;
+  avr_cycle_timer_register_usec(avr, STEP_US, motor_step, NULL);
+  avr_cycle_timer_register_usec(avr, byte_us, uart_feed, NULL);
+  avr_cycle_timer_register_usec(avr, 100000, report_motor, NULL);
+}
+
+/* MCUSR's EXTRF (bit 1 of MCUSR, data address 0x54 on the ATmega328P): the last reset came
+ * from the reset pin. */
+static void set_extrf(void) { avr->data[0x54] |= 0x02; }
+
+/* The reset a host makes by pulsing DTR: the chip restarts from its reset vector (the
+ * bootloader's, with --bootloader) with EXTRF set in MCUSR, which tells optiboot to stay. */
+static void external_reset(int power_on) {
+  avr_reset(avr);
+  if (boot_base >= 0) avr->pc = (avr_flashaddr_t)boot_base;
+  /* A reset empties the UART's receive FIFO without a new XON: the line is open again. */
+  uart_xon = 1;
+  rx_pos = rx_len = 0;
+  ensure_timers();
+  if (power_on) avr->data[0x54] = 0x01; /* PORF */
+  else set_extrf();
+  printf("%s t_us=%llu\n", power_on ? "power" : "reset", (unsigned long long)sim_us());
+}
+
 static void poll_stdin(void) {
   static char line[128];
   static size_t len = 0;
@@ -234,6 +274,10 @@ static void poll_stdin(void) {
     } else if (strcmp(line, "free") == 0) {
       locked = 0;
       printf("freed t_us=%llu\n", (unsigned long long)sim_us());
+    } else if (strcmp(line, "reset") == 0) {
+      external_reset(0);
+    } else if (strcmp(line, "power") == 0) {
+      external_reset(1);
     } else if (strcmp(line, "quit") == 0) {
       quit = 1;
       quit_reason = "quit";
@@ -247,13 +291,68 @@ static double wall_s(void) {
   return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+/* Loads an Intel HEX file into the flash and notes its lowest address as the bootloader's.
+ * (simavr's reader refuses the start-address record that Debian's optiboot files end with.) */
+static int load_hex(const char *path) {
+  FILE *f = fopen(path, "r");
+  if (f == NULL) {
+    fprintf(stderr, "loopbook-fil: cannot read %s\n", path);
+    return 1;
+  }
+  char line[600];
+  unsigned long base = 0;
+  int ok = 1;
+  while (ok && fgets(line, sizeof line, f) != NULL) {
+    if (line[0] != ':') continue;
+    unsigned n, addr, type;
+    if (sscanf(line + 1, "%2x%4x%2x", &n, &addr, &type) != 3 || strlen(line) < 11 + 2 * n) {
+      ok = 0;
+      break;
+    }
+    unsigned sum = n + (addr >> 8) + (addr & 0xff) + type;
+    uint8_t data[256];
+    for (unsigned i = 0; i <= n; ++i) {
+      unsigned b;
+      if (sscanf(line + 9 + 2 * i, "%2x", &b) != 1) ok = 0;
+      if (i < n) data[i] = (uint8_t)b;
+      sum += b;
+    }
+    if (!ok || (sum & 0xff) != 0) {
+      ok = 0;
+      break;
+    }
+    if (type == 0) {
+      const unsigned long at = base + addr;
+      /* Debian's optiboot_atmega328.hex carries 20 bytes past the end of the 32 KiB flash,
+       * which a real chip has no cells for: they are dropped, as programming the chip would. */
+      if (at >= (unsigned long)avr->flashend + 1) continue;
+      if (at + n > (unsigned long)avr->flashend + 1) n = (unsigned)(avr->flashend + 1 - at);
+      memcpy(avr->flash + at, data, n);
+      if (boot_base < 0 || (long)at < boot_base) boot_base = (long)at;
+    } else if (type == 1) {
+      break;
+    } else if (type == 2) {
+      base = ((unsigned long)data[0] << 12 | (unsigned long)data[1] << 4);
+    } else if (type == 4) {
+      base = ((unsigned long)data[0] << 24 | (unsigned long)data[1] << 16);
+    } /* 3 and 5: start addresses, which a bootloader does not need */
+  }
+  fclose(f);
+  if (!ok || boot_base < 0) {
+    fprintf(stderr, "loopbook-fil: %s is not an Intel HEX image that fits the flash\n", path);
+    return 1;
+  }
+  return 0;
+}
+
 static void usage(void) {
-  fprintf(stderr, "usage: loopbook-fil FIRMWARE.elf [--speed X] [--max-sim-s S] [--baud B] [--corrupt-tx N]\n");
+  fprintf(stderr, "usage: loopbook-fil [--bootloader BOOT.hex] [FIRMWARE.elf] [--speed X] [--max-sim-s S] [--baud B] [--corrupt-tx N]\n");
   exit(2);
 }
 
 int main(int argc, char **argv) {
   const char *elf = NULL;
+  const char *boot_hex = NULL;
   double speed = 1.0, max_sim_s = 600.0;
   unsigned long baud = LOOPBOOK_BAUD;
   for (int i = 1; i < argc; ++i) {
@@ -261,16 +360,17 @@ int main(int argc, char **argv) {
     else if (strcmp(argv[i], "--max-sim-s") == 0 && i + 1 < argc) max_sim_s = atof(argv[++i]);
     else if (strcmp(argv[i], "--baud") == 0 && i + 1 < argc) baud = strtoul(argv[++i], NULL, 10);
     else if (strcmp(argv[i], "--corrupt-tx") == 0 && i + 1 < argc) corrupt_tx_at = strtol(argv[++i], NULL, 10);
+    else if (strcmp(argv[i], "--bootloader") == 0 && i + 1 < argc) boot_hex = argv[++i];
     else if (argv[i][0] == '-') usage();
     else elf = argv[i];
   }
-  if (elf == NULL || baud == 0) usage();
+  if ((elf == NULL && boot_hex == NULL) || baud == 0) usage();
   setvbuf(stdout, NULL, _IOLBF, 0);
   byte_us = (uint32_t)((10.0e6 + baud - 1) / baud);
 
   elf_firmware_t fw;
   memset(&fw, 0, sizeof fw);
-  if (elf_read_firmware(elf, &fw) != 0) {
+  if (elf != NULL && elf_read_firmware(elf, &fw) != 0) {
     fprintf(stderr, "loopbook-fil: cannot read %s\n", elf);
     return 1;
   }
@@ -283,7 +383,19 @@ int main(int argc, char **argv) {
   }
   avr_init(avr);
   avr->log = LOG_ERROR;
-  avr_load_firmware(avr, &fw);
+  if (elf != NULL) avr_load_firmware(avr, &fw);
+  else avr->frequency = fw.frequency;
+  if (boot_hex != NULL) {
+    if (load_hex(boot_hex) != 0) return 1;
+    /* BOOTRST: the reset vector is the bootloader's; a power-on reset (PORF) makes optiboot start
+     * whatever sketch the flash holds, so the first start is an external reset, as a host's DTR
+     * pulse on opening the port makes it. */
+    avr->reset_pc = (avr_flashaddr_t)boot_base;
+    avr->fuse[1] = 0xDE; /* the Uno's high fuse: BOOTRST programmed, a 512-byte boot section */
+    avr->codeend = avr->flashend;
+    avr->pc = avr->reset_pc;
+    set_extrf();
+  }
   /* Stack painting: the start-up code fills .data and .bss and the firmware never allocates, so
    * the bytes that still hold the paint at the end are the RAM the stack never reached. */
   for (uint32_t a = 0x100; a <= avr->ramend; ++a) avr->data[a] = 0xA5;
@@ -326,9 +438,7 @@ int main(int argc, char **argv) {
   pin_a = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 2);
   pin_b = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 3);
   show_count(0);
-  avr_cycle_timer_register_usec(avr, STEP_US, motor_step, NULL);
-  avr_cycle_timer_register_usec(avr, byte_us, uart_feed, NULL);
-  avr_cycle_timer_register_usec(avr, 100000, report_motor, NULL);
+  ensure_timers();
   printf("start\n");
 
   const double t0 = wall_s();
@@ -337,9 +447,11 @@ int main(int argc, char **argv) {
     const int st = avr_run(avr);
     if (st == cpu_Done || st == cpu_Crashed) {
       quit_reason = st == cpu_Done ? "avr-done" : "avr-crashed";
+      fprintf(stderr, "loopbook-fil: the AVR stopped at pc 0x%04x\n", (unsigned)avr->pc);
       break;
     }
     if ((++n & 0x3FFF) != 0) continue;
+    ensure_timers();
     poll_stdin();
     const double sim_s = (double)sim_us() * 1e-6;
     if (sim_s > max_sim_s) {

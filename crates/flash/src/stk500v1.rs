@@ -4,6 +4,9 @@
 //! (load the word address, program the page), reads every page back and compares it, and leaves
 //! programming mode, which makes optiboot start the new sketch.
 //!
+//! The sync is the one step that must survive noise: after a reset the line may still hold what
+//! the old sketch sent. It counts only two clean `INSYNC OK` answers in a row.
+//!
 //! The session does no I/O and keeps no clock: [`Session::transmit`] gives the bytes to write,
 //! [`Session::receive`] takes what the port read, [`Session::timeout`] says that an answer did
 //! not come in time (the caller's clock: a few hundred milliseconds), and [`Session::status`]
@@ -133,6 +136,8 @@ pub struct Session {
     /// Bytes received towards the current answer.
     rx: Vec<u8>,
     synced: bool,
+    /// Clean answers to a sync so far in a row.
+    good_syncs: u32,
     sync_tries: u32,
     pages: usize,
     written: usize,
@@ -199,6 +204,7 @@ impl Session {
             out: vec![GET_SYNC, CRC_EOP],
             rx: Vec::new(),
             synced: false,
+            good_syncs: 0,
             sync_tries: 1,
             pages,
             written: 0,
@@ -250,6 +256,7 @@ impl Session {
             } else {
                 self.sync_tries += 1;
                 self.rx.clear();
+                self.good_syncs = 0;
                 self.out = vec![GET_SYNC, CRC_EOP];
             }
             return;
@@ -270,16 +277,24 @@ impl Session {
 
     fn byte(&mut self, b: u8) {
         if !self.synced {
-            // Whatever the old sketch or a half-sent answer left on the line is skipped until
-            // the bootloader's `INSYNC OK`.
-            if b == INSYNC {
-                self.rx = vec![b];
-            } else if b == OK && self.rx == [INSYNC] {
+            // The answer to a sync counts only when it is exactly `INSYNC OK`, and two in a
+            // row are needed: what the old sketch or an earlier session left on the line (its
+            // frames can hold those two bytes too) must not pass for the bootloader. Anything
+            // else waits for the timeout, which sends the sync again.
+            self.rx.push(b);
+            if self.rx.len() > 2 || self.rx.first() != Some(&INSYNC) {
+                self.good_syncs = 0;
+                return;
+            }
+            if self.rx == [INSYNC, OK] {
                 self.rx.clear();
-                self.synced = true;
-                self.send_next();
-            } else {
-                self.rx.clear();
+                self.good_syncs += 1;
+                if self.good_syncs >= 2 {
+                    self.synced = true;
+                    self.send_next();
+                } else {
+                    self.out = vec![GET_SYNC, CRC_EOP];
+                }
             }
             return;
         }
@@ -459,7 +474,7 @@ pub(crate) mod tests {
         // same bootloader finishes the job.
         let mut boot = Optiboot::new();
         let mut s = Session::new(&UNO, &img);
-        for _ in 0..6 {
+        for _ in 0..7 {
             let out = s.transmit();
             let a = boot.feed(&out);
             s.receive(&a);
@@ -490,12 +505,26 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn stale_bytes_that_look_like_an_answer_do_not_pass_for_the_sync() {
+        let img = image(300);
+        let mut boot = Optiboot::new();
+        let mut s = Session::new(&UNO, &img);
+        // An old sketch's frame holding INSYNC OK arrives before the bootloader's answer.
+        s.receive(&[0x00, 0x14, 0x10, 0x42]);
+        assert!(matches!(s.status(), Status::Working { phase: Phase::Syncing, .. }));
+        assert_eq!(run(&mut s, &mut boot, &[]), Status::Done);
+        assert_eq!(&boot.flash[..img.bytes.len()], &img.bytes[..]);
+    }
+
+    #[test]
     fn noise_after_the_sync_stops_the_session() {
         let img = image(200);
         let mut boot = Optiboot::new();
         let mut s = Session::new(&UNO, &img);
-        let a = boot.feed(&s.transmit());
-        s.receive(&a);
+        for _ in 0..2 {
+            let a = boot.feed(&s.transmit());
+            s.receive(&a);
+        }
         s.transmit();
         s.receive(&[0x55]);
         let Status::Failed(e) = s.status() else { panic!() };

@@ -6,7 +6,8 @@
 //!    RAM use (`avr-size`).
 //! 3. `make -C firmware/sim`: the simavr harness.
 //! 4. `tests/tests/fil.rs` against the Uno build on the harness (required here, so a missing
-//!    harness is an error rather than a skip).
+//!    harness is an error rather than a skip), then `tests/tests/flash.rs`: the flasher writing
+//!    the Uno build's HEX through Debian's optiboot on the same harness.
 //!
 //! Everything is built under `firmware/build/` (git-ignored).
 
@@ -74,6 +75,14 @@ pub fn test(_args: &[String]) -> Result<(), String> {
             ("LOOPBOOK_FIL_HARNESS", &path_str(&harness)?),
             ("LOOPBOOK_FIL_ELF", &path_str(&elf)?),
         ],
+    )?;
+    // The flasher against Debian's optiboot on the same harness (a blank board), programming
+    // the Uno firmware's HEX.
+    sh::run_env(
+        &root,
+        "cargo",
+        &["test", "--locked", "-p", "loopbook-tests", "--test", "flash", "--", "--nocapture"],
+        &[("LOOPBOOK_FIL_REQUIRED", "1")],
     )
 }
 

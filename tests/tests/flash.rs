@@ -1,0 +1,182 @@
+//! The flasher against the real bootloader: simavr runs an ATmega328P whose flash holds only
+//! Debian's optiboot (`optiboot_atmega328.hex`, at the top of the flash, the reset vector on it
+//! as the Uno's high fuse sets it), a blank board. `loopbook-flash`'s STK500v1 session programs
+//! the Uno firmware's HEX over the harness's pseudo-terminal, as the page will over Web Serial:
+//! optiboot writes every page with its own SPM code, the session reads every page back through
+//! optiboot and compares it, and leaves programming mode.
+//!
+//! A second run breaks the link halfway through the writing: the session says the board went
+//! silent, and after the reset a host makes on opening the port, the bootloader answers again
+//! and a second flash succeeds and verifies.
+//!
+//! Not checked here yet: the new sketch starting. simavr 1.6 (Debian's) stops as "crashed" at
+//! address 0 whenever optiboot jumps to the sketch (after the watchdog reset that ends the
+//! session, and after a power-on reset alike), while the same firmware runs from its ELF.
+//!
+//! Needs what `cargo xtask firmware` builds (the harness and the Uno firmware) and Debian's
+//! arduino-core-avr; skipped with a message otherwise (`LOOPBOOK_FIL_REQUIRED=1` makes that a
+//! failure).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::thread;
+use std::time::{Duration, Instant};
+
+use loopbook_flash::stk500v1::{FlashError, Session, Status};
+use loopbook_flash::{Image, board::UNO};
+
+const OPTIBOOT: &str =
+    "/usr/share/arduino/hardware/arduino/avr/bootloaders/optiboot/optiboot_atmega328.hex";
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+/// The harness, the firmware's HEX and the bootloader, or `None` (with a message).
+fn inputs() -> Option<(PathBuf, PathBuf, PathBuf)> {
+    let harness = root().join("firmware/build/sim/loopbook-fil");
+    let hex = root().join("firmware/build/uno/loopbook.ino.hex");
+    let boot = PathBuf::from(OPTIBOOT);
+    if harness.exists() && hex.exists() && boot.exists() {
+        return Some((harness, hex, boot));
+    }
+    let msg = format!(
+        "SKIPPED flashing test: {}, {} or {} is missing; run `cargo xtask firmware`",
+        harness.display(),
+        hex.display(),
+        boot.display()
+    );
+    let required = std::env::var("LOOPBOOK_FIL_REQUIRED").is_ok_and(|v| v == "1");
+    assert!(!required, "{msg}");
+    let _ = writeln!(std::io::stderr(), "{msg}");
+    None
+}
+
+/// A blank Uno with optiboot under simavr, and its serial port.
+struct Board328 {
+    child: Child,
+    stdin: ChildStdin,
+    port: File,
+    bytes: Receiver<Vec<u8>>,
+    started: Instant,
+}
+
+impl Board328 {
+    fn start(harness: &Path, boot: &Path) -> Board328 {
+        let mut child = Command::new(harness)
+            .args(["--bootloader", boot.to_str().unwrap(), "--speed", "1"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("cannot start {}: {e}", harness.display()));
+        let stdout = child.stdout.take().unwrap();
+        let (ptx, prx) = channel();
+        thread::spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                let Ok(line) = line else { break };
+                if let Some(p) = line.strip_prefix("pty ") {
+                    let _ = ptx.send(p.to_string());
+                }
+            }
+        });
+        let pty = prx.recv_timeout(Duration::from_secs(30)).expect("the harness's pty");
+        let port = OpenOptions::new().read(true).write(true).open(&pty).unwrap();
+        let mut reader = port.try_clone().unwrap();
+        let (btx, bytes) = channel();
+        thread::spawn(move || {
+            let mut buf = [0_u8; 4096];
+            while let Ok(n) = reader.read(&mut buf) {
+                if n == 0 || btx.send(buf[..n].to_vec()).is_err() {
+                    break;
+                }
+            }
+        });
+        let stdin = child.stdin.take().unwrap();
+        Board328 { child, stdin, port, bytes, started: Instant::now() }
+    }
+
+    /// The reset a host makes by pulsing DTR as it opens the port.
+    fn reset(&mut self) {
+        writeln!(self.stdin, "reset").unwrap();
+        self.stdin.flush().unwrap();
+        while self.bytes.try_recv().is_ok() {}
+    }
+
+    /// Runs `session` until it ends, or until `stop_after` transmissions when given (the link
+    /// breaks there: nothing more is sent or read). Answers are waited for 400 ms.
+    fn flash(&mut self, session: &mut Session, stop_after: Option<usize>) -> Status {
+        let mut sent = 0;
+        loop {
+            assert!(self.started.elapsed() < Duration::from_secs(240), "flashing took too long");
+            if let Status::Done | Status::Failed(_) = session.status() {
+                return session.status();
+            }
+            let out = session.transmit();
+            if !out.is_empty() {
+                if stop_after == Some(sent) {
+                    // The cable is pulled: whatever the board answers is lost.
+                    session.timeout();
+                    continue;
+                }
+                self.port.write_all(&out).unwrap();
+                self.port.flush().unwrap();
+                sent += 1;
+            }
+            match self.bytes.recv_timeout(Duration::from_millis(400)) {
+                Ok(chunk) => session.receive(&chunk),
+                Err(RecvTimeoutError::Timeout) => session.timeout(),
+                Err(RecvTimeoutError::Disconnected) => panic!("the harness closed the port"),
+            }
+        }
+    }
+}
+
+impl Drop for Board328 {
+    fn drop(&mut self) {
+        let _ = writeln!(self.stdin, "quit");
+        let _ = self.child.wait();
+    }
+}
+
+#[test]
+fn the_firmware_is_written_and_verified_through_optiboot() {
+    let Some((harness, hex, boot)) = inputs() else { return };
+    let image =
+        Image::from_hex(&std::fs::read_to_string(&hex).unwrap()).unwrap().for_board(&UNO).unwrap();
+    let mut board = Board328::start(&harness, &boot);
+    board.reset();
+    let mut session = Session::new(&UNO, &image);
+    let t = Instant::now();
+    let status = board.flash(&mut session, None);
+    assert_eq!(status, Status::Done, "{status:?}");
+    let _ = writeln!(
+        std::io::stderr(),
+        "flash: {} bytes written and verified through optiboot in {:.1} s (wall)",
+        image.bytes.len(),
+        t.elapsed().as_secs_f64()
+    );
+}
+
+#[test]
+fn an_interrupted_flash_leaves_the_bootloader_and_a_second_one_succeeds() {
+    let Some((harness, hex, boot)) = inputs() else { return };
+    let image =
+        Image::from_hex(&std::fs::read_to_string(&hex).unwrap()).unwrap().for_board(&UNO).unwrap();
+    let pages = image.bytes.len() / UNO.page_bytes;
+    let mut board = Board328::start(&harness, &boot);
+    board.reset();
+    let mut broken = Session::new(&UNO, &image);
+    // Two syncs, the signature, programming mode, then two transmissions per page: stop
+    // halfway through the writing.
+    let status = board.flash(&mut broken, Some(4 + pages));
+    assert_eq!(status, Status::Failed(FlashError::Silent { during: "writing" }));
+    // Plugged in again: the port's opening resets the board into the bootloader.
+    thread::sleep(Duration::from_millis(100));
+    board.reset();
+    let mut again = Session::new(&UNO, &image);
+    assert_eq!(board.flash(&mut again, None), Status::Done);
+}
