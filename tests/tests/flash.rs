@@ -9,9 +9,12 @@
 //! silent, and after the reset a host makes on opening the port, the bootloader answers again
 //! and a second flash succeeds and verifies.
 //!
-//! Not checked here yet: the new sketch starting. simavr 1.6 (Debian's) stops as "crashed" at
-//! address 0 whenever optiboot jumps to the sketch (after the watchdog reset that ends the
-//! session, and after a power-on reset alike), while the same firmware runs from its ELF.
+//! The sketch starting is checked with the other bootloader Debian ships for this chip,
+//! ATmegaBOOT (the Duemilanove's, 57600 baud, same commands): after the session it jumps to
+//! the new firmware, whose `DeviceHello` arrives with the firmware's version. Debian's optiboot
+//! build is 532 bytes, 20 more than its 512-byte boot section: its last routine, the one that
+//! starts the sketch, lies past the end of the flash (its `rcall` wraps to address 4 on the
+//! chip too), so with that file no sketch starts, on simavr or on a board.
 //!
 //! Needs what `cargo xtask firmware` builds (the harness and the Uno firmware) and Debian's
 //! arduino-core-avr; skipped with a message otherwise (`LOOPBOOK_FIL_REQUIRED=1` makes that a
@@ -26,11 +29,15 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
 use std::thread;
 use std::time::{Duration, Instant};
 
+use loopbook_flash::Image;
+use loopbook_flash::board::{DUEMILANOVE, UNO};
 use loopbook_flash::stk500v1::{FlashError, Session, Status};
-use loopbook_flash::{Image, board::UNO};
+use loopbook_protocol::{Board, Decoder, Event, FirmwareVersion};
 
 const OPTIBOOT: &str =
     "/usr/share/arduino/hardware/arduino/avr/bootloaders/optiboot/optiboot_atmega328.hex";
+const ATMEGABOOT: &str =
+    "/usr/share/arduino/hardware/arduino/avr/bootloaders/atmega/ATmegaBOOT_168_atmega328.hex";
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
@@ -66,9 +73,10 @@ struct Board328 {
 }
 
 impl Board328 {
-    fn start(harness: &Path, boot: &Path) -> Board328 {
+    fn start(harness: &Path, boot: &Path, baud: u32) -> Board328 {
         let mut child = Command::new(harness)
             .args(["--bootloader", boot.to_str().unwrap(), "--speed", "1"])
+            .args(["--baud", &baud.to_string()])
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .spawn()
@@ -135,6 +143,42 @@ impl Board328 {
     }
 }
 
+impl Board328 {
+    /// The `DeviceHello` of the sketch that runs now.
+    fn hello(&mut self) -> loopbook_protocol::DeviceHello {
+        let mut decoder: Decoder<Event> = Decoder::new();
+        let deadline = Instant::now() + Duration::from_secs(20);
+        while Instant::now() < deadline {
+            if let Ok(chunk) = self.bytes.recv_timeout(Duration::from_millis(200)) {
+                for frame in decoder.push(&chunk) {
+                    if let Ok(f) = frame
+                        && let Event::Hello(h) = f.message
+                    {
+                        return h;
+                    }
+                }
+            }
+        }
+        panic!("no DeviceHello from the new firmware within 20 s");
+    }
+}
+
+fn firmware_version() -> FirmwareVersion {
+    let text =
+        std::fs::read_to_string(root().join("firmware/loopbook/src/core/version.h")).unwrap();
+    let get = |name: &str| -> u8 {
+        text.lines()
+            .find_map(|l| l.strip_prefix(&format!("#define {name} ")))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap()
+    };
+    FirmwareVersion::new(
+        get("LOOPBOOK_FW_MAJOR"),
+        get("LOOPBOOK_FW_MINOR"),
+        get("LOOPBOOK_FW_PATCH"),
+    )
+}
+
 impl Drop for Board328 {
     fn drop(&mut self) {
         let _ = writeln!(self.stdin, "quit");
@@ -147,7 +191,7 @@ fn the_firmware_is_written_and_verified_through_optiboot() {
     let Some((harness, hex, boot)) = inputs() else { return };
     let image =
         Image::from_hex(&std::fs::read_to_string(&hex).unwrap()).unwrap().for_board(&UNO).unwrap();
-    let mut board = Board328::start(&harness, &boot);
+    let mut board = Board328::start(&harness, &boot, UNO.baud);
     board.reset();
     let mut session = Session::new(&UNO, &image);
     let t = Instant::now();
@@ -167,7 +211,7 @@ fn an_interrupted_flash_leaves_the_bootloader_and_a_second_one_succeeds() {
     let image =
         Image::from_hex(&std::fs::read_to_string(&hex).unwrap()).unwrap().for_board(&UNO).unwrap();
     let pages = image.bytes.len() / UNO.page_bytes;
-    let mut board = Board328::start(&harness, &boot);
+    let mut board = Board328::start(&harness, &boot, UNO.baud);
     board.reset();
     let mut broken = Session::new(&UNO, &image);
     // Two syncs, the signature, programming mode, then two transmissions per page: stop
@@ -179,4 +223,21 @@ fn an_interrupted_flash_leaves_the_bootloader_and_a_second_one_succeeds() {
     board.reset();
     let mut again = Session::new(&UNO, &image);
     assert_eq!(board.flash(&mut again, None), Status::Done);
+}
+
+#[test]
+fn the_firmware_flashed_through_atmegaboot_starts_and_says_hello() {
+    let Some((harness, hex, _)) = inputs() else { return };
+    let image = Image::from_hex(&std::fs::read_to_string(&hex).unwrap())
+        .unwrap()
+        .for_board(&DUEMILANOVE)
+        .unwrap();
+    let mut board = Board328::start(&harness, Path::new(ATMEGABOOT), DUEMILANOVE.baud);
+    board.reset();
+    let mut session = Session::new(&DUEMILANOVE, &image);
+    assert_eq!(board.flash(&mut session, None), Status::Done);
+    // Leaving programming mode starts the sketch, which introduces itself.
+    let hello = board.hello();
+    assert_eq!(hello.board, Board::Uno);
+    assert_eq!(hello.firmware, firmware_version());
 }

@@ -24,6 +24,16 @@ pub const UNO: Board = Board {
     baud: 115_200,
 };
 
+/// An ATmega328P board with the older Arduino bootloader, ATmegaBOOT (the Duemilanove's and
+/// the older Nanos'): 2 KiB at the top of the flash, 57600 baud, the same STK500v1 commands.
+pub const DUEMILANOVE: Board = Board {
+    name: "Arduino Duemilanove or older Nano (ATmega328P)",
+    signature: [0x1e, 0x95, 0x0f],
+    app_bytes: 32 * 1024 - 2048,
+    page_bytes: 128,
+    baud: 57_600,
+};
+
 /// The chip a signature names, when it is one the book knows.
 pub fn chip_name(signature: [u8; 3]) -> Option<&'static str> {
     match signature {
