@@ -4,7 +4,7 @@
  * pseudo-terminal.
  *
  *   loopbook-fil FIRMWARE.elf [--speed X] [--max-sim-s S] [--baud B] [--corrupt-tx N]
- *   loopbook-fil --bootloader BOOT.hex [FIRMWARE.elf] [...]
+ *   loopbook-fil --bootloader BOOT.hex [--mcu atmega2560] [FIRMWARE.elf] [...]
  *
  * With --bootloader the chip starts from the bootloader's address (the BOOTRST fuse set, as on
  * every Arduino), with the bootloader's image at the top of the flash and the rest erased (a
@@ -353,6 +353,7 @@ static void usage(void) {
 int main(int argc, char **argv) {
   const char *elf = NULL;
   const char *boot_hex = NULL;
+  const char *mcu = NULL;
   double speed = 1.0, max_sim_s = 600.0;
   unsigned long baud = LOOPBOOK_BAUD;
   for (int i = 1; i < argc; ++i) {
@@ -361,6 +362,7 @@ int main(int argc, char **argv) {
     else if (strcmp(argv[i], "--baud") == 0 && i + 1 < argc) baud = strtoul(argv[++i], NULL, 10);
     else if (strcmp(argv[i], "--corrupt-tx") == 0 && i + 1 < argc) corrupt_tx_at = strtol(argv[++i], NULL, 10);
     else if (strcmp(argv[i], "--bootloader") == 0 && i + 1 < argc) boot_hex = argv[++i];
+    else if (strcmp(argv[i], "--mcu") == 0 && i + 1 < argc) mcu = argv[++i];
     else if (argv[i][0] == '-') usage();
     else elf = argv[i];
   }
@@ -374,6 +376,7 @@ int main(int argc, char **argv) {
     fprintf(stderr, "loopbook-fil: cannot read %s\n", elf);
     return 1;
   }
+  if (mcu != NULL) snprintf(fw.mmcu, sizeof fw.mmcu, "%s", mcu);
   if (fw.mmcu[0] == 0) strcpy(fw.mmcu, "atmega328p");
   if (fw.frequency == 0) fw.frequency = 16000000;
   avr = avr_make_mcu_by_name(fw.mmcu);

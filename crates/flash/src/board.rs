@@ -24,6 +24,16 @@ pub const UNO: Board = Board {
     baud: 115_200,
 };
 
+/// The Arduino Mega 2560: ATmega2560 with the stk500v2 bootloader (8 KiB at the top of its
+/// 256 KiB), 115200 baud.
+pub const MEGA2560: Board = Board {
+    name: "Arduino Mega 2560 (ATmega2560)",
+    signature: [0x1e, 0x98, 0x01],
+    app_bytes: 256 * 1024 - 8 * 1024,
+    page_bytes: 256,
+    baud: 115_200,
+};
+
 /// An ATmega328P board with the older Arduino bootloader, ATmegaBOOT (the Duemilanove's and
 /// the older Nanos'): 2 KiB at the top of the flash, 57600 baud, the same STK500v1 commands.
 pub const DUEMILANOVE: Board = Board {

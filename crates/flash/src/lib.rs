@@ -6,7 +6,8 @@
 //! with the Uno's optiboot bootloader (Atmel's AVR061, the subset optiboot answers) as a state
 //! machine: the caller writes what [`stk500v1::Session::transmit`] gives to the port, feeds what
 //! the port reads to [`stk500v1::Session::receive`], and calls
-//! [`stk500v1::Session::timeout`] when nothing arrives in time.
+//! [`stk500v1::Session::timeout`] when nothing arrives in time. [`stk500v2`] is the same for the
+//! Mega 2560's bootloader (Atmel's AVR068, framed and checksummed messages).
 //!
 //! No STK500 implementation fits: those on crates.io own the serial port (a blocking
 //! `serialport` handle), which a browser's Web Serial stream is not, and none answers to a
@@ -17,6 +18,7 @@
 pub mod board;
 pub mod image;
 pub mod stk500v1;
+pub mod stk500v2;
 
 pub use board::Board;
 pub use image::{Image, ImageError};

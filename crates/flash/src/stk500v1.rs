@@ -138,6 +138,8 @@ pub struct Session {
     synced: bool,
     /// Clean answers to a sync so far in a row.
     good_syncs: u32,
+    /// Synced, and the signature's answer not begun: late sync answers are dropped.
+    draining: bool,
     sync_tries: u32,
     pages: usize,
     written: usize,
@@ -205,6 +207,7 @@ impl Session {
             rx: Vec::new(),
             synced: false,
             good_syncs: 0,
+            draining: false,
             sync_tries: 1,
             pages,
             written: 0,
@@ -291,12 +294,23 @@ impl Session {
                 self.good_syncs += 1;
                 if self.good_syncs >= 2 {
                     self.synced = true;
+                    self.draining = true;
                     self.send_next();
                 } else {
                     self.out = vec![GET_SYNC, CRC_EOP];
                 }
             }
             return;
+        }
+        // The answers to syncs sent again while the first was on its way may still arrive:
+        // before the signature's answer (`INSYNC 0x1E …`, Atmel's maker code), a lone
+        // `INSYNC OK` is one of those and is dropped.
+        if self.draining && self.rx == [INSYNC] {
+            if b == OK {
+                self.rx.clear();
+                return;
+            }
+            self.draining = false;
         }
         let Some(step) = self.steps.front() else { return };
         let (expect, during) = (step.expect, step.during);
@@ -514,6 +528,20 @@ pub(crate) mod tests {
         assert!(matches!(s.status(), Status::Working { phase: Phase::Syncing, .. }));
         assert_eq!(run(&mut s, &mut boot, &[]), Status::Done);
         assert_eq!(&boot.flash[..img.bytes.len()], &img.bytes[..]);
+    }
+
+    #[test]
+    fn late_answers_to_repeated_syncs_are_dropped() {
+        let img = image(300);
+        let mut boot = Optiboot::new();
+        let mut s = Session::new(&UNO, &img);
+        // Two syncs answered, then the answers to two more that a timeout had sent again.
+        for _ in 0..2 {
+            let a = boot.feed(&s.transmit());
+            s.receive(&a);
+        }
+        s.receive(&[INSYNC, OK, INSYNC, OK]);
+        assert_eq!(run(&mut s, &mut boot, &[]), Status::Done);
     }
 
     #[test]
