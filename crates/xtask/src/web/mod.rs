@@ -124,6 +124,11 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
         sizes.push((name.clone(), raw, shipped.len(), gzip_len(&shipped)));
     }
     copy_www(&root.join("www"), &opts.out)?;
+    // The page bootstrap every page loads first, minified like the glue (an ES module, so
+    // mangling its names changes nothing outside it).
+    if opts.optimise {
+        minify_glue(&opts.out.join("main.js"))?;
+    }
     site::render(&root, &opts.out)?;
     // Last: the worker lists, and hashes, every other file of the build.
     let (version, files) = offline::write_service_worker(&root.join("www"), &opts.out)?;
