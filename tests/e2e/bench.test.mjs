@@ -9,7 +9,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { open, download, useSite } from './helpers.mjs';
+import { open, download, useSite, DIST } from './helpers.mjs';
 
 // The HexaMotor rig's model (docs/platform-notes.md, "The HexaMotor bench"; the virtual motor
 // in crates/virtual-bench/src/hexamotor.rs): the fitted K and τ must be within 10 % of these.
@@ -608,6 +608,11 @@ test('fake serial port: garbage and a bad CRC are counted, a pulled cable keeps 
   assert.deepEqual(opened, { baudRate: 115200, bufferSize: 65536 });
   assert.match(await page.textContent('.lb-bench-about'), /Uno/);
   assert.equal(await page.isDisabled('select[data-bench-baud]'), true, 'the baud rate is fixed while connected');
+  // The fake announces firmware 0.1.0: the bar offers the one the book ships (dist/firmware/).
+  const shipped = JSON.parse(fs.readFileSync(path.join(DIST, 'firmware', 'firmware.json'), 'utf8')).version;
+  await page.waitForSelector('.lb-flash[data-offer="update"]');
+  assert.equal(await page.textContent('.lb-flash-line'), `The board runs firmware 0.1.0; the book has ${shipped}. Update it to use every experiment.`);
+  assert.equal(await page.textContent('.lb-flash-open'), 'Update firmware…');
 
   await arm(page);
   const start = await samplesSoFar(page);

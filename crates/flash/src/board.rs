@@ -44,6 +44,24 @@ pub const DUEMILANOVE: Board = Board {
     baud: 57_600,
 };
 
+/// The Arduino MKR Zero: SAMD21G18A with Arduino's SAM-BA bootloader in the first 8 KiB of its
+/// 256 KiB, so the sketch is linked at 0x2000 (ArduinoCore-samd `bootloaders/zero/README.md`
+/// and the variant's `flash_with_bootloader.ld`); flash pages of 64 bytes, erased four at a time
+/// in rows of 256 (SAM D21 datasheet, NVMCTRL). The layout is [`crate::samba::SAMD21G18A`]'s.
+///
+/// SAM-BA has no signature bytes: `signature` is zero and nothing compares it (the SAM-BA
+/// session checks the bootloader's version instead). The bootloader speaks over the chip's own
+/// USB port, where the baud rate means nothing but 1200 (the sketch's port takes that as the
+/// request to reset into the bootloader, [`crate::samba::TOUCH_BAUD`]); 115200 is the rate the
+/// bootloader's USB port reports (`sam_ba_cdc.c`).
+pub const MKR_ZERO: Board = Board {
+    name: "Arduino MKR Zero (SAMD21G18A)",
+    signature: [0, 0, 0],
+    app_bytes: crate::samba::SAMD21G18A.flash_bytes - crate::samba::SAMD21G18A.sketch_start,
+    page_bytes: crate::samba::SAMD21G18A.page_bytes,
+    baud: 115_200,
+};
+
 /// The chip a signature names, when it is one the book knows.
 pub fn chip_name(signature: [u8; 3]) -> Option<&'static str> {
     match signature {

@@ -44,8 +44,13 @@ pub enum FlashError {
     OutOfSync { during: &'static str, byte: u8 },
     /// An answer did not come (a pulled cable, a reset board).
     Silent { during: &'static str },
-    /// A page read back differs from what was written.
+    /// A page read back differs from what was written (on SAM-BA: the checksum of the chunk
+    /// that starts at `address`).
     Verify { address: usize },
+    /// The port never answered like the MKR's SAM-BA bootloader.
+    NoSambaBootloader,
+    /// A SAM-BA bootloader answered, but not Arduino's, with the commands the page needs.
+    NotArduinoSamba { version: String },
 }
 
 impl std::fmt::Display for FlashError {
@@ -75,6 +80,14 @@ impl std::fmt::Display for FlashError {
                 f,
                 "the flash read back at address 0x{address:04X} differs from the file: flash again; if it happens again the chip may be worn"
             ),
+            FlashError::NoSambaBootloader => write!(
+                f,
+                "the board did not answer as the MKR's bootloader: press its reset button twice quickly (the LED then fades in and out) and choose the port that appears, or, after the page's 1200-baud reset, choose the bootloader's new port; check that no other program (the Arduino IDE's serial monitor) holds it"
+            ),
+            FlashError::NotArduinoSamba { version } => write!(
+                f,
+                "the board's bootloader answered \"{version}\", not Arduino's SAMD bootloader with the commands the page uses ([Arduino:XYZ]): is the board a MKR Zero? Choose the board it is, or upload with the Arduino IDE"
+            ),
         }
     }
 }
@@ -86,7 +99,8 @@ impl std::error::Error for FlashError {}
 pub enum Phase {
     /// Waiting for the bootloader's first answer.
     Syncing,
-    /// Reading the signature and entering programming mode.
+    /// Reading the signature and entering programming mode (on SAM-BA: reading the
+    /// bootloader's version).
     Checking,
     /// Writing pages.
     Writing,

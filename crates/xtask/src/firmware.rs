@@ -7,7 +7,9 @@
 //! 3. `make -C firmware/sim`: the simavr harness.
 //! 4. `tests/tests/fil.rs` against the Uno build on the harness (required here, so a missing
 //!    harness is an error rather than a skip), then `tests/tests/flash.rs`: the flasher writing
-//!    the Uno build's HEX through Debian's optiboot on the same harness.
+//!    the Uno build's HEX through Debian's optiboot on the same harness, and
+//!    `tests/e2e/flash.fil.mjs`: the page's installer writing the book's firmware through the
+//!    Mega's and the old Nano's bootloaders on the harness, over a Web Serial port bridged to it.
 //!
 //! Everything is built under `firmware/build/` (git-ignored).
 
@@ -28,6 +30,10 @@ const APT_PACKAGES: &[&str] = &[
     "libsimavr-dev",
 ];
 
+/// What building the AVR images needs (`cargo xtask build` ships them in the site).
+const AVR_PACKAGES: &[&str] =
+    &["gcc-avr", "binutils-avr", "avr-libc", "arduino-core-avr", "arduino-builder"];
+
 /// (build folder, fully qualified board name, MCU for avr-size).
 const AVR_BOARDS: &[(&str, &str, &str)] = &[
     ("uno", "arduino:avr:uno", "atmega328p"),
@@ -43,8 +49,8 @@ pub fn test(_args: &[String]) -> Result<(), String> {
     sh::run("make", &["-C", "firmware/test", "-j2", "run"])?;
     sh::run("make", &["-C", "firmware/test", "mkr"])?;
 
-    for (name, fqbn, mcu) in AVR_BOARDS {
-        build_sketch(&root, &build.join(name), fqbn)?;
+    build_avr(&root)?;
+    for (name, _, mcu) in AVR_BOARDS {
         let elf = build.join(name).join("loopbook.ino.elf");
         sh::run("avr-size", &["-C", &format!("--mcu={mcu}"), &path_str(&elf)?])?;
     }
@@ -83,7 +89,69 @@ pub fn test(_args: &[String]) -> Result<(), String> {
         "cargo",
         &["test", "--locked", "-p", "loopbook-tests", "--test", "flash", "--", "--nocapture"],
         &[("LOOPBOOK_FIL_REQUIRED", "1")],
-    )
+    )?;
+    // The same bootloaders programmed by the page itself, through its Web Serial code.
+    crate::web::flash_test(&path_str(&harness)?)
+}
+
+/// Builds the sketch for every AVR board into `firmware/build/<board>/` (arduino-builder keeps
+/// what it compiled before, so a second build of unchanged sources takes a few seconds).
+pub fn build_avr(root: &Path) -> Result<(), String> {
+    sh::apt_install(AVR_PACKAGES)?;
+    let build = root.join("firmware").join("build");
+    for (name, fqbn, _) in AVR_BOARDS {
+        build_sketch(root, &build.join(name), fqbn)?;
+    }
+    Ok(())
+}
+
+/// The firmware's version, from `firmware/loopbook/src/core/version.h`.
+pub fn version(root: &Path) -> Result<(u8, u8, u8), String> {
+    let path = root.join("firmware/loopbook/src/core/version.h");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("could not read {}: {e}", path.display()))?;
+    let get = |name: &str| -> Result<u8, String> {
+        text.lines()
+            .find_map(|l| l.strip_prefix(&format!("#define {name} ")))
+            .and_then(|v| v.trim().parse().ok())
+            .ok_or_else(|| format!("{} has no `#define {name} <number>`", path.display()))
+    };
+    Ok((get("LOOPBOOK_FW_MAJOR")?, get("LOOPBOOK_FW_MINOR")?, get("LOOPBOOK_FW_PATCH")?))
+}
+
+/// Builds the AVR images and puts them in `out/firmware/` for the page's flasher: one HEX per
+/// board, named with the version, and `firmware.json`, which lists each with its board (as
+/// the firmware's `DeviceHello` names it), its bootloader, its size and its SHA-256, which the
+/// page checks before it writes a byte (`docs/flashing.md`).
+pub fn ship(root: &Path, out: &Path) -> Result<usize, String> {
+    use sha2::{Digest, Sha256};
+    build_avr(root)?;
+    let (major, minor, patch) = version(root)?;
+    let v = format!("{major}.{minor}.{patch}");
+    let dir = out.join("firmware");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let mut images = Vec::new();
+    for (name, _, _) in AVR_BOARDS {
+        let hex = root.join("firmware/build").join(name).join("loopbook.ino.hex");
+        let bytes =
+            std::fs::read(&hex).map_err(|e| format!("could not read {}: {e}", hex.display()))?;
+        let file = format!("loopbook-{name}-{v}.hex");
+        std::fs::write(dir.join(&file), &bytes)
+            .map_err(|e| format!("could not write {file}: {e}"))?;
+        let sha: String = Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect();
+        let (board, bootloader) = match *name {
+            "mega" => ("Mega", "stk500v2"),
+            _ => ("Uno", "stk500v1"),
+        };
+        images.push(format!(
+            "{{\"board\":\"{board}\",\"bootloader\":\"{bootloader}\",\"file\":\"{file}\",\"bytes\":{},\"sha256\":\"{sha}\"}}",
+            bytes.len()
+        ));
+    }
+    let json = format!("{{\"version\":\"{v}\",\"images\":[{}]}}\n", images.join(","));
+    std::fs::write(dir.join("firmware.json"), json)
+        .map_err(|e| format!("could not write firmware.json: {e}"))?;
+    Ok(images.len())
 }
 
 /// Builds `firmware/loopbook/loopbook.ino` for one board with Debian's Arduino AVR core (offline).

@@ -238,7 +238,7 @@ impl Experiment {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
     use super::*;
     use loopbook_protocol::{Board, FirmwareVersion, RateSet};

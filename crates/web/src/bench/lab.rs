@@ -34,6 +34,7 @@ use crate::serial::{self, LinkEvent};
 use crate::view::{ChartView, ViewRef};
 use loopbook_recording::Format;
 
+mod firmware;
 mod recordings;
 pub use recordings::{fragment, import, show};
 
@@ -155,6 +156,11 @@ struct LabBench {
     measured: Env,
     /// When the running experiment's recording was last drawn, ms.
     drawn_ms: f64,
+    /// The serial port of the last connection and its USB ids, kept for the firmware
+    /// installer (and open again after it).
+    port: Option<(serial::PortRequest, Option<(u16, u16)>)>,
+    /// The firmware part of the bar and an installation under way.
+    flash: firmware::Flash,
 }
 
 /// How often a running experiment's recording is redrawn, ms.
@@ -187,6 +193,8 @@ const MESSAGES_MAX: u32 = 6;
 struct App {
     bench: RefCell<LabBench>,
     inbox: RefCell<VecDeque<(u32, LinkEvent)>>,
+    /// What the bootloader's port reported during an installation.
+    flash_inbox: RefCell<VecDeque<(u32, LinkEvent)>>,
 }
 
 type AppRef = Rc<App>;
@@ -243,6 +251,7 @@ fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
         .unwrap_or_default();
     let bar_el = doc.query_selector(".lb-bench-bar")?.ok_or("the page has no bench bar")?;
     let bar = build_bar(&bar_el)?;
+    let flash = firmware::build(&bar_el)?;
     let mut experiments = Vec::new();
     for el in dom::query_all(&article, "section.lb-experiment")? {
         let json = el.get_attribute("data-spec").unwrap_or_default();
@@ -354,8 +363,11 @@ fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
             params,
             measured,
             drawn_ms: 0.0,
+            port: None,
+            flash,
         }),
         inbox: RefCell::new(VecDeque::new()),
+        flash_inbox: RefCell::new(VecDeque::new()),
     });
     with(&app, |b, _| {
         for i in 0..b.experiments.len() {
@@ -363,13 +375,15 @@ fn build(journal: Option<wasm_bindgen::JsValue>) -> Res<AppRef> {
         }
     });
     wire(&app)?;
+    firmware::wire(&app)?;
     let a = app.clone();
     let p = app.clone();
     start_clocks(
         move || with(&a, |b, app| b.tick(app)),
         move || {
             with(&p, |b, app| {
-                if b.pump() {
+                let late = b.flash_tick(app);
+                if b.pump() || late {
                     b.settle(app);
                 }
             })
@@ -562,24 +576,12 @@ fn connect_serial(app: &AppRef, port: Option<js_sys::Promise>) {
         if b.link.is_some() || b.connecting {
             return;
         }
-        let baud = b
-            .bar
-            .baud
-            .as_ref()
-            .and_then(|s| wasm_bindgen::JsCast::dyn_ref::<web_sys::HtmlSelectElement>(s))
-            .and_then(|s| s.value().parse::<u32>().ok());
-        let baud = match baud {
-            None => serial::BAUD_RATES[0],
-            Some(rate) => match serial::checked_baud(rate) {
-                Some(rate) => rate,
-                None => {
-                    b.say(
-                        Level::Warn,
-                        &format!("{rate} baud is not offered: choose another rate."),
-                    );
-                    return;
-                }
-            },
+        let Some(baud) = serial::checked_baud(b.bench_baud()) else {
+            b.say(
+                Level::Warn,
+                &format!("{} baud is not offered: choose another rate.", b.bench_baud()),
+            );
+            return;
         };
         b.link_id = b.link_id.wrapping_add(1);
         let id = b.link_id;
@@ -604,7 +606,7 @@ fn connect_serial(app: &AppRef, port: Option<js_sys::Promise>) {
                                 )
                             }),
                             lock::Granted::Yes(held) => {
-                                open_port(&granted, id, request, baud, held)
+                                open_port(&granted, id, request, baud, Some(held), usb)
                             }
                         }),
                     ),
@@ -615,16 +617,30 @@ fn connect_serial(app: &AppRef, port: Option<js_sys::Promise>) {
     });
 }
 
-/// Opens the port once this tab holds its lock.
-fn open_port(app: &AppRef, id: u32, request: serial::PortRequest, baud: u32, held: lock::Held) {
+/// Opens the port once this tab holds its lock (`held`, or the one it holds already).
+fn open_port(
+    app: &AppRef,
+    id: u32,
+    request: serial::PortRequest,
+    baud: u32,
+    held: Option<lock::Held>,
+    usb: Option<(u16, u16)>,
+) {
     let stale = app.bench.try_borrow().map(|b| b.link_id != id).unwrap_or(true);
     if stale {
-        held.release();
+        if let Some(held) = held {
+            held.release();
+        }
         return;
     }
-    with(app, |b, _| b.lock = Some(held));
+    with(app, |b, _| {
+        if let Some(held) = held {
+            b.lock = Some(held);
+        }
+    });
     let opened = app.clone();
     let events = app.clone();
+    let known = request.clone();
     serial::open(
         request,
         baud,
@@ -640,6 +656,7 @@ fn open_port(app: &AppRef, id: u32, request: serial::PortRequest, baud: u32, hel
                     Ok(link) => {
                         b.connecting = false;
                         b.link = Some(Link::Serial(link));
+                        b.port = Some((known, usb));
                         b.session.link_opened(dom::now_ms());
                     }
                     Err(e) => b.not_connected(id, &e.0, app),
@@ -657,7 +674,11 @@ fn open_port(app: &AppRef, id: u32, request: serial::PortRequest, baud: u32, hel
 fn drain(app: &AppRef) {
     let Ok(mut b) = app.bench.try_borrow_mut() else { return };
     let b = &mut *b;
+    let flashed = b.flash_events(app);
     let changed = apply_events(&app.inbox, b.link_id, &mut b.session, &mut b.link);
+    if flashed && !changed {
+        b.settle(app);
+    }
     if changed {
         if b.link.is_none()
             && !b.connecting
@@ -780,6 +801,17 @@ impl LabBench {
         }
         self.say(Level::Warn, &format!("Not connected: {why}."));
         self.settle(app);
+    }
+
+    /// The baud rate chosen in the bar (the page's `select[data-bench-baud]`), or the first
+    /// offered.
+    fn bench_baud(&self) -> u32 {
+        self.bar
+            .baud
+            .as_ref()
+            .and_then(|s| wasm_bindgen::JsCast::dyn_ref::<web_sys::HtmlSelectElement>(s))
+            .and_then(|s| s.value().parse::<u32>().ok())
+            .unwrap_or(serial::BAUD_RATES[0])
     }
 
     /// Asks the device for the sample rate a free-form block chose (the first that chose
@@ -1357,7 +1389,7 @@ impl LabBench {
     }
 
     /// After anything happened: send, show the messages and the controls.
-    fn settle(&mut self, _app: &AppRef) {
+    fn settle(&mut self, app: &AppRef) {
         self.flush();
         let failed: Vec<String> = self
             .journal
@@ -1374,7 +1406,7 @@ impl LabBench {
             self.say(level, &text);
         }
         let s = &self.session;
-        let linked = self.link.is_some() || self.connecting;
+        let linked = self.link.is_some() || self.connecting || self.flashing();
         let (state, text) = describe(s, self.connecting);
         let b = &self.bar;
         let _ = b.state.set_attribute("data-state", state);
@@ -1408,5 +1440,6 @@ impl LabBench {
         for e in &self.experiments {
             disable(&e.run, !s.armed() || busy);
         }
+        self.show_firmware(app);
     }
 }

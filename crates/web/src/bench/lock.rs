@@ -44,7 +44,8 @@ pub enum Granted {
     Taken,
 }
 
-/// Asks for the lock `name` without waiting and reports to `done`. A browser without Web
+/// Asks for the lock `name` without waiting and reports to `done`, always later than this
+/// call (callers ask from inside the bench's state, which `done` borrows again). A browser without Web
 /// Locks cannot tell, so it grants (with nothing to release).
 pub fn acquire(name: &str, done: Box<dyn FnOnce(Granted)>) {
     let locks = web_sys::window()
@@ -55,7 +56,8 @@ pub fn acquire(name: &str, done: Box<dyn FnOnce(Granted)>) {
         Reflect::get(l, &JsValue::from_str("request")).ok()?.dyn_into::<Function>().ok()
     });
     let (Some(locks), Some(request)) = (locks, request) else {
-        done(Granted::Yes(Held { release: None }));
+        // Later, as a browser's answer would come: callers ask from inside the bench's state.
+        js_sys::futures::spawn_local(async move { done(Granted::Yes(Held { release: None })) });
         return;
     };
     let done = Rc::new(RefCell::new(Some(done)));
@@ -87,7 +89,9 @@ pub fn acquire(name: &str, done: Box<dyn FnOnce(Granted)>) {
         }
         None => {
             if let Some(done) = done.borrow_mut().take() {
-                done(Granted::Yes(Held { release: None }));
+                js_sys::futures::spawn_local(
+                    async move { done(Granted::Yes(Held { release: None })) },
+                );
             }
         }
     }

@@ -7,6 +7,8 @@
 //! - [`experiment`] turns a run into commands, [`recording`] keeps and fits the samples;
 //!   [`procedure`] runs a lab's `experiment` blocks on a session (the runs, a sweep's
 //!   frequencies one after the other, the analysis into named measurements);
+//! - [`flasher`] is what the bar's firmware installer decides (the board, the shipped
+//!   firmware, the offer) and the bootloader conversation behind one type;
 //! - `lab` wires them to the page's bench bar and experiment sections (a free-form block's
 //!   form read through `loopbook_labs::free_form`), to a serial port (`crate::serial`) or to an
 //!   in-page `loopbook_virtual_bench::VirtualBench` behind the same byte-level link (`link`),
@@ -19,6 +21,7 @@
 mod bar;
 pub mod experiment;
 pub mod export;
+pub mod flasher;
 mod lab;
 pub mod library;
 pub(crate) mod link;

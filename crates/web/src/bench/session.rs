@@ -26,6 +26,12 @@ use super::recording::{Counters, Point, RecState, Recording};
 pub const SCOPE_S: f64 = 10.0;
 /// While waiting for the device, a `Hello` is repeated this often, ms.
 const HELLO_EVERY_MS: f64 = 500.0;
+/// After the first `Hello`, the page is silent this long, ms. A board that resets as its port
+/// opens is in its bootloader meanwhile, and the Mega 2560's stk500v2 bootloader, once it has
+/// received a byte, leaves for the sketch only after about 3 s without one
+/// (`recchar_timeout` in Arduino's `stk500boot.c`): a `Hello` every 500 ms would keep it there
+/// for ever. The firmware announces itself once it starts, unasked.
+const HELLO_QUIET_MS: f64 = 4000.0;
 /// After this long without a `DeviceHello`, the student is told what to check, ms.
 const HELLO_PATIENCE_MS: f64 = 5000.0;
 /// Commands whose answer is still awaited (older ones are forgotten).
@@ -387,7 +393,8 @@ impl Session {
     pub fn tick(&mut self, now_ms: f64) {
         match self.state {
             LinkState::Waiting { since_ms, last_hello_ms, warned } => {
-                if now_ms - last_hello_ms >= HELLO_EVERY_MS {
+                let gap = if last_hello_ms <= since_ms { HELLO_QUIET_MS } else { HELLO_EVERY_MS };
+                if now_ms - last_hello_ms >= gap {
                     self.send(&Command::Hello);
                     self.state = LinkState::Waiting { since_ms, last_hello_ms: now_ms, warned };
                 }
@@ -1018,14 +1025,20 @@ pub(crate) mod tests {
         page.link_opened(0.0);
         let first = page.take_outbox();
         assert_eq!(first[0], 0, "a lone delimiter first");
-        for k in 1..=60 {
+        // Silent while a board that reset on opening may sit in its bootloader…
+        for k in 1..40 {
+            page.tick(f64::from(k) * 100.0);
+        }
+        assert!(page.take_outbox().is_empty(), "nothing before 4 s");
+        // …then asked every 500 ms.
+        for k in 40..=60 {
             page.tick(f64::from(k) * 100.0);
         }
         let hellos = Decoder::<Command>::new()
             .push(&page.take_outbox())
             .filter(|f| matches!(f, Ok(f) if f.message == Command::Hello))
             .count();
-        assert_eq!(hellos, 12);
+        assert_eq!(hellos, 5, "at 4, 4.5, 5, 5.5 and 6 s");
         let n = page.take_notices();
         assert_eq!(n.len(), 1);
         assert!(n[0].text.contains("No answer from the device yet"));

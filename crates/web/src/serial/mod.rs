@@ -14,13 +14,26 @@
 //! - closing is `reader.cancel()` → `reader.releaseLock()` → `writer.releaseLock()` →
 //!   `port.close()`, each failure ignored (after a disconnect every step may fail);
 //! - 1200 baud reboots SAMD boards into their bootloader, so [`BAUD_RATES`] never offers it and
-//!   [`checked_baud`] refuses anything else.
+//!   [`checked_baud`] refuses anything else; the flasher's `touch_1200` is the one place that
+//!   opens a port at 1200 baud, on purpose, and bootloaders are opened at
+//!   [`BOOTLOADER_BAUDS`] only.
 //!
 //! Outside wasm32 the API does not exist: nothing is ever opened,
 //! so the crate still builds and tests natively.
 
 /// The baud rates the page offers. 1200 is never among them.
 pub const BAUD_RATES: [u32; 4] = [115_200, 250_000, 500_000, 1_000_000];
+
+/// The baud rates of the bootloaders the flasher talks to (ATmegaBOOT's 57600; optiboot's and
+/// the Mega's stk500v2 115200; the SAMD bootloader's native USB ignores the rate).
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code, reason = "used by the wasm32 link"))]
+pub const BOOTLOADER_BAUDS: [u32; 2] = [57_600, 115_200];
+
+/// `baud` if it is one of [`BOOTLOADER_BAUDS`].
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code, reason = "used by the wasm32 link"))]
+pub fn checked_bootloader_baud(baud: u32) -> Option<u32> {
+    BOOTLOADER_BAUDS.contains(&baud).then_some(baud)
+}
 
 /// Receive buffer of the port, bytes.
 #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code, reason = "used by the wasm32 link"))]
@@ -51,7 +64,10 @@ pub enum LinkEvent {
 #[cfg(target_arch = "wasm32")]
 mod web_serial;
 #[cfg(target_arch = "wasm32")]
-pub use web_serial::{PortRequest, SerialLink, chosen_port, open, port_request};
+pub use web_serial::{
+    PortRequest, SerialLink, chosen_port, find_granted, open, open_bootloader, port_request,
+    request_port, touch_1200,
+};
 
 #[cfg(not(target_arch = "wasm32"))]
 mod native {
@@ -61,7 +77,7 @@ mod native {
     use crate::dom::Res;
 
     /// A pending `requestPort()` (never made outside the browser).
-    #[derive(Debug)]
+    #[derive(Debug, Clone)]
     pub struct PortRequest(());
 
     /// An open port (never opened outside the browser).
@@ -74,6 +90,34 @@ mod native {
 
         /// Closes the port.
         pub fn close(&self) {}
+
+        /// Never called (there is no link).
+        pub fn set_signals(&self, _dtr: bool, _rts: bool, _done: Box<dyn FnOnce(Res<()>)>) {}
+
+        /// Never called (there is no link).
+        pub fn close_then(&self, _then: Box<dyn FnOnce()>) {}
+    }
+
+    /// Never called (there is no [`PortRequest`]).
+    pub fn open_bootloader(
+        _request: PortRequest,
+        _baud: u32,
+        _on_open: Box<dyn FnOnce(Res<SerialLink>)>,
+        _on_event: Rc<dyn Fn(LinkEvent)>,
+    ) {
+    }
+
+    /// Never called (there is no [`PortRequest`]).
+    pub fn touch_1200(_request: PortRequest, _done: Box<dyn FnOnce(Res<()>)>) {}
+
+    /// Outside the browser no port is known.
+    pub fn find_granted(_usb: (u16, u16), done: Box<dyn FnOnce(Option<PortRequest>)>) {
+        done(None);
+    }
+
+    /// Outside the browser there is no port to ask for.
+    pub fn request_port() -> Option<PortRequest> {
+        None
     }
 
     /// Never called (there is no [`PortRequest`]).
@@ -94,7 +138,10 @@ mod native {
     }
 }
 #[cfg(not(target_arch = "wasm32"))]
-pub use native::{PortRequest, SerialLink, chosen_port, open, port_request};
+pub use native::{
+    PortRequest, SerialLink, chosen_port, find_granted, open, open_bootloader, port_request,
+    request_port, touch_1200,
+};
 
 #[cfg(test)]
 mod tests {

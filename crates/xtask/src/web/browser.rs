@@ -114,6 +114,22 @@ pub fn test(args: &[String]) -> Result<(), String> {
     run_node(&node_args, &dist_s)
 }
 
+/// The page's firmware installer against the real bootloaders on the simavr harness
+/// (`tests/e2e/flash.fil.mjs`), called by `cargo xtask firmware` once the harness is built. It
+/// uses the site the browser tests built, and builds it when they have not run.
+pub fn flash_test(harness: &str) -> Result<(), String> {
+    ensure_browser_tools()?;
+    let out = target_dir().join("site-test");
+    let dist = if out.join(super::MARKER).exists() {
+        out
+    } else {
+        build_with(&BuildOptions { out, optimise: true })?
+    };
+    let dist_s = path_str(&dist)?.to_string();
+    let args = ["--test".to_string(), "flash.fil.mjs".to_string()];
+    run_node_with(&args, &dist_s, &[("LOOPBOOK_FIL_HARNESS", harness)])
+}
+
 fn run_node(args: &[String], dist: &str) -> Result<(), String> {
     run_node_with(args, dist, &[])
 }

@@ -26,7 +26,7 @@ mod server;
 mod site;
 mod wasm;
 
-pub use browser::{bench, test};
+pub use browser::{bench, flash_test, test};
 pub use server::serve;
 use wasm::{build_wasm, optimise_wasm};
 pub use wasm::{ensure_wasm_bindgen, target_dir};
@@ -130,6 +130,9 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
         minify_glue(&opts.out.join("main.js"))?;
     }
     site::render(&root, &opts.out)?;
+    // The firmware images the page's flasher writes (Uno and Mega, with their hashes).
+    let images = crate::firmware::ship(&root, &opts.out)?;
+    eprintln!("xtask: firmware/ holds {images} firmware images");
     // Last: the worker lists, and hashes, every other file of the build.
     let (version, files) = offline::write_service_worker(&root.join("www"), &opts.out)?;
     eprintln!("xtask: sw.js precaches {files} files as version {version}");
