@@ -298,6 +298,12 @@ impl Programmer {
         }
     }
 
+    /// What it writes one at a time: an AVR's flash page, or a SAM-BA block of up to 4 KiB
+    /// (checked by its CRC).
+    pub fn unit(&self) -> &'static str {
+        if matches!(self, Programmer::SamBa(_)) { "block" } else { "page" }
+    }
+
     /// How long to wait for the answer to what was just sent, ms.
     pub fn wait_ms(&self) -> f64 {
         if let Programmer::SamBa(s) = self {
@@ -311,8 +317,9 @@ impl Programmer {
     }
 }
 
-/// A status as the fraction done (0 to 1) and a line for the student.
-pub fn progress(status: &Status) -> (f64, String) {
+/// A status as the fraction done (0 to 1) and a line for the student; `unit` is what is
+/// written one at a time ([`Programmer::unit`]).
+pub fn progress(status: &Status, unit: &str) -> (f64, String) {
     match status {
         Status::Working { phase, done, total } => {
             let f = if *total == 0 { 0.0 } else { *done as f64 / *total as f64 };
@@ -320,9 +327,9 @@ pub fn progress(status: &Status) -> (f64, String) {
             let text = match phase {
                 Phase::Syncing => "Waiting for the bootloader…".to_string(),
                 Phase::Checking => "Checking the chip…".to_string(),
-                Phase::Writing => format!("Writing page {} of {half}…", (*done + 1).min(half)),
+                Phase::Writing => format!("Writing {unit} {} of {half}…", (*done + 1).min(half)),
                 Phase::Verifying => format!(
-                    "Reading back and comparing page {} of {half}…",
+                    "Reading back and comparing {unit} {} of {half}…",
                     (done.saturating_sub(half) + 1).min(half)
                 ),
                 Phase::Finishing => "Starting the new firmware…".to_string(),
@@ -396,7 +403,7 @@ mod tests {
         .unwrap();
         assert_eq!(p.transmit(), [0x30, 0x20]);
         assert_eq!(p.wait_ms(), SYNC_WAIT_MS);
-        let (f, text) = progress(&p.status());
+        let (f, text) = progress(&p.status(), p.unit());
         assert_eq!((f, text.as_str()), (0.0, "Waiting for the bootloader…"));
     }
 }

@@ -736,11 +736,13 @@ impl LabBench {
     /// After any step: progress, and the end.
     fn flash_check(&mut self, app: &AppRef) {
         let Some(job) = self.flash.job.as_mut() else { return };
-        let Some(status) = job.programmer.as_ref().map(Programmer::status) else { return };
+        let Some((status, unit)) = job.programmer.as_ref().map(|p| (p.status(), p.unit())) else {
+            return;
+        };
         if job.step != Step::Talking {
             return;
         }
-        let (fraction, text) = flasher::progress(&status);
+        let (fraction, text) = flasher::progress(&status, unit);
         self.flash.ui.progress.set_value(fraction);
         let _ = self.flash.ui.progress.set_attribute("data-phase", &format!("{status:?}"));
         match status {
