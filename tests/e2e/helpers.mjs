@@ -4,6 +4,7 @@ import fs from 'node:fs';
 import fsp from 'node:fs/promises';
 import os from 'node:os';
 import path from 'node:path';
+import assert from 'node:assert/strict';
 import { before, after } from 'node:test';
 import { chromium } from 'playwright-core';
 
@@ -135,6 +136,42 @@ export async function hydrateDeferred(page) {
   await waiting.scrollIntoViewIfNeeded();
   await page.waitForSelector('body[data-deferred-ready="true"]', { timeout: 30000 });
   await page.evaluate(() => window.scrollTo(0, 0));
+}
+
+/// The share of a trace's samples a label box may hide.
+const MAX_COVER = 0.03;
+
+/// Every chart's label boxes (its `data-labels`, CSS px) and canvas size.
+export async function charts(page) {
+  return page.$$eval('.lb-chart', (cs) =>
+    cs
+      .filter((c) => !c.querySelector('.lb-chart-stack').hidden)
+      .map((c) => {
+        const canvas = c.querySelector('canvas.lb-plot');
+        return {
+          id: c.closest('figure')?.id || '?',
+          width: canvas.clientWidth,
+          height: canvas.clientHeight,
+          labels: JSON.parse(c.dataset.labels || 'null'),
+        };
+      }),
+  );
+}
+
+/// Every label box is on the canvas, hides at most 3 % of a trace and overlaps no other.
+export function checkLabels(what, chart) {
+  assert.ok(Array.isArray(chart.labels), `${what}: no data-labels`);
+  const eps = 0.01;
+  for (const [k, a] of chart.labels.entries()) {
+    const name = `${what}: ${a.item} ${a.i} at (${a.x}, ${a.y}) ${a.w}×${a.h}`;
+    assert.ok(a.w > 0 && a.h > 0, `${name}: empty`);
+    assert.ok(a.x >= -eps && a.y >= -eps && a.x + a.w <= chart.width + eps && a.y + a.h <= chart.height + eps, `${name} leaves the ${chart.width}×${chart.height} canvas`);
+    assert.ok(a.cover <= MAX_COVER, `${name} covers ${(100 * a.cover).toFixed(1)} % of a trace`);
+    for (const b of chart.labels.slice(k + 1)) {
+      const overlap = a.x < b.x + b.w - eps && b.x < a.x + a.w - eps && a.y < b.y + b.h - eps && b.y < a.y + a.h - eps;
+      assert.ok(!overlap, `${name} overlaps ${b.item} ${b.i} at (${b.x}, ${b.y}) ${b.w}×${b.h}`);
+    }
+  }
 }
 
 /// The HTML pages of the built site.

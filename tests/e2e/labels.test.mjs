@@ -5,43 +5,10 @@
 // that share against the chart's data). Then again with every slider at its far end.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { open, useSite, figurePages } from './helpers.mjs';
+import { open, useSite, figurePages, charts, checkLabels as check } from './helpers.mjs';
 
 const site = useSite();
 const WIDTHS = [800, 1280];
-const MAX_COVER = 0.03;
-
-/// Every chart's label boxes and canvas size.
-async function charts(page) {
-  return page.$$eval('.lb-chart', (cs) =>
-    cs
-      .filter((c) => !c.querySelector('.lb-chart-stack').hidden)
-      .map((c) => {
-        const canvas = c.querySelector('canvas.lb-plot');
-        return {
-          id: c.closest('figure')?.id || '?',
-          width: canvas.clientWidth,
-          height: canvas.clientHeight,
-          labels: JSON.parse(c.dataset.labels || 'null'),
-        };
-      }),
-  );
-}
-
-function check(what, chart) {
-  assert.ok(Array.isArray(chart.labels), `${what}: no data-labels`);
-  const eps = 0.01;
-  for (const [k, a] of chart.labels.entries()) {
-    const name = `${what}: ${a.item} ${a.i} at (${a.x}, ${a.y}) ${a.w}×${a.h}`;
-    assert.ok(a.w > 0 && a.h > 0, `${name}: empty`);
-    assert.ok(a.x >= -eps && a.y >= -eps && a.x + a.w <= chart.width + eps && a.y + a.h <= chart.height + eps, `${name} leaves the ${chart.width}×${chart.height} canvas`);
-    assert.ok(a.cover <= MAX_COVER, `${name} covers ${(100 * a.cover).toFixed(1)} % of a trace`);
-    for (const b of chart.labels.slice(k + 1)) {
-      const overlap = a.x < b.x + b.w - eps && b.x < a.x + a.w - eps && a.y < b.y + b.h - eps && b.y < a.y + a.h - eps;
-      assert.ok(!overlap, `${name} overlaps ${b.item} ${b.i} at (${b.x}, ${b.y}) ${b.w}×${b.h}`);
-    }
-  }
-}
 
 /// Sets the viewport and waits until every chart has drawn at the new size.
 async function resize(page, width) {

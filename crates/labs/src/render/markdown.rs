@@ -196,6 +196,19 @@ pub(crate) fn render(
                 }
                 out.push(Event::End(TagEnd::Heading(level)));
             }
+            // A table scrolls inside its own box on a narrow screen (the page never scrolls
+            // sideways); the box takes the keyboard focus so that it can be scrolled without a
+            // pointer, and its header row stays in view.
+            Event::Start(Tag::Table(align)) => {
+                out.push(Event::Html(CowStr::from(
+                    "<div class=\"lb-table-scroll\" role=\"region\" aria-label=\"Table\" tabindex=\"0\">",
+                )));
+                out.push(Event::Start(Tag::Table(align)));
+            }
+            Event::End(TagEnd::Table) => {
+                out.push(Event::End(TagEnd::Table));
+                out.push(Event::Html(CowStr::from("</div>")));
+            }
             other => out.push(other),
         }
     }

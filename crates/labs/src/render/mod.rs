@@ -98,7 +98,8 @@ impl RenderedLab {
             return String::new();
         }
         let mut s = String::from(
-            "<details class=\"lb-param-table\"><summary>Parameters of this lab</summary><table>\
+            "<details class=\"lb-param-table\"><summary>Parameters of this lab</summary>\
+             <div class=\"lb-table-scroll\" role=\"region\" aria-label=\"Parameters\" tabindex=\"0\"><table>\
              <thead><tr><th>Name</th><th>Meaning</th><th>Value</th><th>Unit</th>\
              <th>Varies per student</th></tr></thead><tbody>",
         );
@@ -117,7 +118,7 @@ impl RenderedLab {
                 n = escape(&p.name),
             ));
         }
-        s.push_str("</tbody></table></details>\n");
+        s.push_str("</tbody></table></div></details>\n");
         s
     }
 

@@ -151,7 +151,8 @@ fn run_node_with(args: &[String], dist: &str, env: &[(&str, &str)]) -> Result<()
 }
 
 /// `cargo xtask bench-web`: slider-to-frame latency on a step + Bode page at 2 000 points in
-/// headless Chromium, and the gzip weight of the first page.
+/// headless Chromium, the gzip weight of the first page, and Lighthouse's scores of every lab
+/// page against the goals for a phone.
 pub fn bench(args: &[String]) -> Result<(), String> {
     ensure_browser_tools()?;
     let out = target_dir().join("site-bench");
@@ -181,7 +182,38 @@ pub fn bench(args: &[String]) -> Result<(), String> {
         .ok_or_else(|| format!("the lsim_timing example printed no figure: {native}"))?;
     let mut node_args = vec!["bench.mjs".to_string()];
     node_args.extend(args.iter().cloned());
-    run_node_with(&node_args, &dist_s, &[("LOOPBOOK_NATIVE_LSIM_NS", native_ns.trim())])
+    run_node_with(&node_args, &dist_s, &[("LOOPBOOK_NATIVE_LSIM_NS", native_ns.trim())])?;
+    lighthouse(&dist)
+}
+
+/// Lighthouse's mobile and desktop performance audits of every lab page (`bench/lighthouse`,
+/// its npm packages installed there on first use), the site served by `cargo xtask serve`'s
+/// server with the build's gzip copies, as a static host would.
+fn lighthouse(dist: &std::path::Path) -> Result<(), String> {
+    let dir = sh::root().join("bench").join("lighthouse");
+    if !dir.join("node_modules").join("lighthouse").exists() {
+        sh::run_in(&dir, "npm", &["ci", "--no-audit", "--no-fund"])?;
+    }
+    let listener = std::net::TcpListener::bind(("127.0.0.1", 0))
+        .map_err(|e| format!("could not listen on 127.0.0.1: {e}"))?;
+    let port = listener.local_addr().map_err(|e| e.to_string())?.port();
+    let root = dist.to_path_buf();
+    std::thread::spawn(move || super::server::serve_forever(&listener, &root));
+    let mut pages: Vec<String> = std::fs::read_dir(dist)
+        .map_err(|e| format!("could not list {}: {e}", dist.display()))?
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .filter(|n| n.ends_with(".html") && n != "404.html" && n != "index.html")
+        .collect();
+    pages.sort();
+    let mut args = vec!["run.mjs".to_string(), format!("http://127.0.0.1:{port}/")];
+    args.extend(pages);
+    eprintln!("+ node {} (in bench/lighthouse)", args.join(" "));
+    let status = std::process::Command::new("node")
+        .args(&args)
+        .current_dir(&dir)
+        .status()
+        .map_err(|e| format!("could not start node: {e}"))?;
+    if status.success() { Ok(()) } else { Err(format!("lighthouse failed ({status})")) }
 }
 
 #[cfg(test)]

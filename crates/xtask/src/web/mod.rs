@@ -136,6 +136,8 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
     // Last: the worker lists, and hashes, every other file of the build.
     let (version, files) = offline::write_service_worker(&root.join("www"), &opts.out)?;
     eprintln!("xtask: sw.js precaches {files} files as version {version}");
+    let packed = precompress(&opts.out)?;
+    eprintln!("xtask: {packed} files have a gzip copy beside them");
     std::fs::write(opts.out.join(MARKER), "written by cargo xtask build\n")
         .map_err(|e| format!("could not write {}: {e}", opts.out.join(MARKER).display()))?;
     for (name, raw, size, gz) in sizes {
@@ -145,6 +147,32 @@ pub(super) fn build_with(opts: &BuildOptions) -> Result<PathBuf, String> {
     }
     eprintln!("xtask: site written to {}", opts.out.display());
     Ok(opts.out.clone())
+}
+
+/// The files a server sends compressed: text and wasm (images are compressed already).
+const COMPRESSIBLE: &[&str] = &["html", "css", "js", "wasm", "json", "svg", "webmanifest", "hex"];
+
+/// Writes `X.gz` beside every compressible file of `out` (`gzip -9 -n`: no name or time in
+/// it, so the same build gives the same bytes), for a static host that serves them, and for
+/// `cargo xtask serve`. Returns how many.
+fn precompress(out: &Path) -> Result<usize, String> {
+    let list = offline::precache_list(out)?;
+    let mut files: Vec<String> = list
+        .iter()
+        .filter(|f| f.rsplit_once('.').is_some_and(|(_, ext)| COMPRESSIBLE.contains(&ext)))
+        .map(|f| out.join(f).display().to_string())
+        .collect();
+    files.push(out.join("sw.js").display().to_string());
+    let mut args = vec!["-9".to_string(), "-n".to_string(), "-k".to_string(), "-f".to_string()];
+    args.extend(files.iter().cloned());
+    let status = std::process::Command::new("gzip")
+        .args(&args)
+        .status()
+        .map_err(|e| format!("could not run gzip: {e}"))?;
+    if !status.success() {
+        return Err(format!("gzip failed ({status})"));
+    }
+    Ok(files.len())
 }
 
 /// Minifies the JS glue wasm-bindgen wrote, in place: local names mangled, whitespace and

@@ -26,11 +26,13 @@ fn files(dir: &Path, prefix: &str, out: &mut Vec<String>) -> Result<(), String> 
     Ok(())
 }
 
-/// The files the worker precaches: all of `out` but the worker itself and the build marker.
+/// The files the worker precaches: all of `out` but the worker itself, the build marker and
+/// the gzip copies.
 pub fn precache_list(out: &Path) -> Result<Vec<String>, String> {
     let mut all = Vec::new();
     files(out, "", &mut all)?;
-    all.retain(|f| f != "sw.js" && f != super::MARKER);
+    // The gzip copies are the same files to a server, not more of them.
+    all.retain(|f| f != "sw.js" && f != super::MARKER && !f.ends_with(".gz"));
     all.sort();
     Ok(all)
 }

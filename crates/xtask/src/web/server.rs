@@ -1,5 +1,7 @@
 //! The static file server of `cargo xtask serve` and of the browser tests: `dist/` on
-//! 127.0.0.1, with the MIME types a wasm site needs, and nothing outside `dist/`.
+//! 127.0.0.1, with the MIME types a wasm site needs, and nothing outside `dist/`. A client that
+//! accepts gzip gets the compressed copy the build wrote beside each file (`X.gz`), as a static
+//! host set up for it serves them, so that what is measured here is what a student downloads.
 
 use super::{build_with, parse_build_args};
 use std::io::{BufRead, BufReader, Read, Write};
@@ -33,7 +35,7 @@ pub fn serve(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn serve_forever(listener: &TcpListener, root: &Path) {
+pub(super) fn serve_forever(listener: &TcpListener, root: &Path) {
     for stream in listener.incoming() {
         let Ok(stream) = stream else { continue };
         let root = root.to_path_buf();
@@ -103,13 +105,15 @@ fn handle(stream: TcpStream, root: &Path) -> std::io::Result<()> {
     let mut reader = BufReader::new(stream.try_clone()?);
     let mut request_line = String::new();
     reader.by_ref().take(8192).read_line(&mut request_line)?;
-    // Drain the headers (bounded) so the client sees a clean close.
+    // Read the headers (bounded) for Accept-Encoding, so the client also sees a clean close.
     let mut header = String::new();
+    let mut gzip = false;
     for _ in 0..100 {
         header.clear();
         if reader.by_ref().take(8192).read_line(&mut header)? == 0 || header.trim().is_empty() {
             break;
         }
+        gzip |= accepts_gzip(&header);
     }
     let mut parts = request_line.split_whitespace();
     let method = parts.next().unwrap_or("");
@@ -127,8 +131,10 @@ fn handle(stream: TcpStream, root: &Path) -> std::io::Result<()> {
     let head_only = method == "HEAD";
     match resolve(root, target) {
         Some(file) => {
-            let body = std::fs::read(&file)?;
-            respond(&mut stream, "200 OK", mime(&file), &body, !head_only)
+            let packed = compressed(&file).filter(|_| gzip);
+            let body = std::fs::read(packed.as_ref().unwrap_or(&file))?;
+            let encoding = if packed.is_some() { Some("gzip") } else { None };
+            respond_with(&mut stream, "200 OK", mime(&file), encoding, &body, !head_only)
         }
         None => {
             let page = root.join("404.html");
@@ -138,6 +144,27 @@ fn handle(stream: TcpStream, root: &Path) -> std::io::Result<()> {
     }
 }
 
+/// Whether a request header line says the client takes gzip.
+fn accepts_gzip(line: &str) -> bool {
+    let Some((name, value)) = line.split_once(':') else { return false };
+    name.trim().eq_ignore_ascii_case("accept-encoding")
+        && value.split(',').any(|v| {
+            let mut parts = v.split(';');
+            let coding = parts.next().unwrap_or("").trim();
+            // `gzip;q=0` refuses it.
+            let refused = parts.any(|p| p.trim().replace(' ', "") == "q=0");
+            coding.eq_ignore_ascii_case("gzip") && !refused
+        })
+}
+
+/// The build's gzip copy of `file`, when there is one.
+pub fn compressed(file: &Path) -> Option<PathBuf> {
+    let mut name = file.file_name()?.to_os_string();
+    name.push(".gz");
+    let gz = file.with_file_name(name);
+    gz.is_file().then_some(gz)
+}
+
 fn respond(
     stream: &mut TcpStream,
     status: &str,
@@ -145,8 +172,22 @@ fn respond(
     body: &[u8],
     with_body: bool,
 ) -> std::io::Result<()> {
+    respond_with(stream, status, content_type, None, body, with_body)
+}
+
+fn respond_with(
+    stream: &mut TcpStream,
+    status: &str,
+    content_type: &str,
+    encoding: Option<&str>,
+    body: &[u8],
+    with_body: bool,
+) -> std::io::Result<()> {
+    let encoding = encoding
+        .map(|e| format!("Content-Encoding: {e}\r\nVary: Accept-Encoding\r\n"))
+        .unwrap_or_default();
     let head = format!(
-        "HTTP/1.1 {status}\r\nContent-Type: {content_type}\r\nContent-Length: {}\r\n\
+        "HTTP/1.1 {status}\r\nContent-Type: {content_type}\r\n{encoding}Content-Length: {}\r\n\
          Cache-Control: no-cache\r\nX-Content-Type-Options: nosniff\r\nConnection: close\r\n\r\n",
         body.len()
     );
@@ -168,6 +209,19 @@ mod tests {
         std::fs::write(dir.join("index.html"), "<p>home</p>").unwrap();
         std::fs::write(dir.join("pkg").join("a b.wasm"), b"\0asm").unwrap();
         dir
+    }
+
+    #[test]
+    fn gzip_is_taken_only_when_accepted() {
+        assert!(accepts_gzip("Accept-Encoding: gzip, deflate, br, zstd\r\n"));
+        assert!(accepts_gzip("accept-encoding: br;q=1.0, gzip;q=0.8"));
+        assert!(!accepts_gzip("Accept-Encoding: gzip;q=0"));
+        assert!(!accepts_gzip("Accept-Encoding: br"));
+        assert!(!accepts_gzip("X-Gzip: gzip"));
+        let root = site();
+        std::fs::write(root.join("index.html.gz"), b"\x1f\x8b").unwrap();
+        assert_eq!(compressed(&root.join("index.html")), Some(root.join("index.html.gz")));
+        assert_eq!(compressed(&root.join("pkg").join("a b.wasm")), None);
     }
 
     #[test]
