@@ -21,6 +21,7 @@
 pub mod board;
 pub mod image;
 pub mod samba;
+mod session;
 pub mod stk500v1;
 pub mod stk500v2;
 

@@ -65,6 +65,7 @@
 use std::collections::VecDeque;
 
 use crate::Image;
+use crate::session::Core;
 use crate::stk500v1::{FlashError, Phase, Status};
 
 /// A SAMD chip's memory as Arduino's bootloader leaves it to the sketch.
@@ -181,22 +182,22 @@ struct Step {
     wait_ms: u32,
 }
 
+impl crate::session::Step for Step {
+    fn phase(&self) -> Phase {
+        self.phase
+    }
+}
+
 /// One programming session of a MKR Zero through its SAM-BA bootloader (see the module doc).
 #[derive(Debug, Clone)]
 pub struct Session {
-    steps: VecDeque<Step>,
-    /// Bytes waiting to be sent.
-    out: Vec<u8>,
+    /// What every session keeps (the steps, the bytes to send, the progress, the end).
+    core: Core<Step>,
     /// Bytes received towards the current answer.
     rx: Vec<u8>,
     /// A sync has gone out: what arrives from now on may answer it.
     sync_sent: bool,
-    synced: bool,
     tries: u32,
-    chunks: usize,
-    written: usize,
-    verified: usize,
-    status: Option<Status>,
 }
 
 fn step(text: &str, expect: Expect, phase: Phase, during: &'static str, wait_ms: u32) -> Step {
@@ -325,30 +326,24 @@ impl Session {
             wait_ms: QUICK_MS,
         });
         Session {
-            steps,
-            out: sync(true),
+            core: Core::new(steps, sync(true), chunks.len()),
             rx: Vec::new(),
             sync_sent: false,
-            synced: false,
             tries: 1,
-            chunks: chunks.len(),
-            written: 0,
-            verified: 0,
-            status: None,
         }
     }
 
     /// The bytes to write to the port now, as one write (empty when there is nothing to send).
     /// Handing out the reset, the last of them, ends the session: [`Status::Done`].
     pub fn transmit(&mut self) -> Vec<u8> {
-        let out = std::mem::take(&mut self.out);
-        if out.is_empty() || self.status.is_some() {
+        let out = std::mem::take(&mut self.core.out);
+        if out.is_empty() || self.core.over() {
             return out;
         }
-        if !self.synced {
+        if !self.core.ready {
             self.sync_sent = true;
-        } else if self.steps.front().is_some_and(|s| s.expect.is_none()) {
-            self.steps.pop_front();
+        } else if self.core.steps.front().is_some_and(|s| s.expect.is_none()) {
+            self.core.steps.pop_front();
             self.send_next();
         }
         out
@@ -357,55 +352,45 @@ impl Session {
     /// How long to wait for the answer to what was sent last before calling
     /// [`Session::timeout`]: [`QUICK_MS`], or [`LONG_MS`] after flash work.
     pub fn wait_ms(&self) -> u32 {
-        if !self.synced {
+        if !self.core.ready {
             return QUICK_MS;
         }
-        self.steps.front().map_or(QUICK_MS, |s| s.wait_ms)
+        self.core.steps.front().map_or(QUICK_MS, |s| s.wait_ms)
     }
 
     /// Where the session is.
     pub fn status(&self) -> Status {
-        if let Some(s) = &self.status {
-            return s.clone();
-        }
-        let phase = if self.synced {
-            self.steps.front().map_or(Phase::Finishing, |s| s.phase)
-        } else {
-            Phase::Syncing
-        };
-        Status::Working { phase, done: self.written + self.verified, total: 2 * self.chunks }
+        self.core.status()
     }
 
     fn fail(&mut self, e: FlashError) {
-        self.status = Some(Status::Failed(e));
-        self.steps.clear();
-        self.out.clear();
+        self.core.fail(e);
     }
 
     fn send_next(&mut self) {
-        match self.steps.front_mut() {
-            Some(step) => self.out = std::mem::take(&mut step.bytes),
-            None => self.status = Some(Status::Done),
+        if let Some(step) = self.core.next_step() {
+            let bytes = std::mem::take(&mut step.bytes);
+            self.core.out = bytes;
         }
     }
 
     /// No answer came in time: the sync is sent again (up to [`SYNC_TRIES`] times), and a
     /// silence after it stops the session.
     pub fn timeout(&mut self) {
-        if self.status.is_some() {
+        if self.core.over() {
             return;
         }
-        if !self.synced {
+        if !self.core.ready {
             if self.tries >= SYNC_TRIES {
                 self.fail(FlashError::NoSambaBootloader);
             } else {
                 self.tries += 1;
                 self.rx.clear();
-                self.out = sync(false);
+                self.core.out = sync(false);
             }
             return;
         }
-        if let Some(step) = self.steps.front()
+        if let Some(step) = self.core.steps.front()
             && step.expect.is_some()
         {
             let during = step.during;
@@ -416,7 +401,7 @@ impl Session {
     /// Bytes the port read.
     pub fn receive(&mut self, bytes: &[u8]) {
         for &b in bytes {
-            if self.status.is_some() {
+            if self.core.over() {
                 return;
             }
             self.byte(b);
@@ -424,7 +409,7 @@ impl Session {
     }
 
     fn byte(&mut self, b: u8) {
-        if !self.synced {
+        if !self.core.ready {
             // Before the sync goes out, what the line holds is stale; after it, the first
             // `\n\r` is taken for its answer (noise that holds one only makes the version's
             // wait drop the real answer).
@@ -434,7 +419,7 @@ impl Session {
             self.rx.push(b);
             if self.rx.ends_with(b"\n\r") {
                 self.rx.clear();
-                self.synced = true;
+                self.core.ready = true;
                 self.send_next();
             } else if self.rx.len() >= 2 {
                 let last = self.rx.last().copied();
@@ -443,7 +428,7 @@ impl Session {
             }
             return;
         }
-        let Some(step) = self.steps.front() else { return };
+        let Some(step) = self.core.steps.front() else { return };
         let Some(expect) = step.expect else { return };
         let during = step.during;
         match expect {
@@ -508,9 +493,9 @@ impl Session {
 
     /// The current step's answer came, whole and right.
     fn answered(&mut self) {
-        match self.steps.pop_front().map(|s| s.count) {
-            Some(Count::Written) => self.written += 1,
-            Some(Count::Verified) => self.verified += 1,
+        match self.core.steps.pop_front().map(|s| s.count) {
+            Some(Count::Written) => self.core.written += 1,
+            Some(Count::Verified) => self.core.verified += 1,
             Some(Count::Nothing) | None => {}
         }
         self.send_next();

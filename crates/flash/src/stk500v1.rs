@@ -14,6 +14,7 @@
 
 use std::collections::VecDeque;
 
+use crate::session::Core;
 use crate::{Board, Image};
 
 const GET_SYNC: u8 = 0x30;
@@ -144,21 +145,21 @@ struct Step {
 pub struct Session {
     board: Board,
     image: Image,
-    steps: VecDeque<Step>,
-    /// Bytes waiting to be sent.
-    out: Vec<u8>,
+    /// What every session keeps (the steps, the bytes to send, the progress, the end).
+    core: Core<Step>,
     /// Bytes received towards the current answer.
     rx: Vec<u8>,
-    synced: bool,
     /// Clean answers to a sync so far in a row.
     good_syncs: u32,
     /// Synced, and the signature's answer not begun: late sync answers are dropped.
     draining: bool,
     sync_tries: u32,
-    pages: usize,
-    written: usize,
-    verified: usize,
-    status: Option<Status>,
+}
+
+impl crate::session::Step for Step {
+    fn phase(&self) -> Phase {
+        self.phase
+    }
 }
 
 fn simple(cmd: &[u8], phase: Phase, during: &'static str) -> Step {
@@ -216,76 +217,60 @@ impl Session {
         Session {
             board: *board,
             image: image.clone(),
-            steps,
-            out: vec![GET_SYNC, CRC_EOP],
+            core: Core::new(steps, vec![GET_SYNC, CRC_EOP], pages),
             rx: Vec::new(),
-            synced: false,
             good_syncs: 0,
             draining: false,
             sync_tries: 1,
-            pages,
-            written: 0,
-            verified: 0,
-            status: None,
         }
     }
 
     /// The bytes to write to the port now (empty when there is nothing to send).
     pub fn transmit(&mut self) -> Vec<u8> {
-        std::mem::take(&mut self.out)
+        self.core.transmit()
     }
 
     /// Where the session is.
     pub fn status(&self) -> Status {
-        if let Some(s) = &self.status {
-            return s.clone();
-        }
-        let phase = if self.synced {
-            self.steps.front().map_or(Phase::Finishing, |s| s.phase)
-        } else {
-            Phase::Syncing
-        };
-        Status::Working { phase, done: self.written + self.verified, total: 2 * self.pages }
+        self.core.status()
     }
 
     fn fail(&mut self, e: FlashError) {
-        self.status = Some(Status::Failed(e));
-        self.steps.clear();
-        self.out.clear();
+        self.core.fail(e);
     }
 
     fn send_next(&mut self) {
-        match self.steps.front() {
-            Some(step) => self.out = step.bytes.clone(),
-            None => self.status = Some(Status::Done),
+        if let Some(step) = self.core.next_step() {
+            let bytes = step.bytes.clone();
+            self.core.out = bytes;
         }
     }
 
     /// No answer came in time: the sync is sent again (up to [`SYNC_TRIES`] times), and a
     /// silence after it stops the session.
     pub fn timeout(&mut self) {
-        if self.status.is_some() {
+        if self.core.over() {
             return;
         }
-        if !self.synced {
+        if !self.core.ready {
             if self.sync_tries >= SYNC_TRIES {
                 self.fail(FlashError::NoBootloader);
             } else {
                 self.sync_tries += 1;
                 self.rx.clear();
                 self.good_syncs = 0;
-                self.out = vec![GET_SYNC, CRC_EOP];
+                self.core.out = vec![GET_SYNC, CRC_EOP];
             }
             return;
         }
-        let during = self.steps.front().map_or("finishing", |s| s.during);
+        let during = self.core.steps.front().map_or("finishing", |s| s.during);
         self.fail(FlashError::Silent { during });
     }
 
     /// Bytes the port read.
     pub fn receive(&mut self, bytes: &[u8]) {
         for &b in bytes {
-            if self.status.is_some() {
+            if self.core.over() {
                 return;
             }
             self.byte(b);
@@ -293,7 +278,7 @@ impl Session {
     }
 
     fn byte(&mut self, b: u8) {
-        if !self.synced {
+        if !self.core.ready {
             // The answer to a sync counts only when it is exactly `INSYNC OK`, and two in a
             // row are needed: what the old sketch or an earlier session left on the line (its
             // frames can hold those two bytes too) must not pass for the bootloader. Anything
@@ -307,11 +292,11 @@ impl Session {
                 self.rx.clear();
                 self.good_syncs += 1;
                 if self.good_syncs >= 2 {
-                    self.synced = true;
+                    self.core.ready = true;
                     self.draining = true;
                     self.send_next();
                 } else {
-                    self.out = vec![GET_SYNC, CRC_EOP];
+                    self.core.out = vec![GET_SYNC, CRC_EOP];
                 }
             }
             return;
@@ -326,7 +311,7 @@ impl Session {
             }
             self.draining = false;
         }
-        let Some(step) = self.steps.front() else { return };
+        let Some(step) = self.core.steps.front() else { return };
         let (expect, during) = (step.expect, step.during);
         let programs_a_page = step.bytes.first() == Some(&PROG_PAGE);
         if self.rx.is_empty() && b != INSYNC {
@@ -350,7 +335,7 @@ impl Session {
         match expect {
             Expect::Ok => {
                 if programs_a_page {
-                    self.written += 1;
+                    self.core.written += 1;
                 }
             }
             Expect::Signature => {
@@ -370,10 +355,10 @@ impl Session {
                     self.fail(FlashError::Verify { address });
                     return;
                 }
-                self.verified += 1;
+                self.core.verified += 1;
             }
         }
-        self.steps.pop_front();
+        self.core.steps.pop_front();
         self.send_next();
     }
 }

@@ -10,6 +10,7 @@
 
 use std::collections::VecDeque;
 
+use crate::session::Core;
 use crate::stk500v1::{FlashError, Phase, Status};
 use crate::{Board, Image};
 
@@ -53,22 +54,23 @@ struct Step {
     during: &'static str,
 }
 
+impl crate::session::Step for Step {
+    fn phase(&self) -> Phase {
+        self.phase
+    }
+}
+
 /// One programming session of a board with an STK500v2 bootloader.
 #[derive(Debug, Clone)]
 pub struct Session {
     board: Board,
     image: Image,
-    steps: VecDeque<Step>,
-    out: Vec<u8>,
+    /// What every session keeps (the steps, the bytes to send, the progress, the end).
+    core: Core<Step>,
     rx: Vec<u8>,
     seq: u8,
-    signed_on: bool,
     tries: u32,
     signature: [u8; 3],
-    pages: usize,
-    written: usize,
-    verified: usize,
-    status: Option<Status>,
 }
 
 fn load_address(address: usize) -> Vec<u8> {
@@ -154,83 +156,68 @@ impl Session {
         Session {
             board: *board,
             image: image.clone(),
-            steps,
-            out: frame(0, &[SIGN_ON]),
+            core: Core::new(steps, frame(0, &[SIGN_ON]), pages),
             rx: Vec::new(),
             seq: 0,
-            signed_on: false,
             tries: 1,
             signature: [0; 3],
-            pages,
-            written: 0,
-            verified: 0,
-            status: None,
         }
     }
 
     /// The bytes to write to the port now.
     pub fn transmit(&mut self) -> Vec<u8> {
-        std::mem::take(&mut self.out)
+        self.core.transmit()
     }
 
     /// Where the session is.
     pub fn status(&self) -> Status {
-        if let Some(s) = &self.status {
-            return s.clone();
-        }
-        let phase = if self.signed_on {
-            self.steps.front().map_or(Phase::Finishing, |s| s.phase)
-        } else {
-            Phase::Syncing
-        };
-        Status::Working { phase, done: self.written + self.verified, total: 2 * self.pages }
+        self.core.status()
     }
 
     fn fail(&mut self, e: FlashError) {
-        self.status = Some(Status::Failed(e));
-        self.steps.clear();
-        self.out.clear();
+        self.core.fail(e);
     }
 
     fn send_next(&mut self) {
         self.seq = self.seq.wrapping_add(1);
-        match self.steps.front() {
-            Some(step) => self.out = frame(self.seq, &step.body),
-            None => self.status = Some(Status::Done),
+        let seq = self.seq;
+        if let Some(step) = self.core.next_step() {
+            let bytes = frame(seq, &step.body);
+            self.core.out = bytes;
         }
     }
 
     /// No answer came in time: the sign-on is sent again (up to [`SIGN_ON_TRIES`] times); a
     /// silence after it stops the session.
     pub fn timeout(&mut self) {
-        if self.status.is_some() {
+        if self.core.over() {
             return;
         }
-        if !self.signed_on {
+        if !self.core.ready {
             if self.tries >= SIGN_ON_TRIES {
                 self.fail(FlashError::NoBootloader);
             } else {
                 self.tries += 1;
                 self.rx.clear();
-                self.out = frame(self.seq, &[SIGN_ON]);
+                self.core.out = frame(self.seq, &[SIGN_ON]);
             }
             return;
         }
-        let during = self.steps.front().map_or("finishing", |s| s.during);
+        let during = self.core.steps.front().map_or("finishing", |s| s.during);
         self.fail(FlashError::Silent { during });
     }
 
     /// Bytes the port read.
     pub fn receive(&mut self, bytes: &[u8]) {
         for &b in bytes {
-            if self.status.is_some() {
+            if self.core.over() {
                 return;
             }
             if self.rx.is_empty() && b != START {
                 // Before the sign-on, what the old sketch left is skipped; after it, a stray
                 // byte between answers breaks the protocol.
-                if self.signed_on {
-                    let during = self.steps.front().map_or("finishing", |s| s.during);
+                if self.core.ready {
+                    let during = self.core.steps.front().map_or("finishing", |s| s.during);
                     self.fail(FlashError::OutOfSync { during, byte: b });
                 }
                 continue;
@@ -253,8 +240,8 @@ impl Session {
             let body = msg.get(5..5 + n).unwrap_or(&[]).to_vec();
             if sum != 0 {
                 // A damaged answer: before the sign-on it is skipped.
-                if self.signed_on {
-                    let during = self.steps.front().map_or("finishing", |s| s.during);
+                if self.core.ready {
+                    let during = self.core.steps.front().map_or("finishing", |s| s.during);
                     let byte = msg.last().copied().unwrap_or(0);
                     self.fail(FlashError::OutOfSync { during, byte });
                 }
@@ -270,14 +257,14 @@ impl Session {
     }
 
     fn answer(&mut self, body: &[u8]) {
-        if !self.signed_on {
+        if !self.core.ready {
             if body.first() == Some(&SIGN_ON) && body.get(1) == Some(&STATUS_OK) {
-                self.signed_on = true;
+                self.core.ready = true;
                 self.send_next();
             }
             return;
         }
-        let Some(step) = self.steps.front() else { return };
+        let Some(step) = self.core.steps.front() else { return };
         let (expect, during, id) = (step.expect, step.during, step.body.first().copied());
         if body.first().copied() != id || body.get(1) != Some(&STATUS_OK) {
             self.fail(FlashError::OutOfSync { during, byte: body.get(1).copied().unwrap_or(0) });
@@ -286,7 +273,7 @@ impl Session {
         match expect {
             Expect::Ok => {
                 if id == Some(PROGRAM_FLASH) {
-                    self.written += 1;
+                    self.core.written += 1;
                 }
             }
             Expect::SignatureByte(k) => {
@@ -306,10 +293,10 @@ impl Session {
                     self.fail(FlashError::Verify { address });
                     return;
                 }
-                self.verified += 1;
+                self.core.verified += 1;
             }
         }
-        self.steps.pop_front();
+        self.core.steps.pop_front();
         self.send_next();
     }
 }
