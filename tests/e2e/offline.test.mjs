@@ -47,7 +47,9 @@ test('after one visit every page works offline, and a new version waits for a re
       }
     };
     walk(root, '');
-    assert.deepEqual([...files].sort(), all.filter((f) => f !== 'sw.js' && f !== '.loopbook-dist').sort());
+    // (The gzip copies beside the files are the same files to a server, not more of them.)
+    const served = all.filter((f) => f !== 'sw.js' && f !== '.loopbook-dist' && !f.endsWith('.gz'));
+    assert.deepEqual([...files].sort(), served.sort());
 
     // The first visit: the worker installs, caches everything and takes control.
     const page = await context.newPage();
