@@ -220,8 +220,10 @@ test('a blank Mega 2560: the wrong board named, then the book firmware through i
   assert.equal(await installAndWait(page, 180000), 'done', await page.textContent('.lb-flash-status'));
   t.diagnostic(`Mega: written and verified in ${((Date.now() - started) / 1000).toFixed(1)} s`);
   assert.equal(Number(await page.getAttribute('.lb-flash-progress', 'value')), 1);
-  // The new firmware answers on the same port at the bench's rate, and it is the book's.
-  await page.waitForSelector('.lb-bench-state[data-state="ready"]', { timeout: 30000 });
+  // The new firmware answers on the same port at the bench's rate, and it is the book's (the
+  // Mega's bootloader leaves for it only after 3 s of silence in simulated time, which on a busy
+  // machine is longer in wall time: the page's silences grow until it does).
+  await page.waitForSelector('.lb-bench-state[data-state="ready"]', { timeout: 90000 });
   await page.waitForSelector('.lb-flash[data-offer="current"]', { timeout: 10000 });
   assert.match(await page.textContent('.lb-flash-line'), new RegExp(`Firmware ${SHIPPED.version.replaceAll('.', '\\.')} installed and running`));
   assert.match(await page.textContent('.lb-bench-device'), new RegExp(`firmware ${SHIPPED.version.replaceAll('.', '\\.')}`));

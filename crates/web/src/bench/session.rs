@@ -24,13 +24,13 @@ use super::recording::{Counters, Point, RecState, Recording};
 
 /// How long the live scope keeps samples, s.
 pub const SCOPE_S: f64 = 10.0;
-/// While waiting for the device, a `Hello` is repeated this often, ms.
-const HELLO_EVERY_MS: f64 = 500.0;
-/// After the first `Hello`, the page is silent this long, ms. A board that resets as its port
-/// opens is in its bootloader meanwhile, and the Mega 2560's stk500v2 bootloader, once it has
-/// received a byte, leaves for the sketch only after about 3 s without one
+/// After a `Hello`, the page is silent at least this long before it asks again, ms, and the
+/// silences grow (half the time waited so far, when that is longer). A board that resets as
+/// its port opens is in its bootloader meanwhile, and the Mega 2560's stk500v2 bootloader, once
+/// it has received a byte, leaves for the sketch only after about 3 s without one
 /// (`recchar_timeout` in Arduino's `stk500boot.c`): a `Hello` every 500 ms would keep it there
-/// for ever. The firmware announces itself once it starts, unasked.
+/// for ever, and growing silences let it go even on a slowed clock (a simulated board on a busy
+/// machine). The firmware announces itself once it starts, unasked.
 const HELLO_QUIET_MS: f64 = 4000.0;
 /// After this long without a `DeviceHello`, the student is told what to check, ms.
 const HELLO_PATIENCE_MS: f64 = 5000.0;
@@ -393,7 +393,7 @@ impl Session {
     pub fn tick(&mut self, now_ms: f64) {
         match self.state {
             LinkState::Waiting { since_ms, last_hello_ms, warned } => {
-                let gap = if last_hello_ms <= since_ms { HELLO_QUIET_MS } else { HELLO_EVERY_MS };
+                let gap = HELLO_QUIET_MS.max((last_hello_ms - since_ms) / 2.0);
                 if now_ms - last_hello_ms >= gap {
                     self.send(&Command::Hello);
                     self.state = LinkState::Waiting { since_ms, last_hello_ms: now_ms, warned };
@@ -1030,15 +1030,20 @@ pub(crate) mod tests {
             page.tick(f64::from(k) * 100.0);
         }
         assert!(page.take_outbox().is_empty(), "nothing before 4 s");
-        // …then asked every 500 ms.
-        for k in 40..=60 {
+        // …then asked again after silences that grow.
+        let mut at = Vec::new();
+        for k in 40..=300 {
             page.tick(f64::from(k) * 100.0);
+            let hellos = Decoder::<Command>::new()
+                .push(&page.take_outbox())
+                .filter(|f| matches!(f, Ok(f) if f.message == Command::Hello))
+                .count();
+            if hellos > 0 {
+                at.push(k);
+            }
         }
-        let hellos = Decoder::<Command>::new()
-            .push(&page.take_outbox())
-            .filter(|f| matches!(f, Ok(f) if f.message == Command::Hello))
-            .count();
-        assert_eq!(hellos, 5, "at 4, 4.5, 5, 5.5 and 6 s");
+        // At 4 s; the advice at 5 s starts a silence of its own; then 4.5 s, then 6.75 s.
+        assert_eq!(at, [40, 90, 135, 203], "at 4, 9, 13.5 and 20.3 s");
         let n = page.take_notices();
         assert_eq!(n.len(), 1);
         assert!(n[0].text.contains("No answer from the device yet"));
